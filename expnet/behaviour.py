@@ -1,0 +1,114 @@
+"""The Pioneer's behaviour (§3.2.3): explore, or follow the grounded path with probability P(goal).
+
+On entering an experience, or after E_timeout frames without a change, a behaviour is chosen: follow
+when u < P(goal | current) with u ~ U(0, 1), performing a* (Eq. 7); otherwise explore with one of
+Table 3's actions, drawn with weight 1/(1 + c) where c counts how often that action was started from the
+current experience (less performed actions preferred). The choice holds until the next decision.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Sequence
+from dataclasses import dataclass
+from enum import Enum
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from expnet.errors import ExpnetError
+from expnet.params import Params
+from expnet.planning import GoalLike, Plan, as_goal
+
+if TYPE_CHECKING:
+    from expnet.network import ExperienceNetwork
+
+
+class Mode(str, Enum):
+    EXPLORE = "explore"
+    FOLLOW = "follow"
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What to do this frame: the motor command, why, and (when following) the link followed."""
+
+    motor: tuple[float, ...]
+    mode: Mode
+    link: int | None = None
+
+
+def exploration_weights(counts: Sequence[int]) -> np.ndarray:
+    """§3.2.3: the probability of each exploratory action, ∝ 1/(1 + c_a)."""
+    w = 1.0 / (1.0 + np.asarray(counts, dtype=np.float64))
+    return w / w.sum()
+
+
+class Behaviour:
+    """Explore or follow, decided on each change of experience and at each timeout.
+
+    Args:
+        network: the network being grounded (planned on at each decision).
+        goal: the goal to follow towards, or ``None`` to explore only.
+        rng: the only source of randomness.
+        params: Table 3's actions and E_timeout come from here.
+        actions: exploratory actions; Table 3's by default.
+        exploration: ``"least-performed"`` (the paper) or ``"uniform"`` (the random control).
+    """
+
+    def __init__(
+        self,
+        network: ExperienceNetwork,
+        goal: GoalLike | None,
+        rng: np.random.Generator,
+        params: Params | None = None,
+        *,
+        actions: Sequence[tuple[float, ...]] | None = None,
+        exploration: str = "least-performed",
+    ) -> None:
+        if exploration not in ("least-performed", "uniform"):
+            raise ExpnetError(f"exploration must be 'least-performed' or 'uniform', got {exploration!r}")
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+        self.network = network
+        self.params = params or network.params
+        self.goal = None if goal is None else as_goal(goal)
+        self.rng = rng
+        self.actions = tuple(tuple(float(v) for v in a) for a in (actions or self.params.actions))
+        self.exploration = exploration
+        self.started: defaultdict[tuple[int, int], int] = defaultdict(int)
+        self.last_plan: Plan | None = None
+        self._experience: int | None = None
+        self._frames = 0
+        self._decision: Decision | None = None
+
+    def reset(self) -> None:
+        """Forget the current decision: the next ``step`` decides afresh (after a pause)."""
+        self._experience = None
+        self._decision = None
+
+    def step(self, experience: int) -> Decision:
+        """The decision in force for this frame, deciding anew on a change or a timeout."""
+        timed_out = self._frames >= self.params.timeout_frames
+        if experience != self._experience or timed_out or self._decision is None:
+            self._decision = self._decide(experience)
+            self._experience = experience
+            self._frames = 0
+        self._frames += 1
+        return self._decision
+
+    def _decide(self, experience: int) -> Decision:
+        u = self.rng.random()
+        if self.goal is not None:
+            plan = self.network.plan(self.goal)
+            self.last_plan = plan
+            link = plan.best_link_id(experience)
+            if link is not None and u < plan.p_goal(experience):
+                return Decision(tuple(float(m) for m in plan.motors[link]), Mode.FOLLOW, link)
+        if self.exploration == "uniform":
+            a = int(self.rng.integers(len(self.actions)))
+        else:
+            counts = [self.started[experience, b] for b in range(len(self.actions))]
+            a = int(self.rng.choice(len(self.actions), p=exploration_weights(counts)))
+        self.started[experience, a] += 1
+        return Decision(self.actions[a], Mode.EXPLORE)

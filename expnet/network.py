@@ -1,0 +1,322 @@
+"""The Experience Network: experiences and links in arrays, grown frame by frame (Eq. 1–4).
+
+``observe`` is called once per frame with the sensation and the motor measured over the frame that led
+to it. It recognises the current experience (Eq. 1) or adds one, consolidates it (Eq. 2), and when the
+experience changes it forms or consolidates the link that led there (Eq. 3–4).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from expnet.params import Params
+from expnet.similarity import link_similarity, squared_distance
+from expnet.spec import MotorSpec, SensorSpec, SpecError, pioneer_specs
+
+if TYPE_CHECKING:
+    from expnet.planning import GoalLike, Plan
+
+
+@dataclass(frozen=True)
+class Experience:
+    """A read-only view of one experience node: e_i = <features, count n>."""
+
+    id: int
+    count: int
+    features: Mapping[str, bool | float]
+
+
+@dataclass(frozen=True)
+class Link:
+    """A read-only view of one link: l_i = <motor m, time t (frames), traversal count n>."""
+
+    id: int
+    source: int
+    target: int
+    motor: tuple[float, ...]
+    time: float
+    count: int
+
+
+class _Column:
+    """A growable array (amortised O(1) append) whose live part is ``self.view``."""
+
+    def __init__(self, shape: tuple[int, ...], dtype: Any) -> None:
+        self._data = np.zeros((16, *shape), dtype=dtype)
+        self.size = 0
+
+    @property
+    def view(self) -> NDArray[Any]:
+        return self._data[: self.size]
+
+    def append(self, row: Any) -> int:
+        if self.size == len(self._data):
+            grown = np.zeros((2 * len(self._data), *self._data.shape[1:]), dtype=self._data.dtype)
+            grown[: self.size] = self._data[: self.size]
+            self._data = grown
+        self._data[self.size] = row
+        self.size += 1
+        return self.size - 1
+
+
+class ExperienceNetwork:
+    """A graph of sensory experiences linked by the motor commands that led between them.
+
+    Args:
+        sensor: the experience elements (flags and continuous, see ``expnet.spec``).
+        motor: the link's motor elements.
+        params: thresholds and prior (Table 4). The variances live in the specs.
+
+    Experiences and links are stored in arrays; ``experiences`` and ``links`` give read-only views.
+    Ids are dense: experience ids are 0..N−1 in order of creation, and likewise for links.
+    """
+
+    def __init__(self, sensor: SensorSpec, motor: MotorSpec, params: Params | None = None) -> None:
+        self.sensor = sensor
+        self.motor = motor
+        self.params = params or Params()
+        self._variances = sensor.variances
+        self._motor_variances = motor.variances
+        gate = sensor.gate_index
+        self._gate = gate
+        nf, nc, nm = len(sensor.flags), len(sensor.continuous), len(motor.elements)
+        self._flags = _Column((nf,), np.bool_)
+        self._values = _Column((nc,), np.float64)
+        self._counts = _Column((), np.int64)
+        self._members: dict[tuple[bool, ...], _Column] = {}
+        self._active: dict[tuple[bool, ...], NDArray[np.intp]] = {}
+        self._src = _Column((), np.int64)
+        self._dst = _Column((), np.int64)
+        self._motor = _Column((nm,), np.float64)
+        self._time = _Column((), np.float64)
+        self._link_counts = _Column((), np.int64)
+        self._pairs: dict[tuple[int, int], list[int]] = {}
+        self._current: int | None = None
+        self._chained = False
+        self._frames = 0
+        self._motor_sum = np.zeros(nm)
+
+    @classmethod
+    def pioneer(cls, params: Params | None = None) -> ExperienceNetwork:
+        """An empty network with the paper's Pioneer specs (Tables 1, 2 and 4)."""
+        sensor, motor = pioneer_specs(params)
+        return cls(sensor, motor, params)
+
+    # --- size and views ---------------------------------------------------------------------------
+
+    @property
+    def n_experiences(self) -> int:
+        return self._counts.size
+
+    @property
+    def n_links(self) -> int:
+        return self._src.size
+
+    @property
+    def current(self) -> int | None:
+        """The id of the current experience, or ``None`` before the first observation."""
+        return self._current
+
+    def features(self, i: int) -> Mapping[str, bool | float]:
+        """The features of experience ``i`` (continuous elements whose gate is off are NaN)."""
+        self._check_experience(i)
+        out: dict[str, bool | float] = {}
+        for k, name in enumerate(self.sensor.flags):
+            out[name] = bool(self._flags.view[i, k])
+        for k, c in enumerate(self.sensor.continuous):
+            out[c.name] = float(self._values.view[i, k])
+        return MappingProxyType(out)
+
+    def experience(self, i: int) -> Experience:
+        self._check_experience(i)
+        return Experience(i, int(self._counts.view[i]), self.features(i))
+
+    def link(self, k: int) -> Link:
+        if not 0 <= k < self.n_links:
+            raise IndexError(f"no link {k}: the network has {self.n_links}")
+        return Link(
+            k,
+            int(self._src.view[k]),
+            int(self._dst.view[k]),
+            tuple(float(m) for m in self._motor.view[k]),
+            float(self._time.view[k]),
+            int(self._link_counts.view[k]),
+        )
+
+    @property
+    def experiences(self) -> Sequence[Experience]:
+        return [self.experience(i) for i in range(self.n_experiences)]
+
+    @property
+    def links(self) -> Sequence[Link]:
+        return [self.link(k) for k in range(self.n_links)]
+
+    def arrays(self) -> dict[str, NDArray[Any]]:
+        """Read-only views of the storage, for vectorised algorithms (planning, drawing, export).
+
+        Keys: ``flags`` (N, F) bool, ``values`` (N, C) float (NaN where gated off), ``counts`` (N,),
+        ``source``, ``target``, ``link_counts`` (L,) int, ``motor`` (L, M), ``time`` (L,) frames.
+        """
+        out = {
+            "flags": self._flags.view,
+            "values": self._values.view,
+            "counts": self._counts.view,
+            "source": self._src.view,
+            "target": self._dst.view,
+            "motor": self._motor.view,
+            "time": self._time.view,
+            "link_counts": self._link_counts.view,
+        }
+        for a in out.values():
+            a.flags.writeable = False
+        return out
+
+    def __repr__(self) -> str:
+        return f"ExperienceNetwork({self.n_experiences} experiences, {self.n_links} links)"
+
+    def __iter__(self) -> Iterator[Experience]:
+        return iter(self.experiences)
+
+    # --- growing the network ----------------------------------------------------------------------
+
+    def observe(self, sensation: Mapping[str, Any], motor: Sequence[float]) -> int:
+        """One frame: recognise or add the experience, consolidate it, form the link that led there.
+
+        Args:
+            sensation: one value per element of the sensor spec, e.g.
+                ``{"detected": True, "x": 120.0, "y": 80.0, "haptic": False}``.
+            motor: the motor measured over the frame that led to this sensation, e.g. ``(v, w)``.
+
+        Returns:
+            The id of the current experience.
+        """
+        flags, values = self.sensor.encode(sensation)
+        m = self.motor.encode(motor)
+        j = self._recognise(flags, values)
+        if j is None:
+            j = self._add_experience(flags, values, 1)
+        else:
+            self._consolidate(j, flags, values)
+        if self._chained and self._current is not None:
+            self._frames += 1
+            self._motor_sum += m
+            if j != self._current:
+                self._ground_link(self._current, j, self._motor_sum / self._frames, self._frames)
+                self._enter(j)
+        else:
+            self._enter(j)
+            self._chained = True
+        return j
+
+    def break_chain(self) -> None:
+        """Make the next observation form no link (the object was moved; the robot paused)."""
+        self._chained = False
+
+    def add_experience(self, features: Mapping[str, Any], count: int = 1) -> int:
+        """Add an experience directly (for building networks from other data); returns its id."""
+        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+            raise SpecError(f"an experience count must be an integer >= 1, got {count!r}")
+        flags, values = self.sensor.encode(features)
+        return self._add_experience(flags, values, int(count))
+
+    def add_link(self, source: int, target: int, motor: Sequence[float], time: float, count: int = 1) -> int:
+        """Add a link directly, without matching it against existing ones; returns its id."""
+        self._check_experience(source)
+        self._check_experience(target)
+        if source == target:
+            raise SpecError(f"a link cannot join experience {source} to itself")
+        if not (np.isfinite(time) and time > 0):
+            raise SpecError(f"a link time must be a positive number of frames, got {time!r}")
+        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+            raise SpecError(f"a link count must be an integer >= 1, got {count!r}")
+        return self._new_link(source, target, self.motor.encode(motor), float(time), int(count))
+
+    # --- the equations, applied -------------------------------------------------------------------
+
+    def _recognise(self, flags: tuple[bool, ...], values: NDArray[np.float64]) -> int | None:
+        """Eq. 1 over the experiences with the same flags; the best if its score reaches E_t."""
+        members = self._members.get(flags)
+        if members is None:
+            return None
+        ids = members.view
+        active = self._active[flags]
+        p = self.params
+        if active.size == 0:
+            best, d2 = 0, 0.0
+        else:
+            d = squared_distance(self._values.view[ids][:, active], values[active], self._variances[active])
+            best = int(np.argmin(d))
+            d2 = float(d[best])
+        score = p.experience_prior * np.exp(-d2)
+        if score < p.experience_threshold:
+            return None
+        return int(ids[best])
+
+    def _add_experience(self, flags: tuple[bool, ...], values: NDArray[np.float64], count: int) -> int:
+        i = self._counts.append(count)
+        self._flags.append(flags)
+        self._values.append(values)
+        if flags not in self._members:
+            self._members[flags] = _Column((), np.int64)
+            on = np.array([g < 0 or flags[g] for g in self._gate], dtype=bool)
+            self._active[flags] = np.flatnonzero(on)
+        self._members[flags].append(i)
+        return i
+
+    def _consolidate(self, j: int, flags: tuple[bool, ...], values: NDArray[np.float64]) -> None:
+        """Eq. 2: n ← n + 1; e_g ← e_g + (s_g − e_g)/n for the active continuous elements."""
+        counts = self._counts.view
+        counts[j] += 1
+        active = self._active[flags]
+        row = self._values.view[j]
+        row[active] += (values[active] - row[active]) / counts[j]
+
+    def _ground_link(self, i: int, j: int, motor: NDArray[np.float64], frames: int) -> int:
+        """Eq. 3–4: consolidate the most similar i→j link above L_t, else add a new one."""
+        existing = self._pairs.get((i, j))
+        if existing:
+            ks = np.asarray(existing)
+            sim = link_similarity(self._motor.view[ks], motor, self._motor_variances)
+            best = int(np.argmax(sim))
+            if sim[best] >= self.params.link_threshold:
+                k = int(ks[best])
+                n = self._link_counts.view
+                n[k] += 1
+                self._motor.view[k] += (motor - self._motor.view[k]) / n[k]
+                self._time.view[k] += (frames - self._time.view[k]) / n[k]
+                return k
+        return self._new_link(i, j, motor, float(frames), 1)
+
+    def _new_link(self, i: int, j: int, motor: NDArray[np.float64], time: float, count: int) -> int:
+        k = self._src.append(i)
+        self._dst.append(j)
+        self._motor.append(motor)
+        self._time.append(time)
+        self._link_counts.append(count)
+        self._pairs.setdefault((i, j), []).append(k)
+        return k
+
+    def _enter(self, j: int) -> None:
+        self._current = j
+        self._frames = 0
+        self._motor_sum[:] = 0.0
+
+    def _check_experience(self, i: int) -> None:
+        if isinstance(i, bool) or not isinstance(i, (int, np.integer)):
+            raise TypeError(f"an experience id must be an integer, got {i!r}")
+        if not 0 <= i < self.n_experiences:
+            raise IndexError(f"no experience {i}: the network has {self.n_experiences}")
+
+    # --- planning ---------------------------------------------------------------------------------
+
+    def plan(self, goal: GoalLike) -> Plan:
+        """Time to ``goal`` and P(goal) for every experience (Eq. 5–8); see ``expnet.planning``."""
+        from expnet.planning import plan
+
+        return plan(self, goal)

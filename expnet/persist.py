@@ -1,0 +1,237 @@
+"""Saving and loading networks (versioned JSON), atomic writes, and export to networkx / GraphML.
+
+The file format ``expnet/network-v1`` holds the parameters, the specs, every experience and every link.
+Loading validates everything and raises ``NetworkFileError`` naming the first fault; nothing in a file is
+ever executed (no pickle, no eval).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from expnet.errors import ExpnetError
+from expnet.network import ExperienceNetwork
+from expnet.params import Params, ParamsError
+from expnet.spec import SpecError, motor_spec_from_dict, sensor_spec_from_dict
+
+if TYPE_CHECKING:
+    import networkx
+
+SCHEMA = "expnet/network-v1"
+
+
+class NetworkFileError(ExpnetError, ValueError):
+    """A network file is missing, unreadable, truncated or invalid."""
+
+
+def write_atomic(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` so that a crash leaves either the old file or the new one, whole.
+
+    The text goes to a temporary file in the same folder, is flushed to disk, then renamed over the
+    target (``os.replace`` is atomic on POSIX and Windows).
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+def _json_number(x: float) -> float | None:
+    return None if math.isnan(x) else x
+
+
+def network_to_dict(net: ExperienceNetwork) -> dict[str, Any]:
+    """The network as plain JSON-able data (gated-off continuous values become ``null``)."""
+    a = net.arrays()
+    flags, cont = net.sensor.flags, [c.name for c in net.sensor.continuous]
+    experiences = []
+    for i in range(net.n_experiences):
+        features: dict[str, Any] = {f: bool(a["flags"][i, k]) for k, f in enumerate(flags)}
+        features.update({c: _json_number(float(a["values"][i, k])) for k, c in enumerate(cont)})
+        experiences.append({"id": i, "count": int(a["counts"][i]), "features": features})
+    links = [
+        {
+            "id": k,
+            "source": int(a["source"][k]),
+            "target": int(a["target"][k]),
+            "motor": [float(m) for m in a["motor"][k]],
+            "time": float(a["time"][k]),
+            "count": int(a["link_counts"][k]),
+        }
+        for k in range(net.n_links)
+    ]
+    return {
+        "schema": SCHEMA,
+        "params": net.params.to_dict(),
+        "sensor": net.sensor.to_dict(),
+        "motor": net.motor.to_dict(),
+        "experiences": experiences,
+        "links": links,
+    }
+
+
+def save(net: ExperienceNetwork, path: str | Path) -> None:
+    """Save ``net`` to ``path`` as ``expnet/network-v1`` JSON, atomically."""
+    write_atomic(path, json.dumps(network_to_dict(net), indent=1, allow_nan=False))
+
+
+def _get(obj: Any, key: str, where: str) -> Any:
+    if not isinstance(obj, dict):
+        raise NetworkFileError(f"{where}: expected an object, got {type(obj).__name__}")
+    if key not in obj:
+        raise NetworkFileError(f"{where}: missing field {key!r}")
+    return obj[key]
+
+
+def _integer(value: Any, where: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise NetworkFileError(f"{where}: must be an integer >= {minimum}, got {value!r}")
+    return value
+
+
+def _number(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise NetworkFileError(f"{where}: must be a finite number, got {value!r}")
+    return float(value)
+
+
+def _list(value: Any, where: str) -> list[Any]:
+    if not isinstance(value, list):
+        raise NetworkFileError(f"{where}: must be a list, got {type(value).__name__}")
+    return value
+
+
+def network_from_dict(data: Any, where: str = "network") -> ExperienceNetwork:
+    """Rebuild a network from ``network_to_dict`` output, validating every field."""
+    schema = _get(data, "schema", where)
+    if schema != SCHEMA:
+        raise NetworkFileError(f"{where}: unknown schema {schema!r}, expected {SCHEMA!r}")
+    try:
+        params = Params.from_dict(_get(data, "params", where), where=f"{where}: params")
+    except ParamsError as err:
+        raise NetworkFileError(str(err)) from None
+    try:
+        sensor = sensor_spec_from_dict(_get(data, "sensor", where))
+        motor = motor_spec_from_dict(_get(data, "motor", where))
+    except (KeyError, TypeError, ValueError, AttributeError) as err:
+        if isinstance(err, NetworkFileError):
+            raise
+        raise NetworkFileError(f"{where}: invalid sensor or motor spec ({err})") from None
+    net = ExperienceNetwork(sensor, motor, params)
+    for i, e in enumerate(_list(_get(data, "experiences", where), f"{where}: experiences")):
+        at = f"{where}: experiences[{i}]"
+        if _integer(_get(e, "id", at), f"{at}.id", 0) != i:
+            raise NetworkFileError(f"{at}.id: must be {i} (ids are dense and in order), got {e['id']}")
+        count = _integer(_get(e, "count", at), f"{at}.count", 1)
+        features = dict(_get(e, "features", at)) if isinstance(e.get("features"), dict) else None
+        if features is None:
+            raise NetworkFileError(f"{at}.features: must be an object")
+        extra = sorted(set(features) - set(sensor.names))
+        if extra:
+            raise NetworkFileError(f"{at}.features: unknown element {extra[0]!r}")
+        for f in sensor.flags:
+            if not isinstance(features.get(f), bool):
+                raise NetworkFileError(f"{at}.features.{f}: must be true or false, got {features.get(f)!r}")
+        for c in sensor.continuous:  # null means gated off, and only then
+            gate_on = c.gate is None or features.get(c.gate) is True
+            value = features.get(c.name, 0.0)
+            if value is None and gate_on:
+                raise NetworkFileError(f"{at}.features.{c.name}: null while {c.gate!r} is on")
+            if value is not None and not gate_on:
+                raise NetworkFileError(f"{at}.features.{c.name}: must be null while {c.gate!r} is off")
+            if value is None:
+                features[c.name] = math.nan
+        try:
+            net.add_experience(features, count)
+        except SpecError as err:
+            raise NetworkFileError(f"{at}.features: {err}") from None
+    for k, link in enumerate(_list(_get(data, "links", where), f"{where}: links")):
+        at = f"{where}: links[{k}]"
+        if _integer(_get(link, "id", at), f"{at}.id", 0) != k:
+            raise NetworkFileError(f"{at}.id: must be {k} (ids are dense and in order)")
+        src = _integer(_get(link, "source", at), f"{at}.source", 0)
+        dst = _integer(_get(link, "target", at), f"{at}.target", 0)
+        for name, v in (("source", src), ("target", dst)):
+            if v >= net.n_experiences:
+                raise NetworkFileError(f"{at}.{name}: no experience {v} (there are {net.n_experiences})")
+        m = _list(_get(link, "motor", at), f"{at}.motor")
+        if len(m) != len(motor.elements):
+            raise NetworkFileError(f"{at}.motor: must have {len(motor.elements)} numbers, got {len(m)}")
+        values = [_number(v, f"{at}.motor[{j}]") for j, v in enumerate(m)]
+        time = _number(_get(link, "time", at), f"{at}.time")
+        count = _integer(_get(link, "count", at), f"{at}.count", 1)
+        try:
+            net.add_link(src, dst, values, time, count)
+        except SpecError as err:
+            raise NetworkFileError(f"{at}: {err}") from None
+    return net
+
+
+def load(path: str | Path) -> ExperienceNetwork:
+    """Load a network saved by ``save``; raises ``NetworkFileError`` naming the first fault."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise NetworkFileError(f"{path}: no such network file") from None
+    except IsADirectoryError:
+        raise NetworkFileError(f"{path}: is a folder, not a network file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise NetworkFileError(f"{path}: cannot read network file ({err})") from None
+    try:
+        data = json.loads(text, parse_constant=_refuse_constant)
+    except json.JSONDecodeError as err:
+        hint = " (truncated?)" if err.pos >= len(text.rstrip()) else ""
+        raise NetworkFileError(f"{path}: not valid JSON{hint}: {err.msg} at line {err.lineno}") from None
+    except ValueError as err:
+        raise NetworkFileError(f"{path}: {err}") from None
+    return network_from_dict(data, where=str(path))
+
+
+def _refuse_constant(name: str) -> Any:
+    raise ValueError(f"non-finite number {name} is not allowed")
+
+
+def to_networkx(net: ExperienceNetwork) -> networkx.MultiDiGraph:
+    """The network as a ``networkx.MultiDiGraph`` (requires ``pip install 'expnet[graph]'``).
+
+    Nodes carry ``count`` and the features (gated-off values omitted); edges carry ``key`` = link id,
+    the motor elements by name, ``time`` and ``count``.
+    """
+    try:
+        import networkx as nx
+    except ImportError:
+        raise ExpnetError("to_networkx needs networkx: pip install 'expnet[graph]'") from None
+    g = nx.MultiDiGraph(schema=SCHEMA)
+    for e in net.experiences:
+        attrs = {k: v for k, v in e.features.items() if not (isinstance(v, float) and math.isnan(v))}
+        g.add_node(e.id, count=e.count, **attrs)
+    for link in net.links:
+        motor = dict(zip(net.motor.names, link.motor, strict=True))
+        g.add_edge(link.source, link.target, key=link.id, time=link.time, count=link.count, **motor)
+    return g
+
+
+def write_graphml(net: ExperienceNetwork, path: str | Path) -> None:
+    """Export the network to GraphML for other graph tools (Gephi, Cytoscape, yEd), atomically."""
+    import io
+
+    import networkx as nx
+
+    buf = io.BytesIO()
+    nx.write_graphml(to_networkx(net), buf)
+    write_atomic(path, buf.getvalue().decode("utf-8"))
