@@ -7,6 +7,7 @@ experience changes it forms or consolidates the link that led there (Eq. 3–4).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -16,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from expnet.params import Params
-from expnet.similarity import link_similarity, squared_distance
+from expnet.similarity import link_similarity
 from expnet.spec import MotorSpec, SensorSpec, SpecError, pioneer_specs
 
 if TYPE_CHECKING:
@@ -65,6 +66,20 @@ class _Column:
         return self.size - 1
 
 
+class _Group:
+    """The experiences sharing one combination of flags, with their compared (active) values.
+
+    Recognition only ever compares a sensation with the experiences of its own group (flags must be
+    equal), so each group keeps its active continuous values contiguous for one vectorised Eq. 1.
+    """
+
+    def __init__(self, active: NDArray[np.intp], variances: NDArray[np.float64]) -> None:
+        self.active = active
+        self.weights = 1.0 / variances[active]  # Eq. 1's ν_g = 1/σ²_g
+        self.ids = _Column((), np.int64)
+        self.centres = _Column((active.size,), np.float64)
+
+
 class ExperienceNetwork:
     """A graph of sensory experiences linked by the motor commands that led between them.
 
@@ -89,8 +104,13 @@ class ExperienceNetwork:
         self._flags = _Column((nf,), np.bool_)
         self._values = _Column((nc,), np.float64)
         self._counts = _Column((), np.int64)
-        self._members: dict[tuple[bool, ...], _Column] = {}
-        self._active: dict[tuple[bool, ...], NDArray[np.intp]] = {}
+        self._groups: dict[tuple[bool, ...], _Group] = {}
+        self._slot = _Column((), np.int64)  # each experience's row in its group
+        p = self.params
+        # Eq. 1 recognises j when prior · exp(−d²) ≥ E_t, i.e. when d² ≤ ln(prior / E_t).
+        self._max_d2 = (
+            math.log(p.experience_prior / p.experience_threshold) if p.experience_threshold > 0 else math.inf
+        )
         self._src = _Column((), np.int64)
         self._dst = _Column((), np.int64)
         self._motor = _Column((nm,), np.float64)
@@ -240,55 +260,56 @@ class ExperienceNetwork:
     # --- the equations, applied -------------------------------------------------------------------
 
     def _recognise(self, flags: tuple[bool, ...], values: NDArray[np.float64]) -> int | None:
-        """Eq. 1 over the experiences with the same flags; the best if its score reaches E_t."""
-        members = self._members.get(flags)
-        if members is None:
+        """Eq. 1 over the experiences with the same flags; the best if its score reaches E_t.
+
+        The prior is the same for every candidate, so the best score is the least d² = Σ_g ν_g (s_g − e_g)²
+        and it reaches E_t exactly when d² ≤ ln(prior / E_t).
+        """
+        group = self._groups.get(flags)
+        if group is None:
             return None
-        ids = members.view
-        active = self._active[flags]
-        p = self.params
-        if active.size == 0:
-            best, d2 = 0, 0.0
-        else:
-            d = squared_distance(self._values.view[ids][:, active], values[active], self._variances[active])
-            best = int(np.argmin(d))
-            d2 = float(d[best])
-        score = p.experience_prior * np.exp(-d2)
-        if score < p.experience_threshold:
+        if group.active.size == 0:
+            return int(group.ids.view[0])  # no continuous element to compare: score = prior
+        diff = group.centres.view - values[group.active]
+        d2 = (diff * diff) @ group.weights
+        best = int(d2.argmin())
+        if d2[best] > self._max_d2:
             return None
-        return int(ids[best])
+        return int(group.ids.view[best])
 
     def _add_experience(self, flags: tuple[bool, ...], values: NDArray[np.float64], count: int) -> int:
+        group = self._groups.get(flags)
+        if group is None:
+            on = np.array([g < 0 or flags[g] for g in self._gate], dtype=bool)
+            group = self._groups[flags] = _Group(np.flatnonzero(on), self._variances)
         i = self._counts.append(count)
         self._flags.append(flags)
         self._values.append(values)
-        if flags not in self._members:
-            self._members[flags] = _Column((), np.int64)
-            on = np.array([g < 0 or flags[g] for g in self._gate], dtype=bool)
-            self._active[flags] = np.flatnonzero(on)
-        self._members[flags].append(i)
+        self._slot.append(group.ids.append(i))
+        group.centres.append(values[group.active])
         return i
 
     def _consolidate(self, j: int, flags: tuple[bool, ...], values: NDArray[np.float64]) -> None:
         """Eq. 2: n ← n + 1; e_g ← e_g + (s_g − e_g)/n for the active continuous elements."""
         counts = self._counts.view
         counts[j] += 1
-        active = self._active[flags]
-        row = self._values.view[j]
-        row[active] += (values[active] - row[active]) / counts[j]
+        group = self._groups[flags]
+        centre = group.centres.view[self._slot.view[j]]
+        centre += (values[group.active] - centre) / counts[j]
+        self._values.view[j, group.active] = centre
 
     def _ground_link(self, i: int, j: int, motor: NDArray[np.float64], frames: int) -> int:
         """Eq. 3–4: consolidate the most similar i→j link above L_t, else add a new one."""
         existing = self._pairs.get((i, j))
         if existing:
-            ks = np.asarray(existing)
-            sim = link_similarity(self._motor.view[ks], motor, self._motor_variances)
-            best = int(np.argmax(sim))
+            motors = self._motor.view
+            sim = link_similarity(motors[existing], motor, self._motor_variances)
+            best = int(sim.argmax())
             if sim[best] >= self.params.link_threshold:
-                k = int(ks[best])
+                k = existing[best]
                 n = self._link_counts.view
                 n[k] += 1
-                self._motor.view[k] += (motor - self._motor.view[k]) / n[k]
+                motors[k] += (motor - motors[k]) / n[k]
                 self._time.view[k] += (frames - self._time.view[k]) / n[k]
                 return k
         return self._new_link(i, j, motor, float(frames), 1)

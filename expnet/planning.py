@@ -280,7 +280,7 @@ class _Outcomes:
         return out
 
 
-DENSE_LIMIT = 2000
+DENSE_LIMIT = 100
 """Networks with at most this many plannable experiences are solved exactly by policy iteration."""
 
 

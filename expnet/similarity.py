@@ -14,8 +14,8 @@ from numpy.typing import ArrayLike, NDArray
 
 def squared_distance(a: ArrayLike, b: ArrayLike, variances: ArrayLike) -> NDArray[np.float64]:
     """Σ_g (a_g − b_g)² / σ²_g over the last axis, broadcasting a against b."""
-    diff = np.asarray(a, dtype=np.float64) - np.asarray(b, dtype=np.float64)
-    return np.asarray((diff * diff) @ (1.0 / np.asarray(variances, dtype=np.float64)))
+    diff = np.subtract(a, b, dtype=np.float64)
+    return np.asarray((diff * diff) @ np.divide(1.0, variances))
 
 
 def link_similarity(a: ArrayLike, b: ArrayLike, variances: ArrayLike) -> NDArray[np.float64]:

@@ -60,6 +60,8 @@ class SensorSpec:
         for c in self.continuous:
             if c.gate is not None and c.gate not in self.flags:
                 raise SpecError(f"element {c.name!r} is gated by {c.gate!r}, which is not a flag")
+        gates = tuple(-1 if c.gate is None else self.flags.index(c.gate) for c in self.continuous)
+        object.__setattr__(self, "_gates", gates)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -72,10 +74,7 @@ class SensorSpec:
     @property
     def gate_index(self) -> NDArray[np.intp]:
         """For each continuous element, the index of its gating flag, or −1 when ungated."""
-        return np.array(
-            [-1 if c.gate is None else self.flags.index(c.gate) for c in self.continuous],
-            dtype=np.intp,
-        )
+        return np.array(self._gates, dtype=np.intp)
 
     def encode(self, sensation: Mapping[str, Any]) -> tuple[tuple[bool, ...], NDArray[np.float64]]:
         """Split a sensation mapping into its flags and its continuous values.
@@ -90,22 +89,21 @@ class SensorSpec:
             raw_values = [sensation[c.name] for c in self.continuous]
         except KeyError as err:
             raise SpecError(f"sensation lacks element {err.args[0]!r}") from None
-        flags = []
-        for name, value in zip(self.flags, raw_flags, strict=True):
-            if not isinstance(value, (bool, np.bool_)):
+        flags = tuple(value is True or value is np.True_ for value in raw_flags)
+        for name, value, flag in zip(self.flags, raw_flags, flags, strict=True):
+            if not flag and value is not False and value is not np.False_:
                 raise SpecError(f"sensation element {name!r} must be a bool, got {value!r}")
-            flags.append(bool(value))
-        values = np.empty(len(self.continuous), dtype=np.float64)
-        for k, (c, value) in enumerate(zip(self.continuous, raw_values, strict=True)):
-            if c.gate is not None and not flags[self.flags.index(c.gate)]:
-                values[k] = math.nan
+        values = []
+        for c, gate, value in zip(self.continuous, self._gates, raw_values, strict=True):
+            if gate >= 0 and not flags[gate]:
+                values.append(math.nan)
                 continue
             if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
                 raise SpecError(f"sensation element {c.name!r} must be a number, got {value!r}")
             if not math.isfinite(value):
                 raise SpecError(f"sensation element {c.name!r} must be finite, got {value!r}")
-            values[k] = value
-        return tuple(flags), values
+            values.append(value)
+        return flags, np.array(values, dtype=np.float64)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -142,7 +140,7 @@ class MotorSpec:
             raise SpecError(f"motor must be {len(self.elements)} numbers, got {motor!r}") from None
         if values.shape != (len(self.elements),):
             raise SpecError(f"motor must be {len(self.elements)} numbers {list(self.names)}, got {motor!r}")
-        if not np.all(np.isfinite(values)):
+        if not np.isfinite(values).all():
             raise SpecError(f"motor values must be finite, got {motor!r}")
         return values
 

@@ -1,0 +1,82 @@
+"""Per-frame ``observe`` and ``plan`` on networks of 50, 1,000 and 100,000 experiences.
+
+Run: python bench/bench_core.py [--sizes 50 1000 100000]
+
+Networks are laid out like the Pioneer's: detected experiences on a grid in image space (one
+recognition radius apart), each with about four outgoing links (Table 3's actions) to neighbours, and a
+row of haptic goal experiences at the bottom centre. ``observe`` is timed on a frame recognised as an
+existing experience and on one that moves to a neighbour (grounding a link).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+
+from expnet import ExperienceNetwork, Params, goal, recognition_radius
+
+
+def grid_network(n: int, rng: np.random.Generator) -> ExperienceNetwork:
+    p = Params()
+    net = ExperienceNetwork.pioneer(p)
+    step = recognition_radius(p.position_variance, p.experience_prior, p.experience_threshold) * 1.5
+    side = math.ceil(math.sqrt(n))
+    for i in range(n):
+        r, c = divmod(i, side)
+        net.add_experience({"detected": True, "x": c * step, "y": r * step, "haptic": r == 0 and c < 2})
+    actions = p.actions
+    for i in range(n):
+        r, c = divmod(i, side)
+        for (dr, dc), a in zip(((-1, 0), (1, 0), (0, -1), (0, 1)), actions, strict=True):
+            j = (r + dr) * side + (c + dc)
+            if r + dr >= 0 and 0 <= c + dc < side and j < n:
+                motor = (a[0] + rng.normal(0, 5), a[1] + rng.normal(0, 0.2))
+                net.add_link(i, j, motor, float(rng.integers(3, 20)), int(rng.integers(1, 6)))
+            if rng.random() < 0.2 and j < n and j >= 0 and j != i:  # a noisy second outcome
+                net.add_link(i, max(0, min(n - 1, j + 1)) if j + 1 != i else j, a, 10.0, 1)
+    return net
+
+
+def per_call(fn, min_time: float = 0.5) -> float:
+    fn()
+    calls, start = 0, time.perf_counter()
+    while (elapsed := time.perf_counter() - start) < min_time:
+        fn()
+        calls += 1
+    return elapsed / calls
+
+
+def measure(n: int, rng: np.random.Generator) -> tuple[int, int, float, float, float, int]:
+    """(experiences, links, observe-same µs, observe-move µs, plan ms, plan steps) for one size."""
+    net = grid_network(n, rng)
+    target = goal(haptic=True)
+    f, g = net.features(n // 2), net.features(n // 2 + 1)
+    here = {"detected": True, "x": f["x"] + 1.0, "y": f["y"], "haptic": False}
+    there = {"detected": True, "x": g["x"], "y": g["y"], "haptic": False}
+    same = per_call(lambda: net.observe(here, (0.0, 5.0)))
+    # alternate between two neighbours: every frame changes experience and grounds a link
+    moving = per_call(lambda: net.observe(there if net.current == n // 2 else here, (0.0, 5.0)))
+    t0 = time.perf_counter()
+    plan = net.plan(target)
+    first = time.perf_counter() - t0
+    planning = per_call(lambda: net.plan(target), min_time=1.0) if first < 2.0 else first
+    return n, net.n_links, same * 1e6, moving * 1e6, planning * 1e3, plan.sweeps
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", type=int, nargs="+", default=[50, 1000, 100_000])
+    args = ap.parse_args()
+    rng = np.random.default_rng(0)
+    head = ("experiences", "links", "observe same µs", "observe move µs", "plan ms", "plan steps")
+    print(" ".join(f"{h:>15}" for h in head))
+    for n in args.sizes:
+        row = measure(n, rng)
+        print(" ".join(f"{v:>15.1f}" if isinstance(v, float) else f"{v:>15}" for v in row), flush=True)
+
+
+if __name__ == "__main__":
+    main()

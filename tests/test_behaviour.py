@@ -1,0 +1,100 @@
+import math
+
+import numpy as np
+import pytest
+
+from expnet import Behaviour, ExperienceNetwork, Mode, Params, exploration_weights, goal
+
+HAPTIC = goal(haptic=True)
+
+
+def half_chance_network():
+    # From 0, links 100 → goal 1 and 110 → dead 2: P(goal | 0) = 1 / (1 + e^(−100/750)) = 0.53329
+    net = ExperienceNetwork.pioneer()
+    for i in range(3):
+        net.add_experience({"detected": True, "x": 50.0 * i, "y": 0.0, "haptic": i == 1})
+    net.add_link(0, 1, (100.0, 0.0), 1, 1)
+    net.add_link(0, 2, (110.0, 0.0), 1, 1)
+    return net
+
+
+def test_follow_frequency_is_p_goal():
+    net = half_chance_network()
+    p = 1 / (1 + math.exp(-100 / 750))
+    b = Behaviour(net, HAPTIC, np.random.default_rng(3))
+    follows = 0
+    n = 4000
+    for _ in range(n):
+        follows += b.step(0).mode is Mode.FOLLOW
+        b.step(2)  # a change of experience makes the next step at 0 decide again
+    # binomial σ = sqrt(p(1 − p)/n) = 0.0079; allow 4σ
+    assert abs(follows / n - p) < 0.032
+
+
+def test_following_performs_a_star():
+    net = half_chance_network()
+    b = Behaviour(net, HAPTIC, np.random.default_rng(0))
+    decisions = [b.step(0) for _ in range(1)] + [b.step(2) for _ in range(1)]
+    for _ in range(50):
+        d = b.step(0)
+        b.step(2)
+        if d.mode is Mode.FOLLOW:
+            assert d.motor == (100.0, 0.0) and d.link == 0
+            break
+    else:
+        pytest.fail("never followed")
+    assert decisions[1].mode is Mode.EXPLORE  # a dead end has P = 0: always explore
+
+
+def test_exploration_weights_prefer_less_performed_actions():
+    # 1/(1 + c) for c = 0, 1, 3, 0 → 1, 1/2, 1/4, 1 over a total of 2.75
+    np.testing.assert_allclose(
+        exploration_weights([0, 1, 3, 0]), [1 / 2.75, 0.5 / 2.75, 0.25 / 2.75, 1 / 2.75]
+    )
+
+
+def test_least_performed_exploration_rarely_repeats_the_first_action():
+    # After one start of action a, weights are 1/2 for a and 1 for the other three:
+    # P(repeat) = 0.5 / 3.5 = 1/7 (uniform would repeat 1/4 of the time).
+    b = Behaviour(ExperienceNetwork.pioneer(), None, np.random.default_rng(1))
+    n, repeats = 4000, 0
+    for e in range(n):
+        first = b.step(2 * e).motor
+        b.step(-1)
+        repeats += b.step(2 * e).motor == first
+        b.step(-1)
+    assert abs(repeats / n - 1 / 7) < 0.025  # σ = 0.0055
+
+
+def test_uniform_exploration_is_the_random_control():
+    b = Behaviour(ExperienceNetwork.pioneer(), HAPTIC, np.random.default_rng(1), exploration="uniform")
+    motors = set()
+    for _ in range(100):
+        motors.add(b.step(0).motor)
+        b.step(1)
+    assert motors == set(Params().actions)
+
+
+def test_timeout_redecides_after_50_frames_in_the_same_experience():
+    b = Behaviour(ExperienceNetwork.pioneer(), None, np.random.default_rng(0))
+    for _ in range(150):  # frames 1–50, 51–100, 101–150: three decisions
+        b.step(7)
+    assert sum(b.started.values()) == 3
+    b.step(7)
+    assert sum(b.started.values()) == 4
+
+
+def test_reset_forces_a_new_decision():
+    b = Behaviour(ExperienceNetwork.pioneer(), None, np.random.default_rng(0))
+    b.step(7)
+    b.reset()
+    b.step(7)
+    assert sum(b.started.values()) == 2
+
+
+def test_same_seed_same_decisions():
+    def run(seed):
+        b = Behaviour(half_chance_network(), HAPTIC, np.random.default_rng(seed))
+        return [(b.step(i % 3).motor) for i in range(60)]
+
+    assert run(5) == run(5)

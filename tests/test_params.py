@@ -1,0 +1,58 @@
+import pytest
+
+from expnet import Params, ParamsError
+
+
+def test_defaults_are_table_4_and_our_speeds():
+    p = Params()
+    assert (p.position_variance, p.v_variance, p.w_variance) == (2000.0, 750.0, 1.5)
+    assert (p.experience_prior, p.experience_threshold, p.link_threshold) == (0.9, 0.5, 0.5)
+    assert p.timeout_frames == 50
+    assert p.actions == ((100.0, 0.0), (-100.0, 0.0), (0.0, 5.0), (0.0, -5.0))
+    assert p.failure_time == 600.0
+
+
+def test_params_are_frozen():
+    with pytest.raises(AttributeError):
+        Params().failure_time = 1.0  # type: ignore[misc]
+
+
+def test_to_dict_round_trips():
+    p = Params(forward_speed=80.0, failure_time=300)
+    assert Params.from_dict(p.to_dict()) == p
+
+
+def test_from_toml(tmp_path):
+    f = tmp_path / "p.toml"
+    f.write_text("forward_speed = 50\nturn_speed = 4.5\n")
+    p = Params.from_toml(f)
+    assert p.forward_speed == 50.0 and p.turn_speed == 4.5 and p.v_variance == 750.0
+    g = tmp_path / "q.toml"
+    g.write_text("[params]\nfailure_time = 100\n")
+    assert Params.from_toml(g).failure_time == 100.0
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        ("bogus = 1\n", "unknown parameter 'bogus'"),
+        ("forward_speed = 'fast'\n", "'forward_speed' must be a number"),
+        ("forward_speed = -1\n", "'forward_speed' must be > 0"),
+        ("experience_prior = 1.5\n", "'experience_prior' must lie in [0, 1]"),
+        ("min_feature_size = 2.5\n", "'min_feature_size' must be an integer"),
+        ("forward_speed = nan\n", "'forward_speed' must be finite"),
+        ("forward_speed = \n", "not valid TOML"),
+        ("failure_time = true\n", "'failure_time' must be a number"),
+    ],
+)
+def test_bad_toml_gives_one_clear_error(tmp_path, text, fragment):
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    with pytest.raises(ParamsError) as err:
+        Params.from_toml(f)
+    assert fragment in str(err.value) and str(f) in str(err.value)
+
+
+def test_missing_toml(tmp_path):
+    with pytest.raises(ParamsError, match="no such parameter file"):
+        Params.from_toml(tmp_path / "none.toml")
