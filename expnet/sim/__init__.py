@@ -1,0 +1,21 @@
+"""The simulated Pioneer 3-DX on MuJoCo: world, camera, sensors, experimenter and a Gymnasium env.
+
+Importing this package registers the Gymnasium environment ``expnet/Pioneer-v0``. On a machine with
+no display, MuJoCo's optional OpenGL renderer is pointed at headless EGL unless ``MUJOCO_GL`` says
+otherwise (it must be chosen before MuJoCo is first imported).
+"""
+
+from __future__ import annotations
+
+import os
+
+if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+    os.environ["MUJOCO_GL"] = "egl"
+
+try:
+    import cv2  # noqa: F401
+    import mujoco  # noqa: F401
+except ImportError as err:  # pragma: no cover - depends on the installation
+    from expnet.errors import ExpnetError
+
+    raise ExpnetError(f"expnet.sim needs MuJoCo and OpenCV ({err}): pip install 'expnet[sim]'") from None

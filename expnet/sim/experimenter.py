@@ -1,0 +1,70 @@
+"""The experimenter of §3.3.1: puts the object back at a random place in the robot's view."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from expnet.errors import ExpnetError
+from expnet.perception import Blob, BlobDetector
+from expnet.sim.pioneer import SimPioneer
+from expnet.sim.camera import WIDTH
+
+GRIPPER_REACH = 0.42  # m ahead of the axle: the paddles' tips (pioneer.xml)
+GRIPPER_HALF_WIDTH = 0.115  # m: the paddles' outer faces
+
+
+class Experimenter:
+    """Places the object at a random floor point in view: blob ≥ ``min_area`` px and clear of the
+    left and right image edges, not in the gripper, not touching the robot. The robot pauses first.
+
+    Args:
+        robot: the simulated Pioneer.
+        rng: draws the placements.
+        detector: judges "in view" exactly as the robot's perception will.
+        distance: range of distances ahead of the axle, metres.
+        max_tries: placements tried before giving up with an error.
+    """
+
+    def __init__(
+        self,
+        robot: SimPioneer,
+        rng: np.random.Generator,
+        detector: BlobDetector | None = None,
+        *,
+        distance: tuple[float, float] = (0.4, 1.6),
+        max_tries: int = 1000,
+    ) -> None:
+        self.robot = robot
+        self.rng = rng
+        self.detector = detector or BlobDetector()
+        self.distance = distance
+        self.max_tries = max_tries
+        self._half_fov = math.atan(WIDTH / 2 / robot.camera.pinhole.f)
+
+    def acceptable(self, blob: Blob) -> bool:
+        """In view: detected, large enough, and not cut by the image's left or right edge."""
+        if not blob.detected:
+            return False
+        left, _, width, _ = blob.bbox
+        return left > 0 and left + width < WIDTH
+
+    def place(self) -> Blob:
+        """Pause the robot and place the object; returns the blob the robot will see."""
+        self.robot.pause()
+        world = self.robot.world
+        radius = float(world.model.geom_size[world.marker_geom, 0])
+        for _ in range(self.max_tries):
+            forward = float(self.rng.uniform(*self.distance))
+            spread = forward * math.tan(self._half_fov)
+            left = float(self.rng.uniform(-spread, spread))
+            if forward < GRIPPER_REACH + radius and abs(left) < GRIPPER_HALF_WIDTH + radius:
+                continue  # in or against the gripper
+            world.place_marker_relative(forward, left)
+            if world.marker_contacts_robot() or self.robot.break_beam.read():
+                continue
+            blob = self.detector.detect(self.robot.camera.render(self.rng))
+            if self.acceptable(blob):
+                return blob
+        raise ExpnetError(f"the experimenter found no place in view after {self.max_tries} tries")

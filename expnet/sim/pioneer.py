@@ -1,0 +1,65 @@
+"""``SimPioneer``: the simulated Pioneer 3-DX behind the ``Robot`` protocol."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from expnet.robot import Frame
+from expnet.sim.camera import make_renderer
+from expnet.sim.sensors import BreakBeam, Encoders, Laser
+from expnet.sim.world import World
+
+
+class SimPioneer:
+    """A Pioneer 3-DX in a MuJoCo scene: webcam, break-beam, laser and encoders, driven at 10 Hz.
+
+    Args:
+        scene: ``"open_floor"`` (studies 1–2) or ``"arena"`` (study 3).
+        rng: the source of all sensor noise (camera, laser, encoders).
+        renderer: ``"projection"`` (default, fast) or ``"mujoco"`` (OpenGL).
+        laser_step_deg: the laser's angular step; 0.36° is the URG-04LX's own, larger values down-sample.
+        camera_noise: per-pixel noise σ in 8-bit levels.
+    """
+
+    def __init__(
+        self,
+        scene: str = "open_floor",
+        rng: np.random.Generator | None = None,
+        *,
+        renderer: str = "projection",
+        laser_step_deg: float = 0.36,
+        camera_noise: float = 4.0,
+    ) -> None:
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.world = World(scene)
+        options = {"noise": camera_noise} if renderer == "projection" else {}
+        self.camera = make_renderer(self.world, renderer, **options)
+        self.break_beam = BreakBeam(self.world)
+        self.laser = Laser(self.world, step_deg=laser_step_deg)
+        self.encoders = Encoders(self.world)
+        self._odometry = (0.0, 0.0)
+
+    def reset(
+        self, robot: tuple[float, float, float] = (0.0, 0.0, 0.0), marker: tuple[float, float] = (0.8, 0.0)
+    ) -> None:
+        """Put the robot at (x, y, yaw) and the marker at (x, y), both at rest."""
+        self.world.reset(robot, marker)
+        self._odometry = (0.0, 0.0)
+
+    def sense(self) -> Frame:
+        return Frame(
+            image=self.camera.render(self.rng),
+            break_beam=self.break_beam.read(),
+            scan=self.laser.read(self.rng),
+            odometry=self._odometry,
+            time=self.world.time,
+        )
+
+    def act(self, v: float, w: float) -> None:
+        self.world.command(v, w)
+        self.world.step()
+        self._odometry = self.encoders.read(self.rng)
+
+    def pause(self) -> None:
+        self.world.stop()
+        self._odometry = (0.0, 0.0)

@@ -1,0 +1,146 @@
+"""MuJoCo physics of one scene: wheel commands in, poses and wheel motion out.
+
+The world only reads and steps the simulation (the dm_control "Physics" role); sensors, the
+experimenter and the studies are built on top of it.
+"""
+
+from __future__ import annotations
+
+import math
+from importlib import resources
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from expnet.errors import ExpnetError
+
+SCENES = ("open_floor", "arena")
+WHEEL_RADIUS = 0.095  # m, pioneer.xml
+TRACK = 0.316  # m, distance between the wheels' contact points
+AXLE_HEIGHT = 0.095  # m
+MARKER_HALF_HEIGHT = 0.15  # m, marker.xml
+
+GROUP_ROBOT, GROUP_WALLS, GROUP_OBJECT = 0, 1, 2
+
+
+def scene_path(scene: str) -> Path:
+    """The MJCF file of a named scene shipped with expnet."""
+    if scene not in SCENES:
+        raise ExpnetError(f"unknown scene {scene!r}; expected one of {', '.join(SCENES)}")
+    return Path(str(resources.files("expnet.sim") / "assets" / f"{scene}.xml"))
+
+
+class World:
+    """One MuJoCo scene stepped at the control rate with physics substeps.
+
+    Args:
+        scene: ``"open_floor"`` (studies 1–2) or ``"arena"`` (study 3).
+        control_hz: the robot's frame rate; each ``step`` advances 1/control_hz seconds.
+    """
+
+    def __init__(self, scene: str = "open_floor", control_hz: float = 10.0) -> None:
+        self.scene = scene
+        self.model = mujoco.MjModel.from_xml_path(str(scene_path(scene)))
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.substeps = max(1, round(1.0 / (control_hz * m.opt.timestep)))
+        self.dt = self.substeps * m.opt.timestep
+        self.robot_body = m.body("pioneer").id
+        self.marker_body = m.body("marker").id
+        self.marker_geom = m.geom("marker").id
+        self._robot_qpos = m.jnt_qposadr[m.joint("pioneer_root").id]
+        self._robot_qvel = m.jnt_dofadr[m.joint("pioneer_root").id]
+        self._marker_qpos = m.jnt_qposadr[m.joint("marker_root").id]
+        self._marker_qvel = m.jnt_dofadr[m.joint("marker_root").id]
+        self._wheel_qpos = np.array([m.jnt_qposadr[m.joint(n).id] for n in ("left_wheel", "right_wheel")])
+        self._wheel_act = np.array([m.actuator(n).id for n in ("left_wheel", "right_wheel")])
+        self._robot_geoms = np.flatnonzero(np.isin(m.geom_bodyid, self._robot_bodies()))
+        self.wheel_travel = np.zeros(2)  # wheel angle change over the last step, rad
+        self.reset()
+
+    def _robot_bodies(self) -> NDArray[np.int64]:
+        m = self.model
+        return np.array([b for b in range(m.nbody) if m.body_rootid[b] == self.robot_body])
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def reset(
+        self, robot: tuple[float, float, float] = (0.0, 0.0, 0.0), marker: tuple[float, float] = (0.8, 0.0)
+    ) -> None:
+        """Put the robot at (x, y, yaw rad) standing still, and the marker upright at (x, y)."""
+        mujoco.mj_resetData(self.model, self.data)
+        x, y, yaw = robot
+        q = self.data.qpos
+        q[self._robot_qpos : self._robot_qpos + 3] = (x, y, AXLE_HEIGHT)
+        q[self._robot_qpos + 3 : self._robot_qpos + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+        self.set_marker(*marker)
+
+    def set_marker(self, x: float, y: float) -> None:
+        """Place the marker upright and at rest at (x, y) on the floor (the experimenter's hand)."""
+        q = self.data.qpos
+        q[self._marker_qpos : self._marker_qpos + 7] = (x, y, MARKER_HALF_HEIGHT, 1.0, 0.0, 0.0, 0.0)
+        self.data.qvel[self._marker_qvel : self._marker_qvel + 6] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+
+    def command(self, v: float, w: float) -> None:
+        """Set the wheel speed servos for a body velocity of v mm/s forward and w deg/s to the left."""
+        v_m, w_rad = v / 1000.0, math.radians(w)
+        left = (v_m - w_rad * TRACK / 2.0) / WHEEL_RADIUS
+        right = (v_m + w_rad * TRACK / 2.0) / WHEEL_RADIUS
+        self.data.ctrl[self._wheel_act] = (left, right)
+
+    def step(self) -> None:
+        """Advance one control period (``substeps`` physics steps); record the wheels' travel."""
+        before = self.data.qpos[self._wheel_qpos].copy()
+        mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+        mujoco.mj_forward(self.model, self.data)  # poses and contacts of the state now, for the sensors
+        self.wheel_travel = self.data.qpos[self._wheel_qpos] - before
+
+    def stop(self, max_seconds: float = 2.0) -> None:
+        """Command zero speed and step until the robot stands still (a pause)."""
+        self.command(0.0, 0.0)
+        for _ in range(max(1, round(max_seconds / self.dt))):
+            self.step()
+            if np.abs(self.data.qvel[self._robot_qvel : self._robot_qvel + 6]).max() < 1e-3:
+                break
+        self.wheel_travel[:] = 0.0
+
+    def robot_pose(self) -> tuple[float, float, float]:
+        """(x, y, yaw) of the robot in the world, metres and radians."""
+        x, y = self.data.qpos[self._robot_qpos : self._robot_qpos + 2]
+        x_axis = self.data.xmat[self.robot_body].reshape(3, 3)[:, 0]
+        return float(x), float(y), float(math.atan2(x_axis[1], x_axis[0]))
+
+    def marker_position(self) -> NDArray[np.float64]:
+        """The marker's centre in the world (x, y, z), metres."""
+        return self.data.xpos[self.marker_body].copy()
+
+    def marker_in_robot_frame(self) -> NDArray[np.float64]:
+        """The marker's floor position (x forward, y left) relative to the wheel axle, metres."""
+        x, y, yaw = self.robot_pose()
+        dx, dy = self.marker_position()[:2] - (x, y)
+        c, s = math.cos(yaw), math.sin(yaw)
+        return np.array([c * dx + s * dy, -s * dx + c * dy])
+
+    def place_marker_relative(self, forward: float, left: float) -> None:
+        """Place the marker at (forward, left) metres in the robot's frame."""
+        x, y, yaw = self.robot_pose()
+        c, s = math.cos(yaw), math.sin(yaw)
+        self.set_marker(x + c * forward - s * left, y + s * forward + c * left)
+
+    def marker_contacts_robot(self) -> bool:
+        """True when the marker touches any of the robot's geoms (contacts of the last step)."""
+        d = self.data
+        for i in range(d.ncon):
+            g1, g2 = d.contact.geom1[i], d.contact.geom2[i]
+            if self.marker_geom in (g1, g2) and (g1 in self._robot_geoms or g2 in self._robot_geoms):
+                return True
+        return False
+
+    def marker_upright(self) -> bool:
+        """True unless the marker has tipped over (its axis more than 30° from vertical)."""
+        return bool(self.data.xmat[self.marker_body][8] > math.cos(math.radians(30)))
