@@ -19,3 +19,22 @@ except ImportError as err:  # pragma: no cover - depends on the installation
     from expnet.errors import ExpnetError
 
     raise ExpnetError(f"expnet.sim needs MuJoCo and OpenCV ({err}): pip install 'expnet[sim]'") from None
+
+from expnet.sim.pioneer import SimPioneer
+from expnet.sim.world import World
+
+__all__ = ["SimPioneer", "World"]
+
+
+def _register() -> None:
+    try:
+        import gymnasium
+    except ImportError:  # pragma: no cover - gymnasium is part of the 'sim' extra
+        return
+    if "expnet/Pioneer-v0" not in gymnasium.registry:
+        gymnasium.register(
+            id="expnet/Pioneer-v0", entry_point="expnet.sim.env:PioneerEnv", max_episode_steps=3000
+        )
+
+
+_register()

@@ -47,7 +47,7 @@ class Pinhole:
         """
         z = points_cam[..., 2:3]
         uv = self.f * points_cam[..., :2] / z
-        return uv + (self.width / 2.0 - 0.5, self.height / 2.0 - 0.5)
+        return uv + np.array([self.width / 2.0 - 0.5, self.height / 2.0 - 0.5])
 
 
 def camera_frame(data: mujoco.MjData, cam_id: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

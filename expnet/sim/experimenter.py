@@ -8,8 +8,8 @@ import numpy as np
 
 from expnet.errors import ExpnetError
 from expnet.perception import Blob, BlobDetector
-from expnet.sim.pioneer import SimPioneer
 from expnet.sim.camera import WIDTH
+from expnet.sim.pioneer import SimPioneer
 
 GRIPPER_REACH = 0.42  # m ahead of the axle: the paddles' tips (pioneer.xml)
 GRIPPER_HALF_WIDTH = 0.115  # m: the paddles' outer faces

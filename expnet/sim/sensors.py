@@ -55,7 +55,7 @@ class Laser:
     angles: NDArray[np.float64] = field(init=False)
 
     def __post_init__(self) -> None:
-        n = int(round(self.fov_deg / self.step_deg)) + 1
+        n = round(self.fov_deg / self.step_deg) + 1
         self.angles = np.radians(np.linspace(-self.fov_deg / 2, self.fov_deg / 2, n))
         self._site = self.world.model.site("laser").id
         self._mask = _group_mask(GROUP_WALLS)

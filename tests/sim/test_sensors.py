@@ -1,0 +1,86 @@
+import math
+
+import numpy as np
+import pytest
+
+from expnet.sim.sensors import BreakBeam, Encoders, Laser
+from expnet.sim.world import World
+
+
+@pytest.fixture(scope="module")
+def open_floor():
+    return World()
+
+
+@pytest.fixture(scope="module")
+def arena():
+    return World("arena")
+
+
+@pytest.mark.parametrize(
+    ("forward", "left", "expected"),
+    [
+        (0.30, 0.0, True),  # against the back plate, across the beam at 0.32 m
+        (0.36, 0.03, True),  # still across it (0.04 m off the beam line < radius 0.06)
+        (0.39, 0.0, False),  # just past the beam: 0.07 m > radius
+        (0.60, 0.0, False),  # well ahead
+        (0.32, 0.22, False),  # beside the gripper
+    ],
+)
+def test_break_beam_true_exactly_when_the_object_is_between_the_paddles(open_floor, forward, left, expected):
+    open_floor.reset()
+    open_floor.place_marker_relative(forward, left)
+    assert BreakBeam(open_floor).read() is expected
+
+
+def test_break_beam_ignores_walls(arena):
+    # Robot at x = 0.85 facing east: the east wall's inner face (x = 1.25) lies across the beam (0.85 + 0.32).
+    arena.reset(robot=(0.93, 0.0, 0.0), marker=(-0.5, 0.0))
+    assert BreakBeam(arena).read() is False
+
+
+def test_laser_sees_walls_at_their_distance_and_not_the_object(arena):
+    arena.reset(robot=(0.0, 0.0, 0.0), marker=(0.0, 0.0))
+    arena.place_marker_relative(0.6, 0.0)  # right in front of the laser
+    laser = Laser(arena, noise=0.0)
+    scan = laser.read()
+    ahead = scan[np.argmin(np.abs(laser.angles))]
+    left = scan[np.argmin(np.abs(laser.angles - math.pi / 2))]
+    assert ahead == pytest.approx(1.25 - 0.18, abs=1e-3)  # laser 0.18 m ahead of the axle
+    assert left == pytest.approx(1.25, abs=1e-3)
+    assert len(scan) == 668 and laser.angles[0] == pytest.approx(-math.radians(120))
+
+
+def test_laser_noise_and_range_limits(open_floor):
+    open_floor.reset()
+    scan = Laser(open_floor).read(np.random.default_rng(0))
+    assert np.all(scan <= 4.0) and np.all(scan >= 0.02)
+    assert np.mean(scan) > 3.9  # nothing to see on the open floor but noise below the maximum
+
+
+def test_encoders_measure_the_commanded_motion(open_floor):
+    open_floor.reset()
+    open_floor.command(100.0, 0.0)
+    for _ in range(20):
+        open_floor.step()
+    v, w = Encoders(open_floor).read()
+    assert v == pytest.approx(100.0, abs=2.0) and w == pytest.approx(0.0, abs=0.1)
+    open_floor.reset()
+    open_floor.command(0.0, -5.0)
+    for _ in range(20):
+        open_floor.step()
+    v, w = Encoders(open_floor).read()
+    assert v == pytest.approx(0.0, abs=1.0) and w == pytest.approx(-5.0, abs=0.5)
+    noisy = [Encoders(open_floor).read(np.random.default_rng(s))[0] for s in range(200)]
+    assert np.std(noisy) == pytest.approx(2.0, rel=0.2)
+
+
+def test_robot_pushes_the_object(open_floor):
+    open_floor.reset(marker=(0.6, 0.0))
+    start = open_floor.marker_position()
+    open_floor.command(100.0, 0.0)
+    for _ in range(80):  # 8 s at 100 mm/s: 0.8 m, the object is met after ~0.3 m
+        open_floor.step()
+    moved = open_floor.marker_position() - start
+    assert moved[0] > 0.3 and abs(moved[1]) < 0.05 and open_floor.marker_upright()
+    assert BreakBeam(open_floor).read()  # pushed along in the gripper
