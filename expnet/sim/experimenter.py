@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -50,8 +51,11 @@ class Experimenter:
         left, _, width, _ = blob.bbox
         return left > 0 and left + width < WIDTH
 
-    def place(self) -> Blob:
-        """Pause the robot and place the object; returns the blob the robot will see."""
+    def place(self, reject: Callable[[Blob], bool] | None = None) -> Blob:
+        """Pause the robot and place the object; returns the blob the robot will see.
+
+        ``reject(blob)`` refuses placements for a task's own reasons (study 2: already in the goal box).
+        """
         self.robot.pause()
         world = self.robot.world
         radius = float(world.model.geom_size[world.marker_geom, 0])
@@ -65,6 +69,6 @@ class Experimenter:
             if world.marker_contacts_robot() or self.robot.break_beam.read():
                 continue
             blob = self.detector.detect(self.robot.camera.render(self.rng))
-            if self.acceptable(blob):
+            if self.acceptable(blob) and not (reject is not None and reject(blob)):
                 return blob
         raise ExpnetError(f"the experimenter found no place in view after {self.max_tries} tries")

@@ -22,6 +22,8 @@ TRACK = 0.316  # m, distance between the wheels' contact points
 AXLE_HEIGHT = 0.095  # m
 MARKER_HALF_HEIGHT = 0.15  # m, marker.xml
 
+ACCELERATION = 0.5  # m/s², the wheel set-points' ramp (the P3-DX controller's default is ~0.3)
+
 GROUP_ROBOT, GROUP_WALLS, GROUP_OBJECT = 0, 1, 2
 
 
@@ -73,6 +75,7 @@ class World:
     ) -> None:
         """Put the robot at (x, y, yaw rad) standing still, and the marker upright at (x, y)."""
         mujoco.mj_resetData(self.model, self.data)
+        self._target = np.zeros(2)
         x, y, yaw = robot
         q = self.data.qpos
         q[self._robot_qpos : self._robot_qpos + 3] = (x, y, AXLE_HEIGHT)
@@ -87,16 +90,25 @@ class World:
         mujoco.mj_forward(self.model, self.data)
 
     def command(self, v: float, w: float) -> None:
-        """Set the wheel speed servos for a body velocity of v mm/s forward and w deg/s to the left."""
+        """Ask for a body velocity of v mm/s forward and w deg/s to the left.
+
+        Like the Pioneer's own motor controller, the wheel speed set-points then ramp towards it at
+        most ``ACCELERATION`` (at the wheel rim), so the wheels do not slip on a sudden change.
+        """
         v_m, w_rad = v / 1000.0, math.radians(w)
         left = (v_m - w_rad * TRACK / 2.0) / WHEEL_RADIUS
         right = (v_m + w_rad * TRACK / 2.0) / WHEEL_RADIUS
-        self.data.ctrl[self._wheel_act] = (left, right)
+        self._target = np.array([left, right])
 
     def step(self) -> None:
         """Advance one control period (``substeps`` physics steps); record the wheels' travel."""
         before = self.data.qpos[self._wheel_qpos].copy()
-        mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+        ramp = ACCELERATION / WHEEL_RADIUS * self.model.opt.timestep  # rad/s per physics step
+        ctrl = self.data.ctrl
+        for _ in range(self.substeps):
+            current = ctrl[self._wheel_act]
+            ctrl[self._wheel_act] = current + np.clip(self._target - current, -ramp, ramp)
+            mujoco.mj_step(self.model, self.data)
         mujoco.mj_forward(self.model, self.data)  # poses and contacts of the state now, for the sensors
         self.wheel_travel = self.data.qpos[self._wheel_qpos] - before
 

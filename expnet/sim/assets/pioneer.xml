@@ -57,7 +57,7 @@
 
   <actuator>
     <!-- wheel speed servos: kv in N m s/rad, torque limited to what the P3-DX motors give at the wheel -->
-    <velocity name="left_wheel" joint="left_wheel" kv="80" forcerange="-15 15" ctrlrange="-12 12"/>
-    <velocity name="right_wheel" joint="right_wheel" kv="80" forcerange="-15 15" ctrlrange="-12 12"/>
+    <velocity name="left_wheel" joint="left_wheel" kv="60" forcerange="-15 15" ctrlrange="-12 12"/>
+    <velocity name="right_wheel" joint="right_wheel" kv="60" forcerange="-15 15" ctrlrange="-12 12"/>
   </actuator>
 </mujoco>

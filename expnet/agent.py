@@ -1,0 +1,209 @@
+"""The Pioneer's 10 Hz loop, through the ``Robot`` protocol only, and study 3's wander and avoidance.
+
+Each frame: sense → perception (hue blob) and break-beam → ``observe`` → behaviour (explore or follow,
+§3.2.3) → act. The wander behaviour (drive forward, turning left and right at random intervals) and
+laser wall avoidance serve study 3 (§3.3.3).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from expnet.behaviour import Behaviour, Decision, Mode
+from expnet.network import ExperienceNetwork
+from expnet.params import Params
+from expnet.perception import BlobDetector
+from expnet.planning import GoalLike, as_goal
+from expnet.robot import Frame, Robot
+
+
+@dataclass(frozen=True)
+class Perceived:
+    """One sensed frame as the EN sees it."""
+
+    frame: Frame
+    sensation: dict[str, bool | float]
+    experience: int
+
+
+class Agent:
+    """Grounds a network from a robot's frames and drives it with a ``Behaviour``.
+
+    Args:
+        robot: anything implementing the ``Robot`` protocol.
+        network: the EN to ground (it keeps growing in every behaviour).
+        behaviour: explore or follow towards a goal.
+        detector: the hue segmentation (Table 4's hue and minimum size by default).
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        network: ExperienceNetwork,
+        behaviour: Behaviour,
+        detector: BlobDetector | None = None,
+    ) -> None:
+        self.robot = robot
+        self.network = network
+        self.behaviour = behaviour
+        self.detector = detector or BlobDetector.from_params(network.params)
+
+    def perceive(self) -> Perceived:
+        """Sense one frame, turn it into a sensation and ground it (Eq. 1–4)."""
+        frame = self.robot.sense()
+        if frame.image is None:
+            raise ValueError("the camera frame was dropped (image is None)")
+        sensation = self.detector.sensation(frame.image, frame.break_beam)
+        experience = self.network.observe(sensation, frame.odometry)
+        return Perceived(frame, sensation, experience)
+
+    def act(self, experience: int) -> Decision:
+        """Decide (§3.2.3) and drive for one frame."""
+        decision = self.behaviour.step(experience)
+        self.robot.act(*decision.motor)
+        return decision
+
+    def interrupt(self) -> None:
+        """The world was changed under the robot (object moved, robot paused): no link across it."""
+        self.network.break_chain()
+        self.behaviour.reset()
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """What one run to a goal took: frames of active robot time, split by behaviour."""
+
+    frames: int
+    explore_frames: int
+    follow_frames: int
+    reached: bool
+
+
+def run_to_goal(
+    agent: Agent,
+    target: GoalLike,
+    place_object: callable,  # type: ignore[valid-type]
+    max_frames: int,
+) -> RunRecord:
+    """Study 1's protocol for one run: place the object, then act until the current experience is a
+    goal experience; whenever the object leaves the view, the robot pauses and it is placed again.
+
+    ``place_object()`` pauses the robot and moves the object; its time is not counted.
+    """
+    goal = as_goal(target)
+    place_object()
+    agent.interrupt()
+    frames = explore = follow = 0
+    while frames < max_frames:
+        seen = agent.perceive()
+        if goal(agent.network.features(seen.experience)):
+            return RunRecord(frames, explore, follow, True)
+        if not seen.sensation["detected"]:
+            place_object()
+            agent.interrupt()
+            continue
+        decision = agent.act(seen.experience)
+        frames += 1
+        explore += decision.mode is Mode.EXPLORE
+        follow += decision.mode is Mode.FOLLOW
+    return RunRecord(frames, explore, follow, False)
+
+
+# --- study 3: wander and laser avoidance ---------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class AvoidParams:
+    """Laser wall avoidance: look over ±``sector_deg``; slow from ``slow_m`` and turn hard below it."""
+
+    sector_deg: float = 70.0
+    slow_m: float = 0.6
+    stop_m: float = 0.3
+    turn_deg_s: float = 25.0
+
+
+def avoid_walls(
+    scan: NDArray[np.float64], angles: NDArray[np.float64], p: AvoidParams = AvoidParams()
+) -> tuple[float, float]:
+    """(speed factor in [0, 1], turn in deg/s) away from the nearest wall ahead; (1, 0) when clear.
+
+    The nearest range within the front sector sets the speed: 1 beyond ``slow_m``, 0 at ``stop_m``.
+    The turn goes towards the side (left: angle > 0) whose sector half has more room.
+    """
+    front = np.abs(angles) <= math.radians(p.sector_deg)
+    nearest = float(scan[front].min())
+    if nearest >= p.slow_m:
+        return 1.0, 0.0
+    factor = min(1.0, max(0.0, (nearest - p.stop_m) / (p.slow_m - p.stop_m)))
+    left_room = float(scan[front & (angles > 0)].mean())
+    right_room = float(scan[front & (angles < 0)].mean())
+    return factor, p.turn_deg_s if left_room >= right_room else -p.turn_deg_s
+
+
+class Wander:
+    """Drive forward while turning left and right at random intervals (§3.3.3).
+
+    Args:
+        rng: draws the turn changes.
+        speed: forward speed, mm/s.
+        turn: turn rate while wandering, deg/s.
+        interval: range of frames between changes of turning direction.
+    """
+
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        speed: float = 100.0,
+        turn: float = 10.0,
+        interval: tuple[int, int] = (10, 40),
+    ) -> None:
+        self.rng = rng
+        self.speed = speed
+        self.turn = turn
+        self.interval = interval
+        self.direction = 0
+        self._left = 0
+
+    def influence(self, w: float) -> None:
+        """A turn commanded by the laser or the EN sets the wander's own direction (smooth hand-over)."""
+        if w != 0.0:
+            self.direction = 1 if w > 0 else -1
+            self._left = int(self.rng.integers(*self.interval))
+
+    def step(self) -> tuple[float, float]:
+        if self._left <= 0:
+            self.direction = int(self.rng.integers(-1, 2))  # left, straight or right
+            self._left = int(self.rng.integers(*self.interval))
+        self._left -= 1
+        return self.speed, self.direction * self.turn
+
+
+def study3_command(
+    wander: Wander,
+    scan: NDArray[np.float64],
+    angles: NDArray[np.float64],
+    en_motor: tuple[float, ...] | None,
+    avoid: AvoidParams = AvoidParams(),
+) -> tuple[float, float]:
+    """Blend study 3's behaviours into one (v, w): the EN's motor while the object is seen (else the
+    wander), with laser avoidance overriding the turn and scaling the speed near walls."""
+    factor, away = avoid_walls(scan, angles, avoid)
+    if en_motor is not None:
+        v, w = en_motor[0], en_motor[1]
+        wander.influence(w)
+    else:
+        v, w = wander.step()
+    if away != 0.0:
+        wander.influence(away)
+        w = away
+        v = v * factor if v > 0 else v
+    return float(v), float(w)
+
+
+def frames_for(seconds: float, params: Params) -> int:
+    """A duration in frames at the robot's rate."""
+    return round(seconds * params.frame_rate_hz)
