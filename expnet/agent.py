@@ -38,6 +38,16 @@ class Agent:
         network: the EN to ground (it keeps growing in every behaviour).
         behaviour: explore or follow towards a goal.
         detector: the hue segmentation (Table 4's hue and minimum size by default).
+        motor_source: what a link's motor is grounded from: ``"commanded"`` (the (v, w) the agent sent
+            over the frame, the default) or ``"measured"`` (the encoders' odometry). See README: the
+            encoders' transients at each change of action ground motors the robot never commanded.
+        separate_goal: keep the behaviour's goal apart in recognition (``observe(separate=goal)``) so
+            that a goal region smaller than the recognition radius (study 2's 30 px box against a
+            34 px radius) still gets goal experiences once the robot has sensed it.
+        restart_links: when the behaviour changes to another action at E_timeout without a change of
+            experience, restart the link's timing (``ExperienceNetwork.restart_link``) so that each link holds the
+            one action that changed the experience. ``False`` averages both actions into the link, a
+            literal reading of §2.1 that grounds motors the robot never performed (see README).
     """
 
     def __init__(
@@ -46,11 +56,21 @@ class Agent:
         network: ExperienceNetwork,
         behaviour: Behaviour,
         detector: BlobDetector | None = None,
+        *,
+        motor_source: str = "commanded",
+        separate_goal: bool = True,
+        restart_links: bool = True,
     ) -> None:
+        if motor_source not in ("commanded", "measured"):
+            raise ValueError(f"motor_source must be 'commanded' or 'measured', got {motor_source!r}")
         self.robot = robot
         self.network = network
         self.behaviour = behaviour
         self.detector = detector or BlobDetector.from_params(network.params)
+        self.restart_links = restart_links
+        self.separate_goal = separate_goal
+        self.motor_source = motor_source
+        self._command: tuple[float, float] = (0.0, 0.0)  # sent over the frame now ending
 
     def perceive(self) -> Perceived:
         """Sense one frame, turn it into a sensation and ground it (Eq. 1–4)."""
@@ -58,19 +78,30 @@ class Agent:
         if frame.image is None:
             raise ValueError("the camera frame was dropped (image is None)")
         sensation = self.detector.sensation(frame.image, frame.break_beam)
-        experience = self.network.observe(sensation, frame.odometry)
+        motor = self._command if self.motor_source == "commanded" else frame.odometry
+        separate = self.behaviour.goal if self.separate_goal else None
+        experience = self.network.observe(sensation, motor, separate=separate)
         return Perceived(frame, sensation, experience)
 
     def act(self, experience: int) -> Decision:
         """Decide (§3.2.3) and drive for one frame."""
         decision = self.behaviour.step(experience)
+        if self.restart_links and self.behaviour.timed_out and tuple(decision.motor) != self._command:
+            self.network.restart_link()  # a new action: the same one kept on is still one action
         self.robot.act(*decision.motor)
+        self._command = (float(decision.motor[0]), float(decision.motor[1]))
         return decision
+
+    def drive(self, v: float, w: float) -> None:
+        """Send a command that no EN behaviour chose (study 3's wander and wall avoidance)."""
+        self.robot.act(v, w)
+        self._command = (float(v), float(w))
 
     def interrupt(self) -> None:
         """The world was changed under the robot (object moved, robot paused): no link across it."""
         self.network.break_chain()
         self.behaviour.reset()
+        self._command = (0.0, 0.0)
 
 
 @dataclass(frozen=True)

@@ -81,6 +81,7 @@ class Behaviour:
         self._experience: int | None = None
         self._frames = 0
         self._decision: Decision | None = None
+        self.timed_out = False  # whether this step's decision was forced by E_timeout
 
     def reset(self) -> None:
         """Forget the current decision: the next ``step`` decides afresh (after a pause)."""
@@ -90,6 +91,7 @@ class Behaviour:
     def step(self, experience: int) -> Decision:
         """The decision in force for this frame, deciding anew on a change or a timeout."""
         timed_out = self._frames >= self.params.timeout_frames
+        self.timed_out = timed_out and experience == self._experience
         if experience != self._experience or timed_out or self._decision is None:
             self._decision = self._decide(experience)
             self._experience = experience

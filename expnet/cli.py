@@ -70,6 +70,175 @@ def demo(
         console.print(f"saved {save}")
 
 
+def _progress(stages: list[tuple[str, int]]):  # type: ignore[no-untyped-def]
+    """A rich progress display with one bar per stage, and the callback that advances them."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    bars = Progress(
+        TextColumn("{task.description:<16}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+        console=Console(stderr=True), transient=False,
+    )  # fmt: skip
+    tasks = {name: bars.add_task(name, total=total) for name, total in stages}
+    return bars, lambda stage, n: bars.advance(tasks[stage], n)
+
+
+def _out_dir(out: Path) -> Path:
+    if out.exists() and not out.is_dir():
+        raise ExpnetError(f"--out {out} exists and is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ExpnetError(f"cannot create --out {out}: {err.strerror or err}") from None
+    probe = out / ".expnet-write-test"
+    try:
+        probe.write_text("")
+        probe.unlink()
+    except OSError as err:
+        raise ExpnetError(f"cannot write in --out {out}: {err.strerror or err}") from None
+    return out
+
+
+def _params(path: Path | None):  # type: ignore[no-untyped-def]
+    from expnet.params import Params
+
+    return Params() if path is None else Params.from_toml(path)
+
+
+@app.command()
+def reproduce(
+    seed: Annotated[int, typer.Option(help="Seed of every random generator of the run.")] = 0,
+    quick: Annotated[
+        bool, typer.Option("--quick", help="Few, short runs: a smoke test of the pipeline.")
+    ] = False,
+    out: Annotated[
+        Path, typer.Option(help="Folder for results.json, networks, figures and report.md.")
+    ] = Path("results"),
+    params: Annotated[Path | None, typer.Option(help="TOML file of parameters (see expnet.Params).")] = None,
+) -> None:
+    """Run the paper's studies 1–3 and controls; write results.json, the figures and report.md."""
+    from expnet.studies.reproduce import reproduce as run
+    from expnet.studies.reproduce import stages
+    from expnet.studies.setup import Budget
+
+    out = _out_dir(out)
+    p = _params(params)
+    bars, advance = _progress(stages(Budget.quick() if quick else Budget()))
+    with bars:
+        results = run(out, seed=seed, quick=quick, params=p, progress=advance)
+    from expnet.report.report import comparison_rows
+
+    table = Table(
+        "quantity", "paper", "ours", title=f"expnet reproduce (seed {seed}{', quick' if quick else ''})"
+    )
+    for row in comparison_rows(results):
+        table.add_row(*row)
+    console.print(table)
+    console.print(f"wrote {out / 'results.json'}, {out / 'report.md'} and the figures")
+
+
+@app.command()
+def study(
+    number: Annotated[int, typer.Argument(help="Which study: 1, 2 or 3.")],
+    network: Annotated[
+        Path | None, typer.Option(help="Start from this saved network (needed by studies 2 and 3).")
+    ] = None,
+    save_network: Annotated[Path | None, typer.Option(help="Save the network after the study here.")] = None,
+    runs: Annotated[int, typer.Option(min=1, help="Runs to the goal (studies 1 and 2).")] = 20,
+    trials: Annotated[
+        int, typer.Option(min=1, help="Trials per condition (study 1's random control, study 3).")
+    ] = 3,
+    duration: Annotated[float, typer.Option(min=1.0, help="Seconds per study-3 trial.")] = 300.0,
+    seed: Annotated[int, typer.Option(help="Seed.")] = 0,
+    out: Annotated[Path, typer.Option(help="Folder for the study's results.json and figures.")] = Path(
+        "results"
+    ),
+    goal_box: Annotated[
+        tuple[float, float, float], typer.Option(help="Study 2's goal: X Y HALF in pixels.")
+    ] = (50.0, 80.0, 15.0),
+    params: Annotated[Path | None, typer.Option(help="TOML file of parameters.")] = None,
+) -> None:
+    """Run one study on its own."""
+    if number not in (1, 2, 3):
+        raise ExpnetError(f"unknown study {number}; expected 1, 2 or 3")
+    from expnet.persist import load, save
+    from expnet.report import figures
+    from expnet.studies.results import assemble, write_results
+    from expnet.studies.setup import Budget
+
+    p = _params(params)
+    start = load(network) if network is not None else None
+    if number in (2, 3) and start is None:
+        raise ExpnetError(
+            f"study {number} starts from a grounded network: give --network FILE (e.g. from study 1)"
+        )
+    if goal_box[2] <= 0:
+        raise ExpnetError(f"--goal-box HALF must be > 0, got {goal_box[2]}")
+    out = _out_dir(out)
+    budget = Budget(runs=runs, random_trials=trials, trials=trials, duration_s=duration)
+    total = {1: runs + trials, 2: 2 * runs, 3: 2 * trials}[number]
+    bars, advance = _progress([(f"study {number}", total)])
+    tick = lambda n: advance(f"study {number}", n)  # noqa: E731
+    with bars:
+        if number == 1:
+            from expnet.studies.controls import run_random_control
+            from expnet.studies.study1 import run_study1
+
+            section, net, _ = run_study1(seed, p, budget, network=start, progress=tick)
+            section["random"] = run_random_control(seed, p, budget, progress=tick)
+            figures.time_per_run(section["runs"], "Study 1: goal haptic", out / "fig6_study1.png")
+        elif number == 2:
+            from expnet.studies.study2 import run_study2
+
+            section, net = run_study2(seed, p, budget, start, box=goal_box, progress=tick)
+            figures.time_per_run(
+                section["pregrounded"]["runs"],
+                "Study 2, pre-grounded EN",
+                out / "fig7_study2_pregrounded.png",
+            )
+            figures.time_per_run(section["fresh"]["runs"], "Study 2, fresh EN", out / "fig8_study2_fresh.png")
+        else:
+            from expnet.studies.study3 import run_study3
+
+            section, net = run_study3(seed, p, budget, start, progress=tick), start
+    write_results(assemble(seed, False, p, **{f"study{number}": section}), out / "results.json")
+    if save_network is not None and net is not None:
+        save(net, save_network)
+    console.print(f"wrote {out / 'results.json'}")
+
+
+@app.command()
+def show(
+    network: Annotated[Path, typer.Argument(help="A saved network (expnet/network-v1 JSON).")],
+    out: Annotated[Path, typer.Option(help="PNG file to write.")],
+    goal: Annotated[str, typer.Option(help="'haptic', 'unseen', or 'box:X,Y,HALF'.")] = "haptic",
+) -> None:
+    """Draw Figure 5 for any saved network."""
+    from expnet.persist import load
+    from expnet.planning import goal as equal_goal
+    from expnet.planning import goal_box as box_goal
+    from expnet.report.figures import figure5
+
+    net = load(network)
+    if goal == "haptic":
+        target = equal_goal(haptic=True)
+    elif goal == "unseen":
+        target = equal_goal(detected=False)
+    elif goal.startswith("box:"):
+        try:
+            x, y, half = (float(v) for v in goal[4:].split(","))
+        except ValueError:
+            raise ExpnetError(f"--goal {goal!r}: expected box:X,Y,HALF, e.g. box:50,80,15") from None
+        target = box_goal(x, y, half)
+    else:
+        raise ExpnetError(f"--goal {goal!r}: expected 'haptic', 'unseen' or 'box:X,Y,HALF'")
+    if out.suffix.lower() != ".png":
+        raise ExpnetError(f"--out {out}: must be a .png file")
+    if not out.parent.is_dir():
+        raise ExpnetError(f"--out {out}: folder {out.parent} does not exist")
+    figure5([(network.name, net)], target, out)
+    console.print(f"wrote {out}")
+
+
 def main() -> None:
     """Entry point: run the app, turning expnet's own errors into one line and exit status 2."""
     try:

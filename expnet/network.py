@@ -205,20 +205,25 @@ class ExperienceNetwork:
 
     # --- growing the network ----------------------------------------------------------------------
 
-    def observe(self, sensation: Mapping[str, Any], motor: Sequence[float]) -> int:
+    def observe(
+        self, sensation: Mapping[str, Any], motor: Sequence[float], *, separate: GoalLike | None = None
+    ) -> int:
         """One frame: recognise or add the experience, consolidate it, form the link that led there.
 
         Args:
             sensation: one value per element of the sensor spec, e.g.
                 ``{"detected": True, "x": 120.0, "y": 80.0, "haptic": False}``.
-            motor: the motor measured over the frame that led to this sensation, e.g. ``(v, w)``.
+            motor: the motor over the frame that led to this sensation, e.g. ``(v, w)``.
+            separate: an optional goal kept apart like a flag: a sensation that satisfies it is only
+                recognised as an experience that satisfies it too (and vice versa), so that a goal the
+                robot has sensed always has a goal experience to plan to. ``None``: the paper's Eq. 1.
 
         Returns:
             The id of the current experience.
         """
         flags, values = self.sensor.encode(sensation)
         m = self.motor.encode(motor)
-        j = self._recognise(flags, values)
+        j = self._recognise(flags, values, separate, sensation)
         if j is None:
             j = self._add_experience(flags, values, 1)
         else:
@@ -237,6 +242,16 @@ class ExperienceNetwork:
     def break_chain(self) -> None:
         """Make the next observation form no link (the object was moved; the robot paused)."""
         self._chained = False
+
+    def restart_link(self) -> None:
+        """Time the link out of the current experience afresh from this frame.
+
+        The link formed at the next change of experience then holds only the motor and the frames
+        from now on. The agent calls this when its behaviour changes action without a change of
+        experience (the E_timeout), so that a link never averages two different actions.
+        """
+        self._frames = 0
+        self._motor_sum[:] = 0.0
 
     def add_experience(self, features: Mapping[str, Any], count: int = 1) -> int:
         """Add an experience directly (for building networks from other data); returns its id."""
@@ -259,7 +274,13 @@ class ExperienceNetwork:
 
     # --- the equations, applied -------------------------------------------------------------------
 
-    def _recognise(self, flags: tuple[bool, ...], values: NDArray[np.float64]) -> int | None:
+    def _recognise(
+        self,
+        flags: tuple[bool, ...],
+        values: NDArray[np.float64],
+        separate: GoalLike | None = None,
+        sensation: Mapping[str, Any] | None = None,
+    ) -> int | None:
         """Eq. 1 over the experiences with the same flags; the best if its score reaches E_t.
 
         The prior is the same for every candidate, so the best score is the least d² = Σ_g ν_g (s_g − e_g)²
@@ -268,10 +289,22 @@ class ExperienceNetwork:
         group = self._groups.get(flags)
         if group is None:
             return None
+        if separate is not None:
+            from expnet.planning import as_goal
+
+            target = as_goal(separate)
+            wanted = target(sensation) if sensation is not None else False
+            allowed = target.mask(self)[group.ids.view] == wanted
+            if not allowed.any():
+                return None
+        else:
+            allowed = None
         if group.active.size == 0:
-            return int(group.ids.view[0])  # no continuous element to compare: score = prior
+            return int(group.ids.view[0 if allowed is None else int(np.argmax(allowed))])
         diff = group.centres.view - values[group.active]
         d2 = (diff * diff) @ group.weights
+        if allowed is not None:
+            d2 = np.where(allowed, d2, np.inf)
         best = int(d2.argmin())
         if d2[best] > self._max_d2:
             return None

@@ -22,7 +22,7 @@ TRACK = 0.316  # m, distance between the wheels' contact points
 AXLE_HEIGHT = 0.095  # m
 MARKER_HALF_HEIGHT = 0.15  # m, marker.xml
 
-ACCELERATION = 0.5  # m/s², the wheel set-points' ramp (the P3-DX controller's default is ~0.3)
+ACCELERATION = 1.0  # m/s² at the wheel rim: the set-points reach 100 mm/s within one frame
 
 GROUP_ROBOT, GROUP_WALLS, GROUP_OBJECT = 0, 1, 2
 

@@ -1,0 +1,1 @@
+"""Figures like the paper's (matplotlib) and the markdown report beside its numbers."""

@@ -1,0 +1,119 @@
+"""The paper's figures drawn again from our results: Fig. 5 (networks), Figs. 6–8 (time per run,
+exploring and following), Figs. 9–10 (time in view and collisions per trial, EN vs wander)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only, never a window
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
+
+from expnet.network import ExperienceNetwork
+from expnet.planning import GoalLike
+
+IMAGE_W, IMAGE_H = 320, 240
+EXPLORE, FOLLOW = "#9ecae1", "#08519c"
+
+
+def _save(fig: plt.Figure, path: str | Path) -> Path:
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    tmp.replace(path)  # atomic: a reader never sees half a PNG
+    return path
+
+
+def draw_network(ax: Axes, net: ExperienceNetwork, goal: GoalLike, title: str = "") -> None:
+    """Figure 5's drawing: experiences at their (x, y) in the image, labelled id / T (s) / P(goal);
+    link width by traversal count; links to the undetected experience as short red stubs pointing
+    away from the image centre."""
+    plan = net.plan(goal)
+    a = net.arrays()
+    detected = a["flags"][:, net.sensor.flags.index("detected")]
+    haptic = (
+        a["flags"][:, net.sensor.flags.index("haptic")] if "haptic" in net.sensor.flags else detected & False
+    )
+    xy = a["values"][:, :2]
+    counts = a["link_counts"].astype(float)
+    width = 0.4 + 2.6 * np.sqrt(counts / counts.max()) if len(counts) else counts
+    for k in range(net.n_links):
+        s, t = a["source"][k], a["target"][k]
+        if not detected[s]:
+            continue  # links from the undetected experience have no position to start from
+        x0, y0 = xy[s]
+        if detected[t]:
+            x1, y1 = xy[t]
+            ax.annotate(
+                "", (x1, y1), (x0, y0),
+                arrowprops={"arrowstyle": "-|>", "lw": width[k], "color": "0.35", "alpha": 0.6, "shrinkA": 4, "shrinkB": 4},
+            )  # fmt: skip
+        else:
+            dx, dy = x0 - IMAGE_W / 2, y0 - IMAGE_H / 2
+            norm = math.hypot(dx, dy) or 1.0
+            ax.plot([x0, x0 + 18 * dx / norm], [y0, y0 + 18 * dy / norm], color="crimson", lw=width[k])
+    shown = detected
+    colours = np.where(plan.is_goal[shown], "gold", np.where(haptic[shown], "seagreen", "white"))
+    ax.scatter(xy[shown, 0], xy[shown, 1], s=60, c=colours, edgecolors="k", zorder=3)
+    hz = net.params.frame_rate_hz
+    for i in np.flatnonzero(shown):
+        t = plan.time[i]
+        label = f"{i}/{'∞' if math.isinf(t) else f'{t / hz:.0f}'}/{plan.probability[i]:.2f}"
+        ax.annotate(label, xy[i], xytext=(4, 4), textcoords="offset points", fontsize=6)
+    ax.set_xlim(0, IMAGE_W)
+    ax.set_ylim(IMAGE_H, 0)  # image coordinates: y down
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (px)")
+    ax.set_ylabel("y (px)")
+    ax.set_title(title or f"{net.n_experiences} experiences, {net.n_links} links", fontsize=9)
+
+
+def figure5(networks: Sequence[tuple[str, ExperienceNetwork]], goal: GoalLike, path: str | Path) -> Path:
+    fig, axes = plt.subplots(1, len(networks), figsize=(5.2 * len(networks), 4.4), squeeze=False)
+    for ax, (name, net) in zip(axes[0], networks, strict=True):
+        draw_network(ax, net, goal, f"{name}: {net.n_experiences} experiences, {net.n_links} links")
+    fig.suptitle(
+        "Experiences at their (x, y); labels id / time to goal (s) / P(goal); red: links to 'undetected'",
+        fontsize=9,
+    )
+    return _save(fig, path)
+
+
+def time_per_run(runs: Sequence[dict[str, Any]], title: str, path: str | Path) -> Path:
+    """Figs. 6–8: time to the goal per run, stacked exploring and following; unreached runs hatched."""
+    fig, ax = plt.subplots(figsize=(7, 3.4))
+    n = np.array([r["run"] for r in runs])
+    explore = np.array([r["explore_s"] for r in runs])
+    follow = np.array([r["follow_s"] for r in runs])
+    ax.bar(n, explore, color=EXPLORE, label="exploring")
+    ax.bar(n, follow, bottom=explore, color=FOLLOW, label="following")
+    for r in runs:
+        if not r["reached"]:
+            ax.bar(r["run"], r["time_s"], fill=False, hatch="//", edgecolor="crimson", lw=0)
+    ax.set_xlabel("run")
+    ax.set_ylabel("time to goal (s)")
+    ax.set_xticks(n)
+    ax.set_title(title, fontsize=10)
+    ax.legend(frameon=False)
+    return _save(fig, path)
+
+
+def trials(en: Sequence[float], wander: Sequence[float], ylabel: str, title: str, path: str | Path) -> Path:
+    """Figs. 9–10: one value per trial, EN beside wander only."""
+    fig, ax = plt.subplots(figsize=(5, 3.2))
+    k = np.arange(1, len(en) + 1)
+    ax.bar(k - 0.18, en, width=0.36, color=FOLLOW, label="EN")
+    ax.bar(k + 0.18, wander, width=0.36, color="0.6", label="wander only")
+    ax.set_xticks(k)
+    ax.set_xlabel("trial")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=10)
+    ax.legend(frameon=False)
+    return _save(fig, path)

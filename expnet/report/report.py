@@ -1,0 +1,112 @@
+"""``report.md``: the paper's numbers beside ours, the figures, and the parameters used."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from statistics import mean
+from typing import Any
+
+from expnet.persist import write_atomic
+
+
+def _runs_mean(runs: list[dict[str, Any]], first: int | None = None, last: int | None = None) -> float:
+    chosen = runs[:first] if first else runs[-last:] if last else runs
+    return mean(r["time_s"] for r in chosen)
+
+
+def comparison_rows(results: dict[str, Any]) -> list[tuple[str, str, str]]:
+    """(quantity, paper, ours) rows for the headline numbers present in ``results``."""
+    rows: list[tuple[str, str, str]] = []
+    s1 = results.get("study1")
+    if s1:
+        random = s1["random"]["mean_time_s"]
+        grounded = s1["grounded_time_s"]
+        rows.append(("Study 1: random exploration, mean time to goal", "≈147 s", f"{random:.1f} s"))
+        rows.append(("Study 1: grounded EN, mean of the last 5 runs", "≈10 s", f"{grounded:.1f} s"))
+        rows.append(("Study 1: random / grounded", "≈15×", f"{random / grounded:.1f}×"))
+        last = s1["runs"][-1]
+        rows.append(
+            (
+                "Study 1: final network",
+                "41 experiences, 117 links",
+                f"{last['experiences']} experiences, {last['links']} links",
+            )
+        )
+    s2 = results.get("study2")
+    if s2:
+        g = s2["pregrounded"]
+        rows.append(
+            (
+                "Study 2: pre-grounded network growth",
+                "41 → 46 experiences, 117 → 177 links",
+                f"{g['experiences_before']} → {g['experiences_after']} experiences, {g['links_before']} → {g['links_after']} links",
+            )
+        )
+        first = min(10, len(s2["fresh"]["runs"]))
+        rows.append(
+            (
+                "Study 2: pre-grounded EN, mean time per run",
+                "about study 1's",
+                f"{_runs_mean(g['runs']):.1f} s",
+            )
+        )
+        rows.append(
+            (
+                f"Study 2: fresh EN, mean of its first {first} runs",
+                "a learning curve",
+                f"{_runs_mean(s2['fresh']['runs'], first=first):.1f} s",
+            )
+        )
+        reached = sum(r["reached"] for r in g["runs"]), sum(r["reached"] for r in s2["fresh"]["runs"])
+        rows.append(
+            (
+                "Study 2: runs that reached the goal (pre-grounded, fresh)",
+                "all",
+                f"{reached[0]}/{len(g['runs'])}, {reached[1]}/{len(s2['fresh']['runs'])}",
+            )
+        )
+    s3 = results.get("study3")
+    if s3:
+        en = [t["time_in_view_s"] for t in s3["en"]["trials"]]
+        wa = [t["time_in_view_s"] for t in s3["wander"]["trials"]]
+        ratio = f"{mean(en) / mean(wa):.2f}×" if mean(wa) > 0 else "n/a (wander never saw it)"
+        rows.append(
+            (
+                "Study 3: time with the object in view, EN / wander",
+                "≈0.5×",
+                f"{mean(en):.1f} s / {mean(wa):.1f} s = {ratio}",
+            )
+        )
+        ce = sum(t["collisions"] for t in s3["en"]["trials"])
+        cw = sum(t["collisions"] for t in s3["wander"]["trials"])
+        rows.append(
+            (
+                "Study 3: collisions with the object, EN vs wander (all trials)",
+                "fewer with the EN",
+                f"{ce} vs {cw}",
+            )
+        )
+    return rows
+
+
+def write_report(
+    results: dict[str, Any], figures: dict[str, str], path: str | Path, elapsed_s: float | None = None
+) -> None:
+    """Write the markdown report; ``figures`` maps a caption to a PNG file name beside the report."""
+    lines = [
+        "# expnet: the paper's studies reproduced in simulation",
+        "",
+        f"Glover, Schulz, Wyeth & Wiles (ACRA 2010) on a simulated Pioneer 3-DX (MuJoCo). Seed {results['seed']}, "
+        f"{'quick mode (a smoke test, not the paper’s protocol)' if results['quick'] else 'full protocol'}, expnet {results['version']}"
+        + (f", {elapsed_s:.0f} s of computing." if elapsed_s is not None else "."),
+        "",
+        "| quantity | paper | ours |",
+        "|---|---|---|",
+    ]
+    lines += [f"| {q} | {p} | {o} |" for q, p, o in comparison_rows(results)]
+    lines += ["", "## Figures", ""]
+    for caption, name in figures.items():
+        lines += [f"### {caption}", "", f"![{caption}]({name})", ""]
+    lines += ["## Parameters", "", "| parameter | value |", "|---|---|"]
+    lines += [f"| `{k}` | {v} |" for k, v in results["params"].items()]
+    write_atomic(path, "\n".join(lines) + "\n")

@@ -1,0 +1,106 @@
+"""``expnet reproduce``: studies 1–3 and their controls in order, then the figures and the report.
+
+Study 2 starts from study 1's network, study 3 from the network after studies 1 and 2. Everything is
+written under one folder: ``results.json``, ``networks/*.json``, the figures and ``report.md``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from expnet.params import Params
+from expnet.persist import network_from_dict, save
+from expnet.studies.controls import run_random_control
+from expnet.studies.results import assemble, write_results
+from expnet.studies.setup import Budget
+from expnet.studies.study1 import GOAL as HAPTIC
+from expnet.studies.study1 import run_study1
+from expnet.studies.study2 import run_study2
+from expnet.studies.study3 import run_study3
+
+
+# (stage name, how many progress steps it reports) for a progress display
+def stages(budget: Budget) -> list[tuple[str, int]]:
+    return [
+        ("study 1", budget.runs),
+        ("random control", budget.random_trials),
+        ("study 2", 2 * budget.runs),
+        ("study 3", 2 * budget.trials),
+    ]
+
+
+def reproduce(
+    out: Path,
+    *,
+    seed: int = 0,
+    quick: bool = False,
+    params: Params | None = None,
+    progress: Callable[[str, int], None] | None = None,
+) -> dict[str, Any]:
+    """Run everything and write it under ``out``; returns the results document."""
+    params = params or Params()
+    budget = Budget.quick() if quick else Budget()
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "networks").mkdir(exist_ok=True)
+    start = time.perf_counter()
+
+    def tick(stage: str) -> Callable[[int], None]:
+        return lambda n: progress(stage, n) if progress else None
+
+    study1, net1, snapshots = run_study1(seed, params, budget, progress=tick("study 1"))
+    for run, data in snapshots.items():
+        save(network_from_dict(data), out / "networks" / f"study1_run{run:02d}.json")
+    save(net1, out / "networks" / "study1.json")
+    study1["random"] = run_random_control(seed, params, budget, progress=tick("random control"))
+    study2, net2 = run_study2(seed, params, budget, net1, progress=tick("study 2"))
+    save(net2, out / "networks" / "study2.json")
+    study3 = run_study3(seed, params, budget, net2, progress=tick("study 3"))
+    results = assemble(seed, quick, params, study1=study1, study2=study2, study3=study3)
+    write_results(results, out / "results.json")
+    figures = draw_figures(results, snapshots, out)
+    from expnet.report.report import write_report
+
+    write_report(results, figures, out / "report.md", elapsed_s=time.perf_counter() - start)
+    return results
+
+
+def draw_figures(results: dict[str, Any], snapshots: dict[int, dict[str, Any]], out: Path) -> dict[str, str]:
+    """The paper's figures from the results; returns caption → file name."""
+    from expnet.report import figures as fig
+
+    s1, s2, s3 = results["study1"], results["study2"], results["study3"]
+    names = {}
+    nets = [(f"after run {run}", network_from_dict(data)) for run, data in sorted(snapshots.items())]
+    names["Figure 5: the study-1 network after 1, 5 and 20 runs"] = fig.figure5(
+        nets, HAPTIC, out / "fig5_networks.png"
+    ).name
+    names["Figure 6: study 1, time to the goal per run"] = fig.time_per_run(
+        s1["runs"], "Study 1: goal haptic", out / "fig6_study1.png"
+    ).name
+    names["Figure 7: study 2, the pre-grounded EN"] = fig.time_per_run(
+        s2["pregrounded"]["runs"],
+        f"Study 2, pre-grounded EN: goal box {tuple(s2['goal_box'])}",
+        out / "fig7_study2_pregrounded.png",
+    ).name
+    names["Figure 8: study 2, a fresh EN"] = fig.time_per_run(
+        s2["fresh"]["runs"], "Study 2, fresh EN", out / "fig8_study2_fresh.png"
+    ).name
+    en, wa = s3["en"]["trials"], s3["wander"]["trials"]
+    names["Figure 9: study 3, time with the object in view"] = fig.trials(
+        [t["time_in_view_s"] for t in en],
+        [t["time_in_view_s"] for t in wa],
+        "time in view (s)",
+        f"Study 3: {s3['duration_s']:.0f} s trials",
+        out / "fig9_time_in_view.png",
+    ).name
+    names["Figure 10: study 3, collisions with the object"] = fig.trials(
+        [t["collisions"] for t in en],
+        [t["collisions"] for t in wa],
+        "collisions",
+        "Study 3: front-on collisions",
+        out / "fig10_collisions.png",
+    ).name
+    return names

@@ -1,0 +1,79 @@
+"""Study 3 (§3.3.3): avoid the object in a walled arena with the network from studies 1 and 2
+(goal ``not detected``), against wander only. Metrics: time with the object in view, collisions."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from expnet.agent import Agent, Wander, frames_for, study3_command
+from expnet.behaviour import Behaviour
+from expnet.network import ExperienceNetwork
+from expnet.params import Params
+from expnet.persist import network_from_dict, network_to_dict
+from expnet.planning import goal
+from expnet.studies.setup import Budget, Setup, generators
+from expnet.studies.study1 import Progress
+
+GOAL = goal(detected=False)
+
+
+def count_onsets(flags: list[bool], gap: int) -> int:
+    """Rising edges of a per-frame flag, merging onsets fewer than ``gap`` frames after the last
+    true frame (one collision, however long the contact lasts or flickers)."""
+    onsets, last_true = 0, -(10**9)
+    for k, flag in enumerate(flags):
+        if flag:
+            if k - last_true > gap:
+                onsets += 1
+            last_true = k
+    return onsets
+
+
+def run_trial(
+    seed: int, name: str, params: Params, duration_s: float, network: ExperienceNetwork | None
+) -> dict[str, Any]:
+    """One trial in the arena: the EN (when ``network`` is given) or wander only."""
+    setup = Setup(seed, name, params, scene="arena")
+    (pose_rng, wander_rng) = generators(seed, name + "-pose", 2)
+    x, y = pose_rng.uniform(-0.9, 0.9, size=2)
+    while math.hypot(x, y) < 0.6:
+        x, y = pose_rng.uniform(-0.9, 0.9, size=2)
+    setup.robot.reset(
+        robot=(float(x), float(y), float(pose_rng.uniform(-math.pi, math.pi))), marker=(0.0, 0.0)
+    )
+    net = network if network is not None else ExperienceNetwork.pioneer(params)
+    behaviour = Behaviour(net, GOAL if network is not None else None, setup.behaviour_rng, params)
+    agent = Agent(setup.robot, net, behaviour, setup.detector)
+    wander = Wander(wander_rng, speed=params.forward_speed)
+    laser = setup.robot.laser
+    in_view, contacts = 0, []
+    for _ in range(frames_for(duration_s, params)):
+        seen = agent.perceive()
+        detected = bool(seen.sensation["detected"])
+        in_view += detected
+        en_motor = None
+        if network is not None and detected:
+            en_motor = behaviour.step(seen.experience).motor
+            if behaviour.timed_out:
+                net.restart_link()
+        v, w = study3_command(wander, seen.frame.scan, laser.angles, en_motor)
+        agent.drive(v, w)
+        contacts.append(setup.robot.world.marker_contacts_robot())
+    return {"time_in_view_s": in_view / params.frame_rate_hz, "collisions": count_onsets(contacts, gap=10)}
+
+
+def run_study3(
+    seed: int, params: Params, budget: Budget, network: ExperienceNetwork, *, progress: Progress | None = None
+) -> dict[str, Any]:
+    """Study 3: ``budget.trials`` trials of ``budget.duration_s`` each, EN and wander only."""
+    en, wander = [], []
+    for trial in range(budget.trials):
+        copy = network_from_dict(network_to_dict(network))
+        en.append(run_trial(seed, f"study3-en-{trial}", params, budget.duration_s, copy))
+        if progress:
+            progress(1)
+        wander.append(run_trial(seed, f"study3-wander-{trial}", params, budget.duration_s, None))
+        if progress:
+            progress(1)
+    return {"duration_s": budget.duration_s, "en": {"trials": en}, "wander": {"trials": wander}}
