@@ -149,12 +149,15 @@ def run_to_goal(
 
 @dataclass(frozen=True)
 class AvoidParams:
-    """Laser wall avoidance: look over ±``sector_deg``; slow from ``slow_m`` and turn hard below it."""
+    """Laser wall avoidance: look over ±``sector_deg``; slow from ``slow_m`` and turn hard below it,
+    and once turning keep turning until ±``clear_sector_deg`` is free out to ``clear_m``."""
 
     sector_deg: float = 70.0
     slow_m: float = 0.6
     stop_m: float = 0.3
     turn_deg_s: float = 25.0
+    clear_sector_deg: float = 15.0
+    clear_m: float = 1.5
 
 
 def avoid_walls(
@@ -189,25 +192,25 @@ class Wander:
         self,
         rng: np.random.Generator,
         speed: float = 100.0,
-        turn: float = 10.0,
-        interval: tuple[int, int] = (10, 40),
+        turn: float = 5.0,
+        interval: tuple[int, int] = (20, 60),
     ) -> None:
         self.rng = rng
         self.speed = speed
         self.turn = turn
         self.interval = interval
         self.direction = 0
+        self.avoiding = 0  # the direction of a wall-avoiding turn in progress, or 0
         self._left = 0
 
     def influence(self, w: float) -> None:
         """A turn commanded by the laser or the EN sets the wander's own direction (smooth hand-over)."""
         if w != 0.0:
             self.direction = 1 if w > 0 else -1
-            self._left = int(self.rng.integers(*self.interval))
 
     def step(self) -> tuple[float, float]:
         if self._left <= 0:
-            self.direction = int(self.rng.integers(-1, 2))  # left, straight or right
+            self.direction = -self.direction if self.direction else int(self.rng.choice((-1, 1)))
             self._left = int(self.rng.integers(*self.interval))
         self._left -= 1
         return self.speed, self.direction * self.turn
@@ -228,9 +231,15 @@ def study3_command(
         wander.influence(w)
     else:
         v, w = wander.step()
-    if away != 0.0:
-        wander.influence(away)
-        w = away
+    if wander.avoiding:
+        ahead = np.abs(angles) <= math.radians(avoid.clear_sector_deg)
+        if float(scan[ahead].min()) >= avoid.clear_m:
+            wander.avoiding = 0  # facing open floor again
+    elif away != 0.0:
+        wander.avoiding = 1 if away > 0 else -1
+    if wander.avoiding:
+        wander.influence(wander.avoiding)
+        w = wander.avoiding * avoid.turn_deg_s
         v = v * factor if v > 0 else v
     return float(v), float(w)
 
