@@ -148,6 +148,9 @@ def study(
         int, typer.Option(min=1, help="Trials per condition (study 1's random control, study 3).")
     ] = 3,
     duration: Annotated[float, typer.Option(min=1.0, help="Seconds per study-3 trial.")] = 300.0,
+    time_limit: Annotated[
+        float, typer.Option(min=1.0, help="Seconds of robot time before a run gives up.")
+    ] = 600.0,
     seed: Annotated[int, typer.Option(help="Seed.")] = 0,
     out: Annotated[Path, typer.Option(help="Folder for the study's results.json and figures.")] = Path(
         "results"
@@ -174,7 +177,9 @@ def study(
     if goal_box[2] <= 0:
         raise ExpnetError(f"--goal-box HALF must be > 0, got {goal_box[2]}")
     out = _out_dir(out)
-    budget = Budget(runs=runs, random_trials=trials, trials=trials, duration_s=duration)
+    budget = Budget(
+        runs=runs, random_trials=trials, trials=trials, duration_s=duration, run_limit_s=time_limit
+    )
     total = {1: runs + trials, 2: 2 * runs, 3: 2 * trials}[number]
     bars, advance = _progress([(f"study {number}", total)])
     tick = lambda n: advance(f"study {number}", n)  # noqa: E731

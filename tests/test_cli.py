@@ -1,20 +1,120 @@
 import json
 
+import pytest
 from typer.testing import CliRunner
 
+from expnet import ExperienceNetwork, save
 from expnet.cli import app
 
 runner = CliRunner()
 
 
+def invoke(*args):
+    return runner.invoke(app, [str(a) for a in args])
+
+
 def test_demo_prints_the_network_and_saves_it(tmp_path):
     out = tmp_path / "net.json"
-    result = runner.invoke(app, ["demo", "--goals", "3", "--seed", "1", "--save", str(out)])
+    result = invoke("demo", "--goals", 3, "--seed", 1, "--save", out)
     assert result.exit_code == 0, result.output
     assert "ExperienceNetwork(" in result.output and "P(goal)" in result.output
     assert json.loads(out.read_text())["schema"] == "expnet/network-v1"
 
 
-def test_demo_refuses_zero_goals():
-    result = runner.invoke(app, ["demo", "--goals", "0"])
-    assert result.exit_code == 2
+@pytest.fixture
+def network_file(tmp_path):
+    net = ExperienceNetwork.pioneer()
+    for y in (20.0, 80.0, 140.0, 200.0):
+        net.observe({"detected": True, "x": 160.0, "y": y, "haptic": y > 150}, (100.0, 0.0))
+    path = tmp_path / "net.json"
+    save(net, path)
+    return path
+
+
+def test_show_draws_figure_5(tmp_path, network_file):
+    png = tmp_path / "net.png"
+    result = invoke("show", network_file, "--out", png, "--goal", "box:160,140,20")
+    assert result.exit_code == 0, result.output
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_study_1_writes_results(tmp_path):
+    result = invoke(
+        "study",
+        1,
+        "--runs",
+        1,
+        "--trials",
+        1,
+        "--time-limit",
+        5,
+        "--out",
+        tmp_path,
+        "--save-network",
+        tmp_path / "n.json",
+    )
+    assert result.exit_code == 0, result.output
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert len(data["study1"]["runs"]) == 1 and (tmp_path / "n.json").exists()
+
+
+def one_line_error(result, fragment):
+    assert result.exit_code != 0
+    text = result.output + (
+        str(result.exception) if result.exception and not isinstance(result.exception, SystemExit) else ""
+    )
+    assert fragment in text, text
+    assert "Traceback" not in result.output
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (("demo", "--goals", 0), "--goals"),
+        (("study", 4), "unknown study 4"),
+        (("study", 2), "give --network FILE"),
+        (("study", 1, "--runs", -1), "--runs"),
+        (("study", 2, "--network", "/nonexistent/net.json"), "no such network file"),
+        (("show", "/nonexistent/net.json", "--out", "x.png"), "no such network file"),
+        (("reproduce", "--params", "/nonexistent/p.toml"), "no such parameter file"),
+    ],
+)
+def test_bad_arguments_give_one_line_and_a_non_zero_exit(args, fragment):
+    one_line_error(invoke(*args), fragment)
+
+
+def test_unwritable_output_folder(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    one_line_error(invoke("reproduce", "--quick", "--out", blocker), "is not a folder")
+
+
+def test_show_refuses_a_bad_goal(tmp_path, network_file):
+    one_line_error(
+        invoke("show", network_file, "--out", tmp_path / "a.png", "--goal", "box:1,2"),
+        "expected box:X,Y,HALF",
+    )
+    one_line_error(invoke("show", network_file, "--out", tmp_path / "a.jpg"), "must be a .png")
+
+
+def test_the_real_command_prints_one_line_and_exits_2(tmp_path):
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "expnet.cli",
+            "show",
+            str(tmp_path / "missing.json"),
+            "--out",
+            str(tmp_path / "a.png"),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 2
+    assert out.stderr.strip().splitlines() == [
+        f"expnet: error: {tmp_path / 'missing.json'}: no such network file"
+    ]

@@ -38,11 +38,15 @@ def reproduce(
     seed: int = 0,
     quick: bool = False,
     params: Params | None = None,
+    budget: Budget | None = None,
     progress: Callable[[str, int], None] | None = None,
 ) -> dict[str, Any]:
-    """Run everything and write it under ``out``; returns the results document."""
+    """Run everything and write it under ``out``; returns the results document.
+
+    ``budget`` overrides the runs and durations that ``quick`` selects (for tests and sweeps).
+    """
     params = params or Params()
-    budget = Budget.quick() if quick else Budget()
+    budget = budget or (Budget.quick() if quick else Budget())
     out.mkdir(parents=True, exist_ok=True)
     (out / "networks").mkdir(exist_ok=True)
     start = time.perf_counter()

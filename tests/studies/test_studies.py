@@ -1,0 +1,105 @@
+"""Each study end to end on a tiny budget: the results schema (DESIGN §7) and sane values."""
+
+import json
+
+import pytest
+
+from expnet import Params, load
+from expnet.studies.reproduce import reproduce
+from expnet.studies.results import ResultsFileError, read_results
+from expnet.studies.setup import Budget
+from expnet.studies.study1 import run_study1
+from expnet.studies.study3 import count_onsets
+
+TINY = Budget(runs=2, random_trials=1, trials=1, duration_s=8.0, run_limit_s=40.0)
+RUN_KEYS = {"run", "time_s", "explore_s", "follow_s", "reached", "experiences", "links"}
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce")
+    return out, reproduce(out, seed=3, quick=True, budget=TINY)
+
+
+def check_runs(runs, n):
+    assert [r["run"] for r in runs] == list(range(1, n + 1))
+    for r in runs:
+        assert set(r) == RUN_KEYS
+        assert 0 <= r["time_s"] <= TINY.run_limit_s
+        assert r["explore_s"] + r["follow_s"] == pytest.approx(r["time_s"])
+        assert r["reached"] or r["time_s"] == TINY.run_limit_s
+        assert r["experiences"] >= 1 and r["links"] >= 0
+
+
+def test_results_follow_the_schema(tiny):
+    out, results = tiny
+    assert json.loads((out / "results.json").read_text()) == results
+    assert results["schema"] == "expnet/results-v1" and results["seed"] == 3 and results["quick"] is True
+    assert results["params"] == Params().to_dict()
+    s1 = results["study1"]
+    check_runs(s1["runs"], 2)
+    assert s1["grounded_time_s"] == pytest.approx(sum(r["time_s"] for r in s1["runs"]) / 2)
+    assert len(s1["random"]["trials"]) == 1 and set(s1["random"]["trials"][0]) == {"time_s", "reached"}
+    s2 = results["study2"]
+    assert s2["goal_box"] == [50.0, 80.0, 15.0]
+    check_runs(s2["pregrounded"]["runs"], 2)
+    check_runs(s2["fresh"]["runs"], 2)
+    g = s2["pregrounded"]
+    assert g["experiences_before"] == s1["runs"][-1]["experiences"] <= g["experiences_after"]
+    assert g["links_before"] == s1["runs"][-1]["links"] <= g["links_after"]
+    s3 = results["study3"]
+    assert s3["duration_s"] == 8.0
+    for side in ("en", "wander"):
+        (trial,) = s3[side]["trials"]
+        assert 0 <= trial["time_in_view_s"] <= 8.0 and trial["collisions"] >= 0
+
+
+def test_networks_figures_and_report_are_written(tiny):
+    out, results = tiny
+    assert (
+        load(out / "networks" / "study1.json").n_experiences == results["study1"]["runs"][-1]["experiences"]
+    )
+    assert load(out / "networks" / "study2.json").n_links == results["study2"]["pregrounded"]["links_after"]
+    assert {p.name for p in (out / "networks").glob("study1_run*.json")} == {
+        "study1_run01.json",
+        "study1_run02.json",
+    }
+    for name in (
+        "fig5_networks",
+        "fig6_study1",
+        "fig7_study2_pregrounded",
+        "fig8_study2_fresh",
+        "fig9_time_in_view",
+        "fig10_collisions",
+    ):
+        assert (out / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    report = (out / "report.md").read_text()
+    assert "| Study 1: random exploration, mean time to goal | ≈147 s |" in report
+    assert "![Figure 5" in report and "`failure_time`" in report
+    assert read_results(out / "results.json") == results
+
+
+def test_same_seed_same_study():
+    a, *_ = run_study1(5, Params(), TINY)
+    b, *_ = run_study1(5, Params(), TINY)
+    c, *_ = run_study1(6, Params(), TINY)
+    assert a == b and a != c
+
+
+def test_read_results_refuses_other_files(tmp_path):
+    (tmp_path / "r.json").write_text('{"schema": "other"}')
+    with pytest.raises(ResultsFileError, match="not an expnet/results-v1 file"):
+        read_results(tmp_path / "r.json")
+
+
+@pytest.mark.parametrize(
+    ("flags", "gap", "expected"),
+    [
+        ([False, True, True, False, False, True], 1, 2),  # two contacts two frames apart
+        ([False, True, True, False, False, True], 3, 1),  # ... one collision when merged within 3
+        ([True] * 50, 10, 1),  # a long push is one collision
+        ([False] * 5, 10, 0),
+    ],
+)
+def test_collisions_are_contact_onsets(flags, gap, expected):
+    assert count_onsets(flags, gap) == expected
