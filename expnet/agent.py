@@ -158,6 +158,7 @@ class AvoidParams:
     turn_deg_s: float = 25.0
     clear_sector_deg: float = 15.0
     clear_m: float = 1.5
+    hold_frames: int = 20  # after a turn away from a wall, drive on this long before the EN steers again
 
 
 def avoid_walls(
@@ -201,6 +202,7 @@ class Wander:
         self.interval = interval
         self.direction = 0
         self.avoiding = 0  # the direction of a wall-avoiding turn in progress, or 0
+        self.hold = 0  # frames left in which the EN may not steer (just turned away from a wall)
         self._left = 0
 
     def influence(self, w: float) -> None:
@@ -224,8 +226,13 @@ def study3_command(
     avoid: AvoidParams = AvoidParams(),
 ) -> tuple[float, float]:
     """Blend study 3's behaviours into one (v, w): the EN's motor while the object is seen (else the
-    wander), with laser avoidance overriding the turn and scaling the speed near walls."""
+    wander), with laser avoidance overriding the turn and scaling the speed near walls. A turn away
+    from a wall lasts until the way ahead is clear, and the wander then drives on for
+    ``hold_frames`` before the EN may steer again."""
     factor, away = avoid_walls(scan, angles, avoid)
+    if wander.hold > 0:
+        wander.hold -= 1
+        en_motor = None  # drive away from the wall first, or the EN may steer straight back to it
     if en_motor is not None:
         v, w = en_motor[0], en_motor[1]
         wander.influence(w)
@@ -235,6 +242,7 @@ def study3_command(
         ahead = np.abs(angles) <= math.radians(avoid.clear_sector_deg)
         if float(scan[ahead].min()) >= avoid.clear_m:
             wander.avoiding = 0  # facing open floor again
+            wander.hold = avoid.hold_frames
     elif away != 0.0:
         wander.avoiding = 1 if away > 0 else -1
     if wander.avoiding:

@@ -54,6 +54,10 @@ class Behaviour:
         params: Table 3's actions and E_timeout come from here.
         actions: exploratory actions; Table 3's by default.
         exploration: ``"least-performed"`` (the paper) or ``"uniform"`` (the random control).
+        explore_after_stall: when following times out without a change of experience, explore at the
+            next decision instead of drawing against P(goal) again. The paper does not say; without it
+            a path whose action no longer changes the experience (pushing the object along) is
+            followed for ever wherever P(goal) = 1. ``False`` is the literal reading.
     """
 
     def __init__(
@@ -65,6 +69,7 @@ class Behaviour:
         *,
         actions: Sequence[tuple[float, ...]] | None = None,
         exploration: str = "least-performed",
+        explore_after_stall: bool = True,
     ) -> None:
         if exploration not in ("least-performed", "uniform"):
             raise ExpnetError(f"exploration must be 'least-performed' or 'uniform', got {exploration!r}")
@@ -76,6 +81,7 @@ class Behaviour:
         self.rng = rng
         self.actions = tuple(tuple(float(v) for v in a) for a in (actions or self.params.actions))
         self.exploration = exploration
+        self.explore_after_stall = explore_after_stall
         self.started: defaultdict[tuple[int, int], int] = defaultdict(int)
         self.last_plan: Plan | None = None
         self._experience: int | None = None
@@ -93,15 +99,21 @@ class Behaviour:
         timed_out = self._frames >= self.params.timeout_frames
         self.timed_out = timed_out and experience == self._experience
         if experience != self._experience or timed_out or self._decision is None:
-            self._decision = self._decide(experience)
+            stalled = (
+                self.explore_after_stall
+                and self.timed_out
+                and self._decision is not None
+                and self._decision.mode is Mode.FOLLOW
+            )
+            self._decision = self._decide(experience, allow_follow=not stalled)
             self._experience = experience
             self._frames = 0
         self._frames += 1
         return self._decision
 
-    def _decide(self, experience: int) -> Decision:
+    def _decide(self, experience: int, allow_follow: bool = True) -> Decision:
         u = self.rng.random()
-        if self.goal is not None:
+        if self.goal is not None and allow_follow:
             plan = self.network.plan(self.goal)
             self.last_plan = plan
             link = plan.best_link_id(experience)
