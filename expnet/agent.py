@@ -38,16 +38,15 @@ class Agent:
         network: the EN to ground (it keeps growing in every behaviour).
         behaviour: explore or follow towards a goal.
         detector: the hue segmentation (Table 4's hue and minimum size by default).
-        motor_source: what a link's motor is grounded from: ``"commanded"`` (the (v, w) the agent sent
-            over the frame, the default) or ``"measured"`` (the encoders' odometry). See README: the
-            encoders' transients at each change of action ground motors the robot never commanded.
-        separate_goal: keep the behaviour's goal apart in recognition (``observe(separate=goal)``) so
-            that a goal region smaller than the recognition radius (study 2's 30 px box against a
-            34 px radius) still gets goal experiences once the robot has sensed it.
-        restart_links: when the behaviour changes to another action at E_timeout without a change of
-            experience, restart the link's timing (``ExperienceNetwork.restart_link``) so that each link holds the
-            one action that changed the experience. ``False`` averages both actions into the link, a
-            literal reading of §2.1 that grounds motors the robot never performed (see README).
+
+    Three choices come from the behaviour's ``Params`` (README, "Where we differ"):
+    ``motor_source`` — links ground the (v, w) the agent sent over the frame (``"commanded"``) or the
+    encoders' odometry (``"measured"``, whose transients at each change of action ground motors the
+    robot never commanded); ``separate_goal`` — keep the behaviour's goal apart in recognition
+    (``observe(separate=goal)``) so that a goal region smaller than the recognition radius (study 2's
+    30 px box against a 34.3 px radius) gets goal experiences once the robot has sensed it;
+    ``restart_links`` — when E_timeout brings another action without a change of experience, restart
+    the link's timing (``ExperienceNetwork.restart_link``) so that each link holds one action.
     """
 
     def __init__(
@@ -56,20 +55,15 @@ class Agent:
         network: ExperienceNetwork,
         behaviour: Behaviour,
         detector: BlobDetector | None = None,
-        *,
-        motor_source: str = "commanded",
-        separate_goal: bool = True,
-        restart_links: bool = True,
     ) -> None:
-        if motor_source not in ("commanded", "measured"):
-            raise ValueError(f"motor_source must be 'commanded' or 'measured', got {motor_source!r}")
         self.robot = robot
         self.network = network
         self.behaviour = behaviour
         self.detector = detector or BlobDetector.from_params(network.params)
-        self.restart_links = restart_links
-        self.separate_goal = separate_goal
-        self.motor_source = motor_source
+        p = behaviour.params
+        self.restart_links = p.restart_links
+        self.separate_goal = p.separate_goal
+        self.motor_source = p.motor_source
         self._command: tuple[float, float] = (0.0, 0.0)  # sent over the frame now ending
 
     def perceive(self) -> Perceived:
@@ -83,11 +77,16 @@ class Agent:
         experience = self.network.observe(sensation, motor, separate=separate)
         return Perceived(frame, sensation, experience)
 
-    def act(self, experience: int) -> Decision:
-        """Decide (§3.2.3) and drive for one frame."""
+    def decide(self, experience: int) -> Decision:
+        """The behaviour's decision for this frame (§3.2.3), without acting on it."""
         decision = self.behaviour.step(experience)
         if self.restart_links and self.behaviour.timed_out and tuple(decision.motor) != self._command:
             self.network.restart_link()  # a new action: the same one kept on is still one action
+        return decision
+
+    def act(self, experience: int) -> Decision:
+        """Decide (§3.2.3) and drive for one frame."""
+        decision = self.decide(experience)
         self.robot.act(*decision.motor)
         self._command = (float(decision.motor[0]), float(decision.motor[1]))
         return decision

@@ -54,10 +54,11 @@ class Behaviour:
         params: Table 3's actions and E_timeout come from here.
         actions: exploratory actions; Table 3's by default.
         exploration: ``"least-performed"`` (the paper) or ``"uniform"`` (the random control).
-        explore_after_stall: when following times out without a change of experience, explore at the
-            next decision instead of drawing against P(goal) again. The paper does not say; without it
-            a path whose action no longer changes the experience (pushing the object along) is
-            followed for ever wherever P(goal) = 1. ``False`` is the literal reading.
+
+    With ``params.explore_after_stall``, when following times out without a change of experience the
+    next decision explores instead of drawing against P(goal) again. The paper does not say; without
+    it a path whose action no longer changes the experience (pushing the object along) is followed
+    for ever wherever P(goal) = 1.
     """
 
     def __init__(
@@ -69,7 +70,6 @@ class Behaviour:
         *,
         actions: Sequence[tuple[float, ...]] | None = None,
         exploration: str = "least-performed",
-        explore_after_stall: bool = True,
     ) -> None:
         if exploration not in ("least-performed", "uniform"):
             raise ExpnetError(f"exploration must be 'least-performed' or 'uniform', got {exploration!r}")
@@ -81,7 +81,7 @@ class Behaviour:
         self.rng = rng
         self.actions = tuple(tuple(float(v) for v in a) for a in (actions or self.params.actions))
         self.exploration = exploration
-        self.explore_after_stall = explore_after_stall
+        self.explore_after_stall = self.params.explore_after_stall
         self.started: defaultdict[tuple[int, int], int] = defaultdict(int)
         self.last_plan: Plan | None = None
         self._experience: int | None = None

@@ -25,6 +25,9 @@ class ParamsError(ExpnetError, ValueError):
     """A parameter file or value is invalid."""
 
 
+CHOICES = {"motor_source": ("commanded", "measured")}
+
+
 @dataclass(frozen=True)
 class Params:
     """Parameters of the Experience Network and the Pioneer's behaviours.
@@ -45,6 +48,13 @@ class Params:
         failure_time: cost in frames of an outcome with no path to the goal (our assumption, §3).
         plan_tolerance: value iteration stops when no time to goal changes by more than this, frames.
         plan_max_sweeps: upper bound on value-iteration sweeps.
+        motor_source: what links ground: ``"commanded"`` (v, w) or ``"measured"`` (encoders). Ours.
+        restart_links: restart a link's timing when E_timeout brings another action. Ours.
+        separate_goal: keep the behaviour's goal apart in recognition (small goal boxes). Ours.
+        explore_after_stall: explore after a followed action stalls for E_timeout. Ours.
+
+    The last four are our choices where the paper is silent or its literal reading fails (README,
+    "Where we differ"); ``False`` / ``"measured"`` give the literal reading.
     """
 
     position_variance: float = 2000.0
@@ -62,10 +72,22 @@ class Params:
     failure_time: float = 600.0
     plan_tolerance: float = 1e-6
     plan_max_sweeps: int = 100_000
+    motor_source: str = "commanded"
+    restart_links: bool = True
+    separate_goal: bool = True
+    explore_after_stall: bool = True
 
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
+            if f.type in ("bool", bool):
+                if not isinstance(value, bool):
+                    raise ParamsError(f"parameter {f.name!r} must be true or false, got {value!r}")
+                continue
+            if f.type in ("str", str):
+                if value not in CHOICES[f.name]:
+                    raise ParamsError(f"parameter {f.name!r} must be one of {CHOICES[f.name]}, got {value!r}")
+                continue
             kind = int if f.type in ("int", int) else float
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ParamsError(f"parameter {f.name!r} must be a number, got {value!r}")
@@ -113,7 +135,7 @@ class Params:
         v, w = self.forward_speed, self.turn_speed
         return ((v, 0.0), (-v, 0.0), (0.0, w), (0.0, -w))
 
-    def to_dict(self) -> dict[str, float | int]:
+    def to_dict(self) -> dict[str, float | int | bool | str]:
         """The parameters as a plain mapping, the form written into every result file."""
         return dataclasses.asdict(self)
 

@@ -10,6 +10,12 @@ def test_defaults_are_table_4_and_our_speeds():
     assert p.timeout_frames == 50
     assert p.actions == ((100.0, 0.0), (-100.0, 0.0), (0.0, 5.0), (0.0, -5.0))
     assert p.failure_time == 600.0
+    assert (p.motor_source, p.restart_links, p.separate_goal, p.explore_after_stall) == (
+        "commanded",
+        True,
+        True,
+        True,
+    )
 
 
 def test_params_are_frozen():
@@ -43,6 +49,8 @@ def test_from_toml(tmp_path):
         ("forward_speed = nan\n", "'forward_speed' must be finite"),
         ("forward_speed = \n", "not valid TOML"),
         ("failure_time = true\n", "'failure_time' must be a number"),
+        ("restart_links = 1\n", "'restart_links' must be true or false"),
+        ("motor_source = 'wheels'\n", "'motor_source' must be one of ('commanded', 'measured')"),
     ],
 )
 def test_bad_toml_gives_one_clear_error(tmp_path, text, fragment):

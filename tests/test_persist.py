@@ -168,7 +168,7 @@ def test_file_holds_no_nan_and_is_plain_json(tmp_path):
     text = (tmp_path / "n.json").read_text()
     assert "NaN" not in text
     assert json.loads(text)["schema"] == "expnet/network-v1"
-    assert not any(math.isnan(v) for v in expnet.Params().to_dict().values())
+    assert not any(isinstance(v, float) and math.isnan(v) for v in expnet.Params().to_dict().values())
 
 
 def test_unwritable_folder_is_one_clear_error(tmp_path):

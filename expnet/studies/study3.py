@@ -54,9 +54,7 @@ def run_trial(
         in_view += detected
         en_motor = None
         if network is not None and detected:
-            en_motor = behaviour.step(seen.experience).motor
-            if behaviour.timed_out:
-                net.restart_link()
+            en_motor = agent.decide(seen.experience).motor
         v, w = study3_command(wander, seen.frame.scan, laser.angles, en_motor)
         agent.drive(v, w)
         contacts.append(setup.robot.world.marker_contacts_robot())
