@@ -239,12 +239,7 @@ class _Outcomes:
 
     def greedy(self, q: NDArray[np.float64], nodes: NDArray[np.bool_]) -> NDArray[np.int64]:
         """Eq. 7 for every node in ``nodes``: its link with the least Q (the lower id on ties)."""
-        best = np.full(self.n, -1, dtype=np.int64)
-        links = np.flatnonzero(nodes[self.src])
-        by_node = links[np.lexsort((q[links], self.src[links]))]
-        first = np.r_[True, self.src[by_node][1:] != self.src[by_node][:-1]]
-        best[self.src[by_node][first]] = by_node[first]
-        return best
+        return least_per_source(np.flatnonzero(nodes[self.src]), q, self.src, self.n)
 
     def evaluate(
         self, best: NDArray[np.int64], nodes: NDArray[np.bool_], c_pair: NDArray[np.float64]
@@ -386,10 +381,18 @@ def _descending(out: _Outcomes, hops: NDArray[np.int64]) -> NDArray[np.int64]:
     """
     src, dst = out.src, out.dst
     down = np.flatnonzero((hops[src] > 0) & (hops[dst] == hops[src] - 1))
-    best = np.full(out.n, -1, dtype=np.int64)
-    by_node = down[np.lexsort((out.time[down], src[down]))]
-    first = np.r_[True, src[by_node][1:] != src[by_node][:-1]]
-    best[src[by_node][first]] = by_node[first]
+    return least_per_source(down, out.time, src, out.n)
+
+
+def least_per_source(
+    links: NDArray[np.int64], key: NDArray[np.float64], source: NDArray[np.int64], n: int
+) -> NDArray[np.int64]:
+    """For each experience, the id of its link among ``links`` with the least ``key`` (lower id on
+    ties), or −1 where it has none."""
+    best = np.full(n, -1, dtype=np.int64)
+    by_node = links[np.lexsort((key[links], source[links]))]
+    first = np.r_[True, source[by_node][1:] != source[by_node][:-1]]
+    best[source[by_node][first]] = by_node[first]
     return best
 
 

@@ -104,6 +104,16 @@ def write_report(
         "|---|---|---|",
     ]
     lines += [f"| {q} | {p} | {o} |" for q, p, o in comparison_rows(results)]
+    lines += [
+        "",
+        "One seed, like the paper's one robot, is not evidence: rerun with other `--seed`s to see the spread.",
+        "Where this run departs from the paper's literal text (each a parameter below; see the README,",
+        '"Where we differ"): 100 mm/s forward speed, links ground the commanded motor',
+        f"(`motor_source = {results['params'].get('motor_source')!r}`), a link holds one action",
+        f"(`restart_links = {results['params'].get('restart_links')}`), small goals are kept apart in recognition",
+        f"(`separate_goal = {results['params'].get('separate_goal')}`), and a stalled follow is followed by exploring",
+        f"(`explore_after_stall = {results['params'].get('explore_after_stall')}`).",
+    ]
     lines += ["", "## Figures", ""]
     for caption, name in figures.items():
         lines += [f"### {caption}", "", f"![{caption}]({name})", ""]
