@@ -42,6 +42,9 @@ def write_atomic(path: str | Path, text: str) -> None:
     except OSError as err:
         raise ExpnetError(f"cannot write {path}: {err.strerror or err}") from None
     try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # the permissions of a plainly created file, not mkstemp's 0600
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(text)
             f.flush()

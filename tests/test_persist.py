@@ -174,3 +174,12 @@ def test_file_holds_no_nan_and_is_plain_json(tmp_path):
 def test_unwritable_folder_is_one_clear_error(tmp_path):
     with pytest.raises(expnet.ExpnetError, match=r"cannot write .*nowhere.*n\.json: No such file"):
         save(grown(frames=20), tmp_path / "nowhere" / "n.json")
+
+
+def test_saved_files_get_ordinary_permissions(tmp_path):
+    umask = os.umask(0o022)
+    try:
+        save(grown(frames=20), tmp_path / "n.json")
+    finally:
+        os.umask(umask)
+    assert (tmp_path / "n.json").stat().st_mode & 0o777 == 0o644
