@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from expnet.params import Params
+from expnet.planning import as_goal, plan
 from expnet.similarity import link_similarity
 from expnet.spec import MotorSpec, SensorSpec, SpecError, pioneer_specs
 
@@ -290,8 +291,6 @@ class ExperienceNetwork:
         if group is None:
             return None
         if separate is not None:
-            from expnet.planning import as_goal
-
             target = as_goal(separate)
             wanted = target(sensation) if sensation is not None else False
             allowed = target.mask(self)[group.ids.view] == wanted
@@ -371,6 +370,4 @@ class ExperienceNetwork:
 
     def plan(self, goal: GoalLike) -> Plan:
         """Time to ``goal`` and P(goal) for every experience (Eq. 5–8); see ``expnet.planning``."""
-        from expnet.planning import plan
-
         return plan(self, goal)
