@@ -64,3 +64,16 @@ def test_bad_toml_gives_one_clear_error(tmp_path, text, fragment):
 def test_missing_toml(tmp_path):
     with pytest.raises(ParamsError, match="no such parameter file"):
         Params.from_toml(tmp_path / "none.toml")
+
+
+def test_the_shipped_literal_reading_loads():
+    from pathlib import Path
+
+    p = Params.from_toml(Path(__file__).parents[1] / "examples" / "literal.toml")
+    assert (p.motor_source, p.restart_links, p.separate_goal, p.explore_after_stall) == (
+        "measured",
+        False,
+        False,
+        False,
+    )
+    assert p.forward_speed == 100.0  # everything else at its default
