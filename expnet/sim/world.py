@@ -22,6 +22,7 @@ TRACK = 0.316  # m, distance between the wheels' contact points
 AXLE_HEIGHT = 0.095  # m
 MARKER_HALF_HEIGHT = 0.15  # m, marker.xml
 
+FRONT = 0.18  # m ahead of the axle: the chassis' front face is at 0.2075, the gripper beyond it
 ACCELERATION = 1.0  # m/s² at the wheel rim: the set-points reach 100 mm/s within one frame
 
 GROUP_ROBOT, GROUP_WALLS, GROUP_OBJECT = 0, 1, 2
@@ -144,13 +145,20 @@ class World:
         c, s = math.cos(yaw), math.sin(yaw)
         self.set_marker(x + c * forward - s * left, y + s * forward + c * left)
 
-    def marker_contacts_robot(self) -> bool:
-        """True when the marker touches any of the robot's geoms (contacts of the last step)."""
+    def marker_contacts_robot(self, front_only: bool = False) -> bool:
+        """True when the marker touches any of the robot's geoms (contacts of the last step).
+
+        With ``front_only``, only contacts at the robot's front count (the contact point at least
+        ``FRONT`` ahead of the axle: the chassis' front face and the gripper), i.e. front-on collisions.
+        """
         d = self.data
+        x, y, yaw = self.robot_pose()
+        heading = np.array([math.cos(yaw), math.sin(yaw)])
         for i in range(d.ncon):
             g1, g2 = d.contact.geom1[i], d.contact.geom2[i]
             if self.marker_geom in (g1, g2) and (g1 in self._robot_geoms or g2 in self._robot_geoms):
-                return True
+                if not front_only or (d.contact.pos[i, :2] - (x, y)) @ heading >= FRONT:
+                    return True
         return False
 
     def marker_upright(self) -> bool:

@@ -57,7 +57,7 @@ def run_trial(
             en_motor = agent.decide(seen.experience).motor
         v, w = study3_command(wander, seen.frame.scan, laser.angles, en_motor)
         agent.drive(v, w)
-        contacts.append(setup.robot.world.marker_contacts_robot())
+        contacts.append(setup.robot.world.marker_contacts_robot(front_only=True))
     return {"time_in_view_s": in_view / params.frame_rate_hz, "collisions": count_onsets(contacts, gap=10)}
 
 

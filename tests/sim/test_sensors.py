@@ -84,3 +84,17 @@ def test_robot_pushes_the_object(open_floor):
     moved = open_floor.marker_position() - start
     assert moved[0] > 0.3 and abs(moved[1]) < 0.05 and open_floor.marker_upright()
     assert BreakBeam(open_floor).read()  # pushed along in the gripper
+
+
+def test_front_on_contacts_are_told_from_side_scrapes(open_floor):
+    open_floor.reset()
+    # 1 mm into the left wheel (outer face at 0.158 + 0.024 = 0.182 m; marker radius 0.06 m)
+    open_floor.place_marker_relative(0.0, 0.241)
+    assert open_floor.marker_contacts_robot() and not open_floor.marker_contacts_robot(front_only=True)
+    open_floor.reset(marker=(0.6, 0.0))
+    open_floor.command(100.0, 0.0)
+    hit = False
+    for _ in range(40):
+        open_floor.step()
+        hit |= open_floor.marker_contacts_robot(front_only=True)
+    assert hit  # driving into it is front-on
