@@ -156,9 +156,9 @@ class World:
         heading = np.array([math.cos(yaw), math.sin(yaw)])
         for i in range(d.ncon):
             g1, g2 = d.contact.geom1[i], d.contact.geom2[i]
-            if self.marker_geom in (g1, g2) and (g1 in self._robot_geoms or g2 in self._robot_geoms):
-                if not front_only or (d.contact.pos[i, :2] - (x, y)) @ heading >= FRONT:
-                    return True
+            touching = self.marker_geom in (g1, g2) and (g1 in self._robot_geoms or g2 in self._robot_geoms)
+            if touching and (not front_only or (d.contact.pos[i, :2] - (x, y)) @ heading >= FRONT):
+                return True
         return False
 
     def marker_upright(self) -> bool:
