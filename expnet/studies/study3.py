@@ -1,5 +1,7 @@
 """Study 3 (§3.3.3): avoid the object in a walled arena with the network from studies 1 and 2
-(goal ``not detected``), against wander only. Metrics: time with the object in view, collisions."""
+(goal ``not detected``), against wander only. Metrics: time with the object in view, and front-on
+collisions: onsets of contact between the object and the robot's front (the chassis' front face or
+the gripper), merged when less than 1 s apart."""
 
 from __future__ import annotations
 
