@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 from expnet.errors import ExpnetError
 from expnet.network import ExperienceNetwork
 from expnet.params import Params, ParamsError
-from expnet.spec import SpecError, motor_spec_from_dict, sensor_spec_from_dict
+from expnet.spec import Continuous, MotorSpec, SensorSpec, SpecError
 
 if TYPE_CHECKING:
     import networkx
@@ -103,15 +103,34 @@ def _get(obj: Any, key: str, where: str) -> Any:
     return obj[key]
 
 
+MAX_INT = 2**62  # counts and ids are stored as int64
+
+
 def _integer(value: Any, where: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-        raise NetworkFileError(f"{where}: must be an integer >= {minimum}, got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, int) or not minimum <= value < MAX_INT:
+        shown = (
+            value
+            if not isinstance(value, int) or abs(value) < 10**20
+            else f"{str(value)[:12]}… ({len(str(value))} digits)"
+        )
+        raise NetworkFileError(f"{where}: must be an integer in [{minimum}, 2^62), got {shown!r}")
     return value
 
 
 def _number(value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise NetworkFileError(f"{where}: must be a finite number, got {value!r}")
+    ok = not isinstance(value, bool) and isinstance(value, (int, float))
+    if ok:
+        try:
+            ok = math.isfinite(value)
+        except OverflowError:  # an int too large for a float
+            ok = False
+    if not ok:
+        shown = (
+            value
+            if not isinstance(value, int) or abs(value) < 10**20
+            else f"{str(value)[:12]}… ({len(str(value))} digits)"
+        )
+        raise NetworkFileError(f"{where}: must be a finite number, got {shown!r}")
     return float(value)
 
 
@@ -119,6 +138,41 @@ def _list(value: Any, where: str) -> list[Any]:
     if not isinstance(value, list):
         raise NetworkFileError(f"{where}: must be a list, got {type(value).__name__}")
     return value
+
+
+def _element(c: Any, at: str, gated: bool) -> Continuous:
+    name = _get(c, "name", at)
+    if not isinstance(name, str):
+        raise NetworkFileError(f"{at}.name: must be a string, got {name!r}")
+    gate = _get(c, "gate", at) if gated else None
+    if gate is not None and not isinstance(gate, str):
+        raise NetworkFileError(f"{at}.gate: must be a flag's name or null, got {gate!r}")
+    try:
+        return Continuous(name, _number(_get(c, "variance", at), f"{at}.variance"), gate)
+    except SpecError as err:
+        raise NetworkFileError(f"{at}: {err}") from None
+
+
+def _specs(data: Any, where: str) -> tuple[SensorSpec, MotorSpec]:
+    """The sensor and motor specs of a network file, validated field by field."""
+    sensor, motor = _get(data, "sensor", where), _get(data, "motor", where)
+    flags = _list(_get(sensor, "flags", f"{where}: sensor"), f"{where}: sensor.flags")
+    if not all(isinstance(f, str) for f in flags):
+        raise NetworkFileError(f"{where}: sensor.flags: must be a list of names, got {flags!r}")
+    at = f"{where}: sensor.continuous"
+    continuous = [
+        _element(c, f"{at}[{k}]", True)
+        for k, c in enumerate(_list(_get(sensor, "continuous", f"{where}: sensor"), at))
+    ]
+    at = f"{where}: motor.elements"
+    elements = [
+        _element(c, f"{at}[{k}]", False)
+        for k, c in enumerate(_list(_get(motor, "elements", f"{where}: motor"), at))
+    ]
+    try:
+        return SensorSpec(tuple(flags), tuple(continuous)), MotorSpec(tuple(elements))
+    except SpecError as err:
+        raise NetworkFileError(f"{where}: {err}") from None
 
 
 def network_from_dict(data: Any, where: str = "network") -> ExperienceNetwork:
@@ -130,13 +184,7 @@ def network_from_dict(data: Any, where: str = "network") -> ExperienceNetwork:
         params = Params.from_dict(_get(data, "params", where), where=f"{where}: params")
     except ParamsError as err:
         raise NetworkFileError(str(err)) from None
-    try:
-        sensor = sensor_spec_from_dict(_get(data, "sensor", where))
-        motor = motor_spec_from_dict(_get(data, "motor", where))
-    except (KeyError, TypeError, ValueError, AttributeError) as err:
-        if isinstance(err, NetworkFileError):
-            raise
-        raise NetworkFileError(f"{where}: invalid sensor or motor spec ({err})") from None
+    sensor, motor = _specs(data, where)
     net = ExperienceNetwork(sensor, motor, params)
     for i, e in enumerate(_list(_get(data, "experiences", where), f"{where}: experiences")):
         at = f"{where}: experiences[{i}]"

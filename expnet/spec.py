@@ -100,8 +100,12 @@ class SensorSpec:
                 continue
             if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
                 raise SpecError(f"sensation element {c.name!r} must be a number, got {value!r}")
-            if not math.isfinite(value):
-                raise SpecError(f"sensation element {c.name!r} must be finite, got {value!r}")
+            try:
+                finite = math.isfinite(value)
+            except OverflowError:  # an int too large for a float
+                finite = False
+            if not finite:
+                raise SpecError(f"sensation element {c.name!r} must be finite, got {_short(value)}")
             values.append(value)
         return flags, np.array(values, dtype=np.float64)
 
@@ -136,7 +140,7 @@ class MotorSpec:
         """A motor sequence (one number per element) as a float array; refuses wrong size or NaN."""
         try:
             values = np.asarray(motor, dtype=np.float64)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise SpecError(f"motor must be {len(self.elements)} numbers, got {motor!r}") from None
         if values.shape != (len(self.elements),):
             raise SpecError(f"motor must be {len(self.elements)} numbers {list(self.names)}, got {motor!r}")
@@ -146,6 +150,12 @@ class MotorSpec:
 
     def to_dict(self) -> dict[str, Any]:
         return {"elements": [{"name": c.name, "variance": c.variance} for c in self.elements]}
+
+
+def _short(value: Any) -> str:
+    """A value for an error message, huge integers cut short."""
+    text = repr(value)
+    return text if len(text) <= 24 else f"{text[:12]}… ({len(text)} characters)"
 
 
 def pioneer_specs(params: Params | None = None) -> tuple[SensorSpec, MotorSpec]:
@@ -160,16 +170,3 @@ def pioneer_specs(params: Params | None = None) -> tuple[SensorSpec, MotorSpec]:
     )
     motor = MotorSpec((Continuous("v", p.v_variance), Continuous("w", p.w_variance)))
     return sensor, motor
-
-
-def sensor_spec_from_dict(data: Any) -> SensorSpec:
-    """Rebuild a SensorSpec from ``SensorSpec.to_dict`` output (used by ``expnet.load``)."""
-    return SensorSpec(
-        flags=tuple(data["flags"]),
-        continuous=tuple(Continuous(c["name"], float(c["variance"]), c["gate"]) for c in data["continuous"]),
-    )
-
-
-def motor_spec_from_dict(data: Any) -> MotorSpec:
-    """Rebuild a MotorSpec from ``MotorSpec.to_dict`` output."""
-    return MotorSpec(tuple(Continuous(c["name"], float(c["variance"])) for c in data["elements"]))

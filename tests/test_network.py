@@ -165,3 +165,11 @@ def test_growing_past_the_initial_capacity():
         net.observe(seen(i * 40 % 320, (i * 40 // 320) * 40), (100.0, 0.0))
     assert net.n_experiences == 100 and net.n_links == 99  # points 40 px apart: all new
     assert sum(e.count for e in net.experiences) == 100
+
+
+def test_a_huge_integer_in_a_frame_is_refused_not_overflowed():
+    net = ExperienceNetwork.pioneer()
+    with pytest.raises(SpecError, match=r"'x' must be finite, got 100000000000… \(401 characters\)"):
+        net.observe({"detected": True, "x": 10**400, "y": 2.0, "haptic": False}, STILL)
+    with pytest.raises(SpecError, match="motor must be 2 numbers"):
+        net.observe(seen(1, 2), (10**400, 0.0))

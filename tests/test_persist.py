@@ -86,7 +86,10 @@ def mutate(path, value):
         (lambda: mutate(["schema"], "expnet/network-v9"), "unknown schema 'expnet/network-v9'"),
         (lambda: mutate(["links"], KeyError), "missing field 'links'"),
         (lambda: mutate(["experiences", 0, "count"], "3"), "experiences[0].count: must be an integer"),
-        (lambda: mutate(["experiences", 0, "count"], 0), "experiences[0].count: must be an integer >= 1"),
+        (
+            lambda: mutate(["experiences", 0, "count"], 0),
+            "experiences[0].count: must be an integer in [1, 2^62)",
+        ),
         (lambda: mutate(["experiences", 1, "id"], 7), "experiences[1].id: must be 1"),
         (
             lambda: mutate(["experiences", 0, "features", "haptic"], "no"),

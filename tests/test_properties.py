@@ -32,7 +32,7 @@ def replay(frames):
     return net, changes
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=150, deadline=None, derandomize=True)
 @given(st.lists(frame, min_size=1, max_size=120))
 def test_counts_add_up_and_links_are_sane(frames):
     net, changes = replay(frames)
@@ -46,7 +46,7 @@ def test_counts_add_up_and_links_are_sane(frames):
     assert np.all(np.isnan(a["values"][undetected])) and not np.any(np.isnan(a["values"][~undetected]))
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=100, deadline=None, derandomize=True)
 @given(st.lists(frame, min_size=1, max_size=120), st.sampled_from(["haptic", "box", "unseen"]))
 def test_plans_are_probabilities_and_non_negative_times(frames, which):
     net, _ = replay(frames)
