@@ -8,6 +8,7 @@ laser wall avoidance serve study 3 (§3.3.3).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -116,7 +117,7 @@ class RunRecord:
 def run_to_goal(
     agent: Agent,
     target: GoalLike,
-    place_object: callable,  # type: ignore[valid-type]
+    place_object: Callable[[], object],
     max_frames: int,
 ) -> RunRecord:
     """Study 1's protocol for one run: place the object, then act until the current experience is a

@@ -16,6 +16,7 @@ from rich.console import Console
 from rich.table import Table
 
 from expnet.errors import ExpnetError
+from expnet.params import Params
 
 app = typer.Typer(
     add_completion=False,
@@ -98,8 +99,7 @@ def _out_dir(out: Path) -> Path:
     return out
 
 
-def _params(path: Path | None):  # type: ignore[no-untyped-def]
-    from expnet.params import Params
+def _params(path: Path | None) -> Params:
 
     return Params() if path is None else Params.from_toml(path)
 

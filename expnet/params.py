@@ -7,13 +7,13 @@ parameters the paper leaves open (failure time, planning tolerance). Loadable fr
 from __future__ import annotations
 
 import dataclasses
-import math
 import sys
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
 from expnet.errors import ExpnetError
+from expnet.validate import is_finite, shorten
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -90,13 +90,9 @@ class Params:
                 continue
             kind = int if f.type in ("int", int) else float
             if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ParamsError(f"parameter {f.name!r} must be a number, got {value!r}")
-            try:
-                finite = math.isfinite(value)
-            except OverflowError:  # an int too large for a float
-                finite = False
-            if not finite:
-                raise ParamsError(f"parameter {f.name!r} must be finite, got {value!r}")
+                raise ParamsError(f"parameter {f.name!r} must be a number, got {shorten(value)}")
+            if not is_finite(value):
+                raise ParamsError(f"parameter {f.name!r} must be finite, got {shorten(value)}")
             if kind is int and not float(value).is_integer():
                 raise ParamsError(f"parameter {f.name!r} must be an integer, got {value!r}")
             object.__setattr__(self, f.name, kind(value))

@@ -19,6 +19,7 @@ from expnet.errors import ExpnetError
 from expnet.network import ExperienceNetwork
 from expnet.params import Params, ParamsError
 from expnet.spec import Continuous, MotorSpec, SensorSpec, SpecError
+from expnet.validate import is_finite, shorten
 
 if TYPE_CHECKING:
     import networkx
@@ -108,29 +109,13 @@ MAX_INT = 2**62  # counts and ids are stored as int64
 
 def _integer(value: Any, where: str, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not minimum <= value < MAX_INT:
-        shown = (
-            value
-            if not isinstance(value, int) or abs(value) < 10**20
-            else f"{str(value)[:12]}… ({len(str(value))} digits)"
-        )
-        raise NetworkFileError(f"{where}: must be an integer in [{minimum}, 2^62), got {shown!r}")
+        raise NetworkFileError(f"{where}: must be an integer in [{minimum}, 2^62), got {shorten(value)}")
     return value
 
 
 def _number(value: Any, where: str) -> float:
-    ok = not isinstance(value, bool) and isinstance(value, (int, float))
-    if ok:
-        try:
-            ok = math.isfinite(value)
-        except OverflowError:  # an int too large for a float
-            ok = False
-    if not ok:
-        shown = (
-            value
-            if not isinstance(value, int) or abs(value) < 10**20
-            else f"{str(value)[:12]}… ({len(str(value))} digits)"
-        )
-        raise NetworkFileError(f"{where}: must be a finite number, got {shown!r}")
+    if not is_finite(value):
+        raise NetworkFileError(f"{where}: must be a finite number, got {shorten(value)}")
     return float(value)
 
 

@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from expnet.errors import ExpnetError
 from expnet.params import Params
+from expnet.validate import is_finite, shorten
 
 
 class SpecError(ExpnetError, ValueError):
@@ -100,12 +101,8 @@ class SensorSpec:
                 continue
             if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
                 raise SpecError(f"sensation element {c.name!r} must be a number, got {value!r}")
-            try:
-                finite = math.isfinite(value)
-            except OverflowError:  # an int too large for a float
-                finite = False
-            if not finite:
-                raise SpecError(f"sensation element {c.name!r} must be finite, got {_short(value)}")
+            if not is_finite(value):
+                raise SpecError(f"sensation element {c.name!r} must be finite, got {shorten(value)}")
             values.append(value)
         return flags, np.array(values, dtype=np.float64)
 
@@ -150,12 +147,6 @@ class MotorSpec:
 
     def to_dict(self) -> dict[str, Any]:
         return {"elements": [{"name": c.name, "variance": c.variance} for c in self.elements]}
-
-
-def _short(value: Any) -> str:
-    """A value for an error message, huge integers cut short."""
-    text = repr(value)
-    return text if len(text) <= 24 else f"{text[:12]}… ({len(text)} characters)"
 
 
 def pioneer_specs(params: Params | None = None) -> tuple[SensorSpec, MotorSpec]:

@@ -22,8 +22,8 @@ from expnet.studies.study2 import run_study2
 from expnet.studies.study3 import run_study3
 
 
-# (stage name, how many progress steps it reports) for a progress display
 def stages(budget: Budget) -> list[tuple[str, int]]:
+    """(stage name, how many progress steps it reports), for a progress display."""
     return [
         ("study 1", budget.runs),
         ("random control", budget.random_trials),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -49,7 +50,7 @@ class Setup:
         self.detector = BlobDetector.from_params(params)
         self.experimenter = Experimenter(self.robot, experimenter_rng, self.detector)
 
-    def placer(self, goal: Goal):  # type: ignore[no-untyped-def]
+    def placer(self, goal: Goal) -> Callable[[], Blob]:
         def reject(blob: Blob) -> bool:
             return goal({"detected": blob.detected, "x": blob.x, "y": blob.y, "haptic": False})
 

@@ -18,8 +18,14 @@ GOAL_BOX = (50.0, 80.0, 15.0)
 
 
 def _runs(
-    seed: int, name: str, net: ExperienceNetwork, params: Params, budget: Budget, box, progress
-) -> list[dict[str, Any]]:  # type: ignore[no-untyped-def]
+    seed: int,
+    name: str,
+    net: ExperienceNetwork,
+    params: Params,
+    budget: Budget,
+    box: tuple[float, float, float],
+    progress: Progress | None,
+) -> list[dict[str, Any]]:
     target = goal_box(*box)
     setup = Setup(seed, name, params)
     agent = Agent(setup.robot, net, Behaviour(net, target, setup.behaviour_rng, params), setup.detector)
