@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,6 +21,7 @@ from expnet.params import Params
 from expnet.perception import BlobDetector
 from expnet.planning import GoalLike, as_goal
 from expnet.robot import Frame, Robot
+from expnet.state import FIELDS
 
 
 @dataclass(frozen=True)
@@ -66,6 +68,16 @@ class Agent:
         self.separate_goal = p.separate_goal
         self.motor_source = p.motor_source
         self._command: tuple[float, float] = (0.0, 0.0)  # sent over the frame now ending
+
+    def get_state(self) -> dict[str, Any]:
+        """The behaviour's state and the command in force (the robot and the network save their own)."""
+        return {"behaviour": self.behaviour.get_state(), "command": list(self._command)}
+
+    def set_state(self, state: Any, where: str = "agent") -> None:
+        FIELDS.keys(state, {"behaviour", "command"}, where)
+        v, w = FIELDS.numbers(state["command"], f"{where}.command", 2)
+        self.behaviour.set_state(state["behaviour"], f"{where}.behaviour")
+        self._command = (v, w)
 
     def perceive(self) -> Perceived:
         """Sense one frame, turn it into a sensation and ground it (Eq. 1–4)."""

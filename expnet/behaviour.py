@@ -12,13 +12,15 @@ from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from expnet.errors import ExpnetError
 from expnet.params import Params
 from expnet.planning import GoalLike, Plan, as_goal
+from expnet.state import FIELDS, StateError, rng_state, set_rng_state
+from expnet.validate import shorten
 
 if TYPE_CHECKING:
     from expnet.network import ExperienceNetwork
@@ -93,6 +95,45 @@ class Behaviour:
         """Forget the current decision: the next ``step`` decides afresh (after a pause)."""
         self._experience = None
         self._decision = None
+
+    def get_state(self) -> dict[str, Any]:
+        """The generator, the exploration counts and the decision in force (see ``expnet.state``)."""
+        d = self._decision
+        return {
+            "rng": rng_state(self.rng),
+            "started": [[e, a, c] for (e, a), c in self.started.items()],
+            "experience": self._experience,
+            "frames": self._frames,
+            "timed_out": self.timed_out,
+            "decision": None if d is None else {"motor": list(d.motor), "mode": d.mode.value, "link": d.link},
+        }
+
+    def set_state(self, state: Any, where: str = "behaviour") -> None:
+        F = FIELDS
+        F.keys(state, {"rng", "started", "experience", "frames", "timed_out", "decision"}, where)
+        started: defaultdict[tuple[int, int], int] = defaultdict(int)
+        for k, entry in enumerate(F.list(state["started"], f"{where}.started")):
+            at = f"{where}.started[{k}]"
+            e, a, c = F.list(entry, at, 3)
+            started[F.integer(e, f"{at}[0]"), F.integer(a, f"{at}[1]", 0, len(self.actions))] = F.integer(
+                c, f"{at}[2]"
+            )
+        experience = state["experience"]
+        if experience is not None:
+            F.integer(experience, f"{where}.experience")
+        frames = F.integer(state["frames"], f"{where}.frames")
+        timed_out = F.boolean(state["timed_out"], f"{where}.timed_out")
+        decision, d = None, state["decision"]
+        if d is not None:
+            at = f"{where}.decision"
+            F.keys(d, {"motor", "mode", "link"}, at)
+            if d["mode"] not in ("explore", "follow"):
+                raise StateError(f"{at}.mode: must be 'explore' or 'follow', got {shorten(d['mode'])}")
+            link = None if d["link"] is None else F.integer(d["link"], f"{at}.link")
+            decision = Decision(tuple(F.numbers(d["motor"], f"{at}.motor")), Mode(d["mode"]), link)
+        set_rng_state(self.rng, state["rng"], f"{where}.rng")
+        self.started, self._experience, self._frames = started, experience, frames
+        self.timed_out, self._decision = timed_out, decision
 
     def step(self, experience: int) -> Decision:
         """The decision in force for this frame, deciding anew on a change or a timeout."""

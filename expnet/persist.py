@@ -19,7 +19,7 @@ from expnet.errors import ExpnetError
 from expnet.network import ExperienceNetwork
 from expnet.params import Params, ParamsError
 from expnet.spec import Continuous, MotorSpec, SensorSpec, SpecError
-from expnet.validate import is_finite, shorten
+from expnet.validate import Fields, strict_json
 
 if TYPE_CHECKING:
     import networkx
@@ -96,33 +96,8 @@ def save(net: ExperienceNetwork, path: str | Path) -> None:
     write_atomic(path, json.dumps(network_to_dict(net), indent=1, allow_nan=False))
 
 
-def _get(obj: Any, key: str, where: str) -> Any:
-    if not isinstance(obj, dict):
-        raise NetworkFileError(f"{where}: expected an object, got {type(obj).__name__}")
-    if key not in obj:
-        raise NetworkFileError(f"{where}: missing field {key!r}")
-    return obj[key]
-
-
-MAX_INT = 2**62  # counts and ids are stored as int64
-
-
-def _integer(value: Any, where: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or not minimum <= value < MAX_INT:
-        raise NetworkFileError(f"{where}: must be an integer in [{minimum}, 2^62), got {shorten(value)}")
-    return value
-
-
-def _number(value: Any, where: str) -> float:
-    if not is_finite(value):
-        raise NetworkFileError(f"{where}: must be a finite number, got {shorten(value)}")
-    return float(value)
-
-
-def _list(value: Any, where: str) -> list[Any]:
-    if not isinstance(value, list):
-        raise NetworkFileError(f"{where}: must be a list, got {type(value).__name__}")
-    return value
+_F = Fields(NetworkFileError)
+_get, _integer, _number, _list = _F.get, _F.integer, _F.number, _F.list
 
 
 def _element(c: Any, at: str, gated: bool) -> Continuous:
@@ -232,17 +207,13 @@ def load(path: str | Path) -> ExperienceNetwork:
     except (OSError, UnicodeDecodeError) as err:
         raise NetworkFileError(f"{path}: cannot read network file ({err})") from None
     try:
-        data = json.loads(text, parse_constant=_refuse_constant)
+        data = strict_json(text)
     except json.JSONDecodeError as err:
         hint = " (truncated?)" if err.pos >= len(text.rstrip()) else ""
         raise NetworkFileError(f"{path}: not valid JSON{hint}: {err.msg} at line {err.lineno}") from None
     except ValueError as err:
         raise NetworkFileError(f"{path}: {err}") from None
     return network_from_dict(data, where=str(path))
-
-
-def _refuse_constant(name: str) -> Any:
-    raise ValueError(f"non-finite number {name} is not allowed")
 
 
 def to_networkx(net: ExperienceNetwork) -> networkx.MultiDiGraph:

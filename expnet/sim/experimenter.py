@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -11,6 +12,7 @@ from expnet.errors import ExpnetError
 from expnet.perception import Blob, BlobDetector
 from expnet.sim.camera import WIDTH
 from expnet.sim.pioneer import SimPioneer
+from expnet.state import FIELDS, rng_state, set_rng_state
 
 GRIPPER_REACH = 0.42  # m ahead of the axle: the paddles' tips (pioneer.xml)
 GRIPPER_HALF_WIDTH = 0.115  # m: the paddles' outer faces
@@ -43,6 +45,12 @@ class Experimenter:
         self.distance = distance
         self.max_tries = max_tries
         self._half_fov = math.atan(WIDTH / 2 / robot.camera.pinhole.f)
+
+    def get_state(self) -> dict[str, Any]:
+        return {"rng": rng_state(self.rng)}
+
+    def set_state(self, state: Any, where: str = "experimenter") -> None:
+        set_rng_state(self.rng, FIELDS.keys(state, {"rng"}, where)["rng"], f"{where}.rng")
 
     def acceptable(self, blob: Blob) -> bool:
         """In view: detected, large enough, and not cut by the image's left or right edge."""

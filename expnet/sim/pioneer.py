@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from expnet.robot import Frame
 from expnet.sim.camera import make_renderer
 from expnet.sim.sensors import BreakBeam, Encoders, Laser
 from expnet.sim.world import World
+from expnet.state import FIELDS, rng_state, set_rng_state
 
 
 class SimPioneer:
@@ -45,6 +48,17 @@ class SimPioneer:
         """Put the robot at (x, y, yaw) and the marker at (x, y), both at rest."""
         self.world.reset(robot, marker)
         self._odometry = (0.0, 0.0)
+
+    def get_state(self) -> dict[str, Any]:
+        """The world, the sensors' noise generator and the last odometry (see ``expnet.state``)."""
+        return {"world": self.world.get_state(), "rng": rng_state(self.rng), "odometry": list(self._odometry)}
+
+    def set_state(self, state: Any, where: str = "robot") -> None:
+        FIELDS.keys(state, {"world", "rng", "odometry"}, where)
+        odometry = FIELDS.numbers(state["odometry"], f"{where}.odometry", 2)
+        self.world.set_state(state["world"], f"{where}.world")
+        set_rng_state(self.rng, state["rng"], f"{where}.rng")
+        self._odometry = (odometry[0], odometry[1])
 
     def sense(self) -> Frame:
         return Frame(

@@ -9,12 +9,14 @@ from __future__ import annotations
 import math
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
 from expnet.errors import ExpnetError
+from expnet.state import FIELDS
 
 SCENES = ("open_floor", "arena")
 WHEEL_RADIUS = 0.095  # m, pioneer.xml
@@ -112,6 +114,30 @@ class World:
             mujoco.mj_step(self.model, self.data)
         mujoco.mj_forward(self.model, self.data)  # poses and contacts of the state now, for the sensors
         self.wheel_travel = self.data.qpos[self._wheel_qpos] - before
+
+    def get_state(self) -> dict[str, Any]:
+        """The whole simulation state (MuJoCo's integration state, the wheel set-points and the last
+        step's wheel travel) as JSON-ready data."""
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        physics = np.empty(mujoco.mj_stateSize(self.model, spec))
+        mujoco.mj_getState(self.model, self.data, physics, spec)
+        return {
+            "physics": physics.tolist(),
+            "target": self._target.tolist(),
+            "wheel_travel": self.wheel_travel.tolist(),
+        }
+
+    def set_state(self, state: Any, where: str = "world") -> None:
+        """Restore a ``get_state``; the simulation then continues exactly as it would have."""
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        size = mujoco.mj_stateSize(self.model, spec)
+        FIELDS.keys(state, {"physics", "target", "wheel_travel"}, where)
+        physics = np.array(FIELDS.numbers(state["physics"], f"{where}.physics", size))
+        target = np.array(FIELDS.numbers(state["target"], f"{where}.target", 2))
+        travel = np.array(FIELDS.numbers(state["wheel_travel"], f"{where}.wheel_travel", 2))
+        mujoco.mj_setState(self.model, self.data, physics, spec)
+        mujoco.mj_forward(self.model, self.data)  # poses and contacts, as after the step that saved it
+        self._target, self.wheel_travel = target, travel
 
     def stop(self, max_seconds: float = 2.0) -> None:
         """Command zero speed and step until the robot stands still (a pause)."""

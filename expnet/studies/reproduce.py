@@ -1,18 +1,21 @@
 """``expnet reproduce``: studies 1–3 and their controls in order, then the figures and the report.
 
 Study 2 starts from study 1's network, study 3 from the network after studies 1 and 2. Everything is
-written under one folder: ``results.json``, ``networks/*.json``, the figures and ``report.md``.
+written under one folder: ``results.json``, ``networks/*.json``, the figures and ``report.md``, with
+``checkpoint.json`` rewritten after every run, from which ``--resume`` continues a killed run.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from expnet.params import Params
 from expnet.persist import network_from_dict, save
+from expnet.studies.checkpoint import Checkpoints
 from expnet.studies.controls import run_random_control
 from expnet.studies.results import assemble, write_results
 from expnet.studies.setup import Budget
@@ -20,6 +23,8 @@ from expnet.studies.study1 import GOAL as HAPTIC
 from expnet.studies.study1 import run_study1
 from expnet.studies.study2 import run_study2
 from expnet.studies.study3 import run_study3
+
+T = TypeVar("T")
 
 
 def stages(budget: Budget) -> list[tuple[str, int]]:
@@ -40,34 +45,47 @@ def reproduce(
     params: Params | None = None,
     budget: Budget | None = None,
     progress: Callable[[str, int], None] | None = None,
+    resume: bool = False,
 ) -> dict[str, Any]:
     """Run everything and write it under ``out``; returns the results document.
 
     ``budget`` overrides the runs and durations that ``quick`` selects (for tests and sweeps).
+    ``out/checkpoint.json`` is rewritten after every run; with ``resume``, the run saved there
+    continues (its seed, mode, parameters and budget are the checkpoint's; the arguments are unused)
+    and ends with the same results as if it had never stopped.
     """
-    params = params or Params()
-    budget = budget or (Budget.quick() if quick else Budget())
     out.mkdir(parents=True, exist_ok=True)
+    if resume:
+        ck = Checkpoints.load(out)
+    else:
+        params = params or Params()
+        budget = budget or (Budget.quick() if quick else Budget())
+        ck = Checkpoints.start(out, seed, quick, params, budget)
+    seed, quick, params, budget = ck.seed, ck.quick, ck.params, ck.budget
     (out / "networks").mkdir(exist_ok=True)
     start = time.perf_counter()
 
     def tick(stage: str) -> Callable[[int], None]:
         return lambda n: progress(stage, n) if progress else None
 
-    study1, net1, snapshots = run_study1(seed, params, budget, progress=tick("study 1"))
+    def stage(name: str, run: Callable[..., T]) -> T:
+        return ck.stage(name, lambda state, save: run(progress=tick(name), state=state, checkpoint=save))
+
+    study1, net1, snapshots = stage("study 1", partial(run_study1, seed, params, budget))
     for run, data in snapshots.items():
         save(network_from_dict(data), out / "networks" / f"study1_run{run:02d}.json")
     save(net1, out / "networks" / "study1.json")
-    study1["random"] = run_random_control(seed, params, budget, progress=tick("random control"))
-    study2, net2 = run_study2(seed, params, budget, net1, progress=tick("study 2"))
+    study1["random"] = stage("random control", partial(run_random_control, seed, params, budget))
+    study2, net2 = stage("study 2", partial(run_study2, seed, params, budget, net1))
     save(net2, out / "networks" / "study2.json")
-    study3 = run_study3(seed, params, budget, net2, progress=tick("study 3"))
+    study3 = stage("study 3", partial(run_study3, seed, params, budget, net2))
     results = assemble(seed, quick, params, study1=study1, study2=study2, study3=study3)
     write_results(results, out / "results.json")
     figures = draw_figures(results, snapshots, out)
     from expnet.report.report import write_report
 
     write_report(results, figures, out / "report.md", elapsed_s=time.perf_counter() - start)
+    ck.finish()
     return results
 
 

@@ -1,4 +1,8 @@
-"""``results.json`` (schema ``expnet/results-v1``, DESIGN §7): assemble, write atomically, read back."""
+"""``results.json`` (schema ``expnet/results-v1``, DESIGN §7): assemble, write atomically, read back.
+
+``read_results`` validates the whole document field by field (``check_results``); the checkpoints
+validate their finished runs with the same checks (``check_run``, ``check_trial``).
+"""
 
 from __future__ import annotations
 
@@ -8,14 +12,21 @@ from typing import Any
 
 from expnet import __version__
 from expnet.errors import ExpnetError
-from expnet.params import Params
+from expnet.params import Params, ParamsError
 from expnet.persist import write_atomic
+from expnet.validate import Fields, strict_json
 
 SCHEMA = "expnet/results-v1"
+RUN_KEYS = {"run", "time_s", "explore_s", "follow_s", "reached", "experiences", "links"}
+RANDOM_KEYS = {"time_s", "reached"}
+TRIAL_KEYS = {"time_in_view_s", "collisions"}
 
 
 class ResultsFileError(ExpnetError, ValueError):
     """A results file is missing, unreadable or not ``expnet/results-v1``."""
+
+
+F = Fields(ResultsFileError)
 
 
 def assemble(seed: int, quick: bool, params: Params, **sections: dict[str, Any]) -> dict[str, Any]:
@@ -35,14 +46,88 @@ def write_results(results: dict[str, Any], path: str | Path) -> None:
 
 
 def read_results(path: str | Path) -> dict[str, Any]:
-    """Read a results file back, refusing anything that is not ``expnet/results-v1``."""
+    """Read a results file back, refusing anything that is not a valid ``expnet/results-v1``."""
     path = Path(path)
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = strict_json(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ResultsFileError(f"{path}: no such results file") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+    except (OSError, UnicodeDecodeError, ValueError) as err:
         raise ResultsFileError(f"{path}: not a readable results file ({err})") from None
-    if not isinstance(data, dict) or data.get("schema") != SCHEMA:
-        raise ResultsFileError(f"{path}: not an {SCHEMA} file")
+    return check_results(data, str(path))
+
+
+def check_run(entry: Any, where: str) -> dict[str, Any]:
+    """One RUN entry: run number, times (s, ≥ 0; explore + follow = time), reached, sizes."""
+    F.keys(entry, RUN_KEYS, where)
+    F.integer(entry["run"], f"{where}.run", 1)
+    for key in ("time_s", "explore_s", "follow_s"):
+        F.number(entry[key], f"{where}.{key}", 0.0)
+    F.boolean(entry["reached"], f"{where}.reached")
+    F.integer(entry["experiences"], f"{where}.experiences", 0)
+    F.integer(entry["links"], f"{where}.links", 0)
+    return entry
+
+
+def check_runs(value: Any, where: str) -> list[dict[str, Any]]:
+    runs = [check_run(r, f"{where}[{k}]") for k, r in enumerate(F.list(value, where))]
+    for k, r in enumerate(runs):
+        if r["run"] != k + 1:
+            raise ResultsFileError(f"{where}[{k}].run: must be {k + 1} (runs are numbered in order)")
+    return runs
+
+
+def check_random_trial(entry: Any, where: str) -> dict[str, Any]:
+    F.keys(entry, RANDOM_KEYS, where)
+    F.number(entry["time_s"], f"{where}.time_s", 0.0)
+    F.boolean(entry["reached"], f"{where}.reached")
+    return entry
+
+
+def check_trial(entry: Any, where: str) -> dict[str, Any]:
+    """One study-3 trial: time with the object in view (s) and front-on collisions."""
+    F.keys(entry, TRIAL_KEYS, where)
+    F.number(entry["time_in_view_s"], f"{where}.time_in_view_s", 0.0)
+    F.integer(entry["collisions"], f"{where}.collisions", 0)
+    return entry
+
+
+def _items(value: Any, where: str, check: Any) -> list[dict[str, Any]]:
+    return [check(t, f"{where}[{k}]") for k, t in enumerate(F.list(value, where))]
+
+
+def check_results(data: Any, where: str = "results") -> dict[str, Any]:
+    """The whole results document, field by field; returns it unchanged when valid."""
+    schema = F.get(data, "schema", where)
+    if schema != SCHEMA:
+        raise ResultsFileError(f"{where}: not an {SCHEMA} file (schema {schema!r})")
+    F.keys(data, {"schema", "version", "seed", "quick", "params", "study1", "study2", "study3"}, where)
+    F.string(data["version"], f"{where}: version")
+    F.integer(data["seed"], f"{where}: seed")
+    F.boolean(data["quick"], f"{where}: quick")
+    try:
+        Params.from_dict(data["params"], where=f"{where}: params")
+    except ParamsError as err:
+        raise ResultsFileError(str(err)) from None
+    at = f"{where}: study1"
+    s1 = F.keys(data["study1"], {"runs", "grounded_time_s", "random"}, at)
+    check_runs(s1["runs"], f"{at}.runs")
+    F.number(s1["grounded_time_s"], f"{at}.grounded_time_s", 0.0)
+    random = F.keys(s1["random"], {"trials", "mean_time_s"}, f"{at}.random")
+    _items(random["trials"], f"{at}.random.trials", check_random_trial)
+    F.number(random["mean_time_s"], f"{at}.random.mean_time_s", 0.0)
+    at = f"{where}: study2"
+    s2 = F.keys(data["study2"], {"goal_box", "pregrounded", "fresh"}, at)
+    F.numbers(s2["goal_box"], f"{at}.goal_box", 3)
+    keys = {"runs", "experiences_before", "experiences_after", "links_before", "links_after"}
+    pre = F.keys(s2["pregrounded"], keys, f"{at}.pregrounded")
+    check_runs(pre["runs"], f"{at}.pregrounded.runs")
+    for key in sorted(keys - {"runs"}):
+        F.integer(pre[key], f"{at}.pregrounded.{key}")
+    check_runs(F.keys(s2["fresh"], {"runs"}, f"{at}.fresh")["runs"], f"{at}.fresh.runs")
+    at = f"{where}: study3"
+    s3 = F.keys(data["study3"], {"duration_s", "en", "wander"}, at)
+    F.number(s3["duration_s"], f"{at}.duration_s", 0.0)
+    for side in ("en", "wander"):
+        _items(F.keys(s3[side], {"trials"}, f"{at}.{side}")["trials"], f"{at}.{side}.trials", check_trial)
     return data

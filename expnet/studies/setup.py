@@ -1,19 +1,36 @@
-"""What every study sets up: seeded generators, the simulated robot, the experimenter, a run record."""
+"""What every study sets up: seeded generators, the simulated robot, the experimenter, a run record,
+and the loop of runs that checkpoints after every run.
+
+A study's checkpoint state is ``{"runs": [...], "live": {...}}`` plus what the study adds: the runs
+done so far and the live state after the last of them (the network, the robot's physics and sensor
+generators, the experimenter's and the behaviour's generators and counts). Restored, it continues
+bit for bit as the uninterrupted study would have.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from expnet.agent import RunRecord
+from expnet.agent import Agent, RunRecord
+from expnet.errors import ExpnetError
+from expnet.network import ExperienceNetwork
 from expnet.params import Params
 from expnet.perception import Blob, BlobDetector
+from expnet.persist import network_from_dict, network_to_dict
 from expnet.planning import Goal
 from expnet.sim.experimenter import Experimenter
 from expnet.sim.pioneer import SimPioneer
+from expnet.state import FIELDS, StateError
+from expnet.validate import is_finite, shorten
+
+State = dict[str, Any]
+Progress = Callable[[int], None]
+Checkpoint = Callable[[State], None]
 
 
 @dataclass(frozen=True)
@@ -25,6 +42,26 @@ class Budget:
     trials: int = 3
     duration_s: float = 300.0
     run_limit_s: float = 600.0
+
+    def __post_init__(self) -> None:
+        for name in ("runs", "random_trials", "trials"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ExpnetError(f"budget: {name} must be an integer >= 1, got {shorten(value)}")
+        for name in ("duration_s", "run_limit_s"):
+            if not is_finite(getattr(self, name)) or getattr(self, name) <= 0:
+                raise ExpnetError(f"budget: {name} must be a number > 0, got {shorten(getattr(self, name))}")
+
+    def to_dict(self) -> dict[str, float]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: Any, where: str = "budget") -> Budget:
+        FIELDS.keys(data, {f.name for f in dataclasses.fields(cls)}, where)
+        try:
+            return cls(**data)
+        except ExpnetError as err:
+            raise StateError(f"{where}: {err}") from None
 
     @classmethod
     def quick(cls) -> Budget:
@@ -55,6 +92,62 @@ class Setup:
             return goal({"detected": blob.detected, "x": blob.x, "y": blob.y, "haptic": False})
 
         return lambda: self.experimenter.place(reject=reject)
+
+    def get_state(self, agent: Agent) -> State:
+        """Everything that changes during a study (see the module's docstring)."""
+        return {
+            "network": network_to_dict(agent.network),
+            "robot": self.robot.get_state(),
+            "experimenter": self.experimenter.get_state(),
+            "agent": agent.get_state(),
+        }
+
+    def set_state(self, agent: Agent, state: Any, where: str = "live") -> None:
+        """Restore a ``get_state`` into this setup and ``agent`` (built on ``network_of(state)``)."""
+        FIELDS.keys(state, {"network", "robot", "experimenter", "agent"}, where)
+        self.robot.set_state(state["robot"], f"{where}.robot")
+        self.experimenter.set_state(state["experimenter"], f"{where}.experimenter")
+        agent.set_state(state["agent"], f"{where}.agent")
+
+
+def network_of(state: State | None, default: ExperienceNetwork) -> ExperienceNetwork:
+    """The network of a checkpoint state, or ``default`` when starting afresh."""
+    if state is None:
+        return default
+    live = FIELDS.get(state, "live", "state")
+    return network_from_dict(FIELDS.get(live, "network", "live"), where="live.network")
+
+
+def repeat_runs(
+    n: int,
+    run_one: Callable[[int], dict[str, Any]],
+    setup: Setup,
+    agent: Agent,
+    *,
+    state: State | None,
+    check: Callable[[Any, str], dict[str, Any]],
+    checkpoint: Checkpoint | None,
+    progress: Progress | None,
+    extra: Callable[[], State] = dict,
+) -> list[dict[str, Any]]:
+    """Runs 1..n of a study (``run_one(k)`` gives run k's entry), resuming after the runs in
+    ``state``; after every run ``checkpoint`` gets the state to save (with ``extra()`` merged in)."""
+    runs: list[dict[str, Any]] = []
+    if state is not None:
+        done = FIELDS.list(FIELDS.get(state, "runs", "state"), "runs")
+        runs = [check(r, f"runs[{k}]") for k, r in enumerate(done)]
+        if len(runs) > n:
+            raise StateError(f"runs: {len(runs)} runs saved, but the study has only {n}")
+        setup.set_state(agent, state["live"])
+        if progress and runs:
+            progress(len(runs))
+    for k in range(len(runs) + 1, n + 1):
+        runs.append(run_one(k))
+        if checkpoint:
+            checkpoint({"runs": runs, "live": setup.get_state(agent), **extra()})
+        if progress:
+            progress(1)
+    return runs
 
 
 def run_dict(run: int, record: RunRecord, network: Any, hz: float) -> dict[str, Any]:

@@ -6,21 +6,20 @@ every run and whenever it leaves the view. Networks are kept after runs 1, 5 and
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 from expnet.agent import Agent, frames_for, run_to_goal
 from expnet.behaviour import Behaviour
 from expnet.network import ExperienceNetwork
 from expnet.params import Params
-from expnet.persist import network_to_dict
+from expnet.persist import network_from_dict, network_to_dict
 from expnet.planning import goal
-from expnet.studies.setup import Budget, Setup, run_dict
+from expnet.state import FIELDS
+from expnet.studies.results import check_run
+from expnet.studies.setup import Budget, Checkpoint, Progress, Setup, State, network_of, repeat_runs, run_dict
 
 GOAL = goal(haptic=True)
 SNAPSHOT_RUNS = (1, 5, 20)
-
-Progress = Callable[[int], None]
 
 
 def run_study1(
@@ -30,22 +29,36 @@ def run_study1(
     *,
     network: ExperienceNetwork | None = None,
     progress: Progress | None = None,
+    state: State | None = None,
+    checkpoint: Checkpoint | None = None,
 ) -> tuple[dict[str, Any], ExperienceNetwork, dict[int, dict[str, Any]]]:
     """Study 1. Returns (its results.json section without the random control, the network,
-    network snapshots by run number)."""
+    network snapshots by run number).
+
+    ``state`` resumes from a checkpoint; ``checkpoint(state)`` is called after every run.
+    """
     setup = Setup(seed, "study1", params)
-    net = network if network is not None else ExperienceNetwork.pioneer(params)
+    net = network_of(state, network if network is not None else ExperienceNetwork.pioneer(params))
     agent = Agent(setup.robot, net, Behaviour(net, GOAL, setup.behaviour_rng, params), setup.detector)
     place = setup.placer(GOAL)
-    runs, snapshots = [], {}
+    snapshots: dict[int, dict[str, Any]] = {}
+    if state is not None:
+        for k, pair in enumerate(FIELDS.list(FIELDS.get(state, "snapshots", "state"), "snapshots")):
+            run, data = FIELDS.list(pair, f"snapshots[{k}]", 2)
+            snapshots[FIELDS.integer(run, f"snapshots[{k}][0]", 1)] = data
+            network_from_dict(data, where=f"snapshots[{k}][1]")  # validated now, not when drawn
     snapshot_at = {min(r, budget.runs) for r in SNAPSHOT_RUNS}
-    for run in range(1, budget.runs + 1):
+
+    def run_one(run: int) -> dict[str, Any]:
         record = run_to_goal(agent, GOAL, place, frames_for(budget.run_limit_s, params))
-        runs.append(run_dict(run, record, net, params.frame_rate_hz))
         if run in snapshot_at:
             snapshots[run] = network_to_dict(net)
-        if progress:
-            progress(1)
+        return run_dict(run, record, net, params.frame_rate_hz)
+
+    runs = repeat_runs(
+        budget.runs, run_one, setup, agent, state=state, check=check_run, checkpoint=checkpoint,
+        progress=progress, extra=lambda: {"snapshots": [[r, d] for r, d in snapshots.items()]},
+    )  # fmt: skip
     last = runs[-5:]
     section = {"runs": runs, "grounded_time_s": sum(r["time_s"] for r in last) / len(last)}
     return section, net, snapshots

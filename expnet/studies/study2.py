@@ -11,8 +11,9 @@ from expnet.network import ExperienceNetwork
 from expnet.params import Params
 from expnet.persist import network_from_dict, network_to_dict
 from expnet.planning import goal_box
-from expnet.studies.setup import Budget, Setup, run_dict
-from expnet.studies.study1 import Progress
+from expnet.state import FIELDS
+from expnet.studies.results import check_run
+from expnet.studies.setup import Budget, Checkpoint, Progress, Setup, State, network_of, repeat_runs, run_dict
 
 GOAL_BOX = (50.0, 80.0, 15.0)
 
@@ -25,18 +26,24 @@ def _runs(
     budget: Budget,
     box: tuple[float, float, float],
     progress: Progress | None,
-) -> list[dict[str, Any]]:
+    state: State | None,
+    checkpoint: Checkpoint | None,
+) -> tuple[list[dict[str, Any]], ExperienceNetwork]:
     target = goal_box(*box)
     setup = Setup(seed, name, params)
+    net = network_of(state, net)
     agent = Agent(setup.robot, net, Behaviour(net, target, setup.behaviour_rng, params), setup.detector)
     place = setup.placer(target)
-    runs = []
-    for run in range(1, budget.runs + 1):
+
+    def run_one(run: int) -> dict[str, Any]:
         record = run_to_goal(agent, target, place, frames_for(budget.run_limit_s, params))
-        runs.append(run_dict(run, record, net, params.frame_rate_hz))
-        if progress:
-            progress(1)
-    return runs
+        return run_dict(run, record, net, params.frame_rate_hz)
+
+    runs = repeat_runs(
+        budget.runs, run_one, setup, agent, state=state, check=check_run, checkpoint=checkpoint,
+        progress=progress,
+    )  # fmt: skip
+    return runs, net
 
 
 def run_study2(
@@ -47,14 +54,36 @@ def run_study2(
     *,
     box: tuple[float, float, float] = GOAL_BOX,
     progress: Progress | None = None,
+    state: State | None = None,
+    checkpoint: Checkpoint | None = None,
 ) -> tuple[dict[str, Any], ExperienceNetwork]:
     """Study 2. ``pregrounded`` (study 1's network) is copied, not changed. Returns (the results.json
-    section, the pre-grounded network after study 2)."""
+    section, the pre-grounded network after study 2).
+
+    The checkpoint state holds each part's (``"pregrounded"``, then ``"fresh"``) run state.
+    """
+    saved = {} if state is None else FIELDS.keys(state, {"pregrounded"}, "state", optional={"fresh"})
+    parts: State = {}
+
+    def save_part(name: str) -> Checkpoint:
+        def save(part: State) -> None:
+            parts[name] = part
+            if checkpoint:
+                checkpoint(dict(parts))
+
+        return save
+
+    before = (pregrounded.n_experiences, pregrounded.n_links)
     net = network_from_dict(network_to_dict(pregrounded))
-    before = (net.n_experiences, net.n_links)
-    grounded_runs = _runs(seed, "study2-pregrounded", net, params, budget, box, progress)
-    fresh = ExperienceNetwork.pioneer(params)
-    fresh_runs = _runs(seed, "study2-fresh", fresh, params, budget, box, progress)
+    grounded_runs, net = _runs(
+        seed, "study2-pregrounded", net, params, budget, box, progress,
+        saved.get("pregrounded"), save_part("pregrounded"),
+    )  # fmt: skip
+    parts.setdefault("pregrounded", saved.get("pregrounded", {}))
+    fresh_runs, _ = _runs(
+        seed, "study2-fresh", ExperienceNetwork.pioneer(params), params, budget, box, progress,
+        saved.get("fresh"), save_part("fresh"),
+    )  # fmt: skip
     section = {
         "goal_box": list(box),
         "pregrounded": {

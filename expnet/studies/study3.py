@@ -14,8 +14,9 @@ from expnet.network import ExperienceNetwork
 from expnet.params import Params
 from expnet.persist import network_from_dict, network_to_dict
 from expnet.planning import goal
-from expnet.studies.setup import Budget, Setup, generators
-from expnet.studies.study1 import Progress
+from expnet.state import FIELDS, StateError
+from expnet.studies.results import check_trial
+from expnet.studies.setup import Budget, Checkpoint, Progress, Setup, State, generators
 
 GOAL = goal(detected=False)
 
@@ -64,16 +65,43 @@ def run_trial(
 
 
 def run_study3(
-    seed: int, params: Params, budget: Budget, network: ExperienceNetwork, *, progress: Progress | None = None
+    seed: int,
+    params: Params,
+    budget: Budget,
+    network: ExperienceNetwork,
+    *,
+    progress: Progress | None = None,
+    state: State | None = None,
+    checkpoint: Checkpoint | None = None,
 ) -> dict[str, Any]:
-    """Study 3: ``budget.trials`` trials of ``budget.duration_s`` each, EN and wander only."""
-    en, wander = [], []
+    """Study 3: ``budget.trials`` trials of ``budget.duration_s`` each, EN and wander only.
+
+    Trials are independent (each starts from ``network`` and its own seed), so the checkpoint state
+    is just the trials done: ``{"en": [...], "wander": [...]}``.
+    """
+    done: dict[str, list[dict[str, Any]]] = {"en": [], "wander": []}
+    if state is not None:
+        FIELDS.keys(state, set(done), "state")
+        for side in done:
+            done[side] = [
+                check_trial(t, f"{side}[{k}]") for k, t in enumerate(FIELDS.list(state[side], side))
+            ]
+        if not 0 <= len(done["en"]) - len(done["wander"]) <= 1 or len(done["en"]) > budget.trials:
+            raise StateError(f"en, wander: {len(done['en'])} and {len(done['wander'])} trials do not fit")
+        if progress:
+            progress(len(done["en"]) + len(done["wander"]))
     for trial in range(budget.trials):
-        copy = network_from_dict(network_to_dict(network))
-        en.append(run_trial(seed, f"study3-en-{trial}", params, budget.duration_s, copy))
-        if progress:
-            progress(1)
-        wander.append(run_trial(seed, f"study3-wander-{trial}", params, budget.duration_s, None))
-        if progress:
-            progress(1)
-    return {"duration_s": budget.duration_s, "en": {"trials": en}, "wander": {"trials": wander}}
+        for side in ("en", "wander"):
+            if len(done[side]) > trial:
+                continue
+            net = network_from_dict(network_to_dict(network)) if side == "en" else None
+            done[side].append(run_trial(seed, f"study3-{side}-{trial}", params, budget.duration_s, net))
+            if checkpoint:
+                checkpoint({k: list(v) for k, v in done.items()})
+            if progress:
+                progress(1)
+    return {
+        "duration_s": budget.duration_s,
+        "en": {"trials": done["en"]},
+        "wander": {"trials": done["wander"]},
+    }

@@ -1,0 +1,128 @@
+"""``checkpoint.json`` (schema ``expnet/checkpoint-v1``): ``expnet reproduce``'s progress, written
+atomically after every run, so that ``expnet reproduce --resume DIR`` continues a killed run and ends
+with the same ``results.json`` as an uninterrupted one.
+
+It holds the header of the run (seed, mode, parameters, budget) and each stage's checkpoint state
+(``expnet.studies.setup``); a stage whose runs are all done holds its final state, from which its
+results and networks are rebuilt without running anything again.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import TypeVar
+
+from expnet import __version__
+from expnet.errors import ExpnetError
+from expnet.params import Params, ParamsError
+from expnet.persist import NetworkFileError, write_atomic
+from expnet.state import StateError
+from expnet.studies.results import ResultsFileError
+from expnet.studies.setup import Budget, State
+from expnet.studies.setup import Checkpoint as Save
+from expnet.validate import Fields, strict_json
+
+SCHEMA = "expnet/checkpoint-v1"
+FILE = "checkpoint.json"
+STAGES = ("study 1", "random control", "study 2", "study 3")
+HEADER = {"schema", "version", "seed", "quick", "params", "budget", "complete", "stages"}
+
+T = TypeVar("T")
+
+
+class CheckpointError(ExpnetError, ValueError):
+    """A checkpoint is missing, unreadable, damaged, or does not fit the code resuming it."""
+
+
+F = Fields(CheckpointError)
+
+
+class Checkpoints:
+    """One run's checkpoint file: ``start`` a new one or ``load`` one to resume, then run each stage
+    through ``stage``."""
+
+    def __init__(self, path: Path, seed: int, quick: bool, params: Params, budget: Budget) -> None:
+        self.path = path
+        self.seed, self.quick, self.params, self.budget = seed, quick, params, budget
+        self.stages: dict[str, State] = {}
+        self.complete = False
+
+    @classmethod
+    def start(cls, out: Path, seed: int, quick: bool, params: Params, budget: Budget) -> Checkpoints:
+        """A new checkpoint in ``out``, refusing to overwrite an unfinished run's."""
+        path = out / FILE
+        if path.exists():
+            try:
+                unfinished = not json.loads(path.read_text(encoding="utf-8")).get("complete", False)
+            except (OSError, UnicodeDecodeError, ValueError, AttributeError):
+                unfinished = True
+            if unfinished:
+                raise CheckpointError(
+                    f"{out} holds an unfinished run ({FILE}): continue it with --resume {out}, "
+                    "or choose another folder"
+                )
+        checkpoints = cls(path, seed, quick, params, budget)
+        checkpoints.write()
+        return checkpoints
+
+    @classmethod
+    def load(cls, out: Path) -> Checkpoints:
+        """The checkpoint in ``out``, validated; raises ``CheckpointError`` naming the field at fault."""
+        path = out / FILE
+        try:
+            data = strict_json(path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise CheckpointError(f"{out}: no {FILE} to resume from") from None
+        except (OSError, UnicodeDecodeError, ValueError) as err:
+            raise CheckpointError(f"{path}: not a readable checkpoint ({err})") from None
+        where = str(path)
+        schema = F.get(data, "schema", where)
+        if schema != SCHEMA:
+            raise CheckpointError(f"{where}: not an {SCHEMA} file (schema {schema!r})")
+        F.keys(data, HEADER, where)
+        try:
+            params = Params.from_dict(data["params"], where=f"{where}: params")
+            budget = Budget.from_dict(data["budget"], where=f"{where}: budget")
+        except (ParamsError, ExpnetError) as err:
+            raise CheckpointError(str(err)) from None
+        seed = F.integer(data["seed"], f"{where}: seed")
+        checkpoints = cls(path, seed, F.boolean(data["quick"], f"{where}: quick"), params, budget)
+        checkpoints.complete = F.boolean(data["complete"], f"{where}: complete")
+        stages = F.keys(data["stages"], set(), f"{where}: stages", optional=set(STAGES))
+        for name, state in stages.items():
+            if not isinstance(state, dict):
+                raise CheckpointError(f"{where}: stages.{name}: expected an object")
+        checkpoints.stages = stages
+        return checkpoints
+
+    def stage(self, name: str, run: Callable[[State | None, Save], T]) -> T:
+        """Run (or resume, or rebuild) one stage: ``run(state, save)`` gets the stage's saved state
+        (``None`` at first) and the function that checkpoints it."""
+
+        def save(state: State) -> None:
+            self.stages[name] = state
+            self.write()
+
+        try:
+            return run(self.stages.get(name), save)
+        except (StateError, NetworkFileError, ResultsFileError) as err:  # a saved state that does not fit
+            raise CheckpointError(f"{self.path}: stages.{name}: {err}") from None
+
+    def finish(self) -> None:
+        self.complete = True
+        self.write()
+
+    def write(self) -> None:
+        document = {
+            "schema": SCHEMA,
+            "version": __version__,
+            "seed": self.seed,
+            "quick": self.quick,
+            "params": self.params.to_dict(),
+            "budget": self.budget.to_dict(),
+            "complete": self.complete,
+            "stages": self.stages,
+        }
+        write_atomic(self.path, json.dumps(document, allow_nan=False, separators=(",", ":")))
