@@ -106,25 +106,58 @@ def _params(path: Path | None) -> Params:
 
 @app.command()
 def reproduce(
-    seed: Annotated[int, typer.Option(help="Seed of every random generator of the run.")] = 0,
+    seed: Annotated[
+        int | None, typer.Option(help="Seed of every random generator of the run [default: 0].")
+    ] = None,
     quick: Annotated[
         bool, typer.Option("--quick", help="Few, short runs: a smoke test of the pipeline.")
     ] = False,
     out: Annotated[
-        Path, typer.Option(help="Folder for results.json, networks, figures and report.md.")
-    ] = Path("results"),
+        Path | None,
+        typer.Option(help="Folder for results.json, networks, figures and report.md [default: results]."),
+    ] = None,
     params: Annotated[Path | None, typer.Option(help="TOML file of parameters (see expnet.Params).")] = None,
+    resume: Annotated[
+        Path | None,
+        typer.Option(
+            help="Continue the run saved in this folder's checkpoint.json (after a crash or a kill)."
+        ),
+    ] = None,
 ) -> None:
-    """Run the paper's studies 1–3 and controls; write results.json, the figures and report.md."""
+    """Run the paper's studies 1–3 and controls; write results.json, the figures and report.md.
+
+    A checkpoint is saved after every run; --resume DIR continues a run that was stopped, with the
+    seed, mode and parameters it was started with, and ends with the same results.
+    """
+    from expnet.studies.checkpoint import Checkpoints
     from expnet.studies.reproduce import reproduce as run
     from expnet.studies.reproduce import stages
     from expnet.studies.setup import Budget
 
-    out = _out_dir(out)
-    p = _params(params)
-    bars, advance = _progress(stages(Budget.quick() if quick else Budget()))
+    if resume is not None:
+        given = [
+            name for name, v in (("--seed", seed), ("--out", out), ("--params", params)) if v is not None
+        ]
+        if quick:
+            given.append("--quick")
+        if given:
+            raise ExpnetError(
+                f"--resume takes the run's settings from its checkpoint; drop {', '.join(given)}"
+            )
+        if not resume.is_dir():
+            raise ExpnetError(f"--resume {resume}: no such folder")
+        out = resume
+        ck = Checkpoints.load(out)
+        seed, quick, budget = ck.seed, ck.quick, ck.budget
+        p = ck.params
+    else:
+        out = _out_dir(out or Path("results"))
+        seed = 0 if seed is None else seed
+        p = _params(params)
+        budget = Budget.quick() if quick else Budget()
+    bars, advance = _progress(stages(budget))
     with bars:
-        results = run(out, seed=seed, quick=quick, params=p, progress=advance)
+        results = run(out, seed=seed, quick=quick, params=p, progress=advance, resume=resume is not None)
     from expnet.report.report import comparison_rows
 
     table = Table(

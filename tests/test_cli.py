@@ -77,6 +77,12 @@ def one_line_error(result, fragment):
         (("study", 2, "--network", "/nonexistent/net.json"), "no such network file"),
         (("show", "/nonexistent/net.json", "--out", "x.png"), "no such network file"),
         (("reproduce", "--params", "/nonexistent/p.toml"), "no such parameter file"),
+        (("reproduce", "--seed", "abc"), "Invalid value"),
+        (("reproduce", "--resume", "/nonexistent/run"), "--resume /nonexistent/run: no such folder"),
+        (("reproduce", "--resume", "/tmp", "--seed", 2, "--quick"), "drop --seed, --quick"),
+        (("study", 3, "--trials", 0), "--trials"),
+        (("study", 1, "--duration", -5), "--duration"),
+        (("frobnicate",), "No such command"),
     ],
 )
 def test_bad_arguments_give_one_line_and_a_non_zero_exit(args, fragment):
@@ -87,6 +93,10 @@ def test_unwritable_output_folder(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("")
     one_line_error(invoke("reproduce", "--quick", "--out", blocker), "is not a folder")
+
+
+def test_resume_without_a_checkpoint(tmp_path):
+    one_line_error(invoke("reproduce", "--resume", tmp_path), "no checkpoint.json to resume from")
 
 
 def test_show_refuses_a_bad_goal(tmp_path, network_file):

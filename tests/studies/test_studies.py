@@ -5,20 +5,19 @@ import json
 import pytest
 
 from expnet import Params, load
-from expnet.studies.reproduce import reproduce
 from expnet.studies.results import ResultsFileError, read_results
 from expnet.studies.setup import Budget
 from expnet.studies.study1 import run_study1
 from expnet.studies.study3 import count_onsets
 
-TINY = Budget(runs=2, random_trials=1, trials=1, duration_s=8.0, run_limit_s=40.0)
+TINY = Budget(runs=2, random_trials=1, trials=1, duration_s=8.0, run_limit_s=40.0)  # conftest's
 RUN_KEYS = {"run", "time_s", "explore_s", "follow_s", "reached", "experiences", "links"}
 
 
 @pytest.fixture(scope="module")
-def tiny(tmp_path_factory):
-    out = tmp_path_factory.mktemp("reproduce")
-    return out, reproduce(out, seed=3, quick=True, budget=TINY)
+def tiny(reference):
+    ref = reference(3)
+    return ref.out, ref.results
 
 
 def check_runs(runs, n):

@@ -1,0 +1,143 @@
+"""Checkpoints: a run killed anywhere and resumed ends with the uninterrupted run's results.json."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from expnet.errors import ExpnetError
+from expnet.studies.checkpoint import CheckpointError, Checkpoints
+from expnet.studies.reproduce import reproduce
+
+RUN = """
+import sys
+from pathlib import Path
+from expnet.studies.reproduce import reproduce
+from expnet.studies.setup import Budget
+reproduce(Path(sys.argv[1]), seed=int(sys.argv[2]), quick=True,
+          budget=Budget(runs=2, random_trials=1, trials=1, duration_s=8.0, run_limit_s=40.0))
+"""
+
+
+def results_of(out):
+    return json.loads((out / "results.json").read_text())
+
+
+def test_resuming_from_any_checkpoint_gives_the_same_results(reference, tmp_path):
+    ref = reference(3)
+    assert len(ref.checkpoints) == 11  # the start, 2 + 1 + 2 + 2 runs, 2 trials, and the finish
+    # every stage boundary and mid-stage point: after runs 1 and 2 of study 1, mid study 2, mid study 3
+    for k in (1, 2, 5, 8):
+        out = tmp_path / f"from{k}"
+        out.mkdir()
+        (out / "checkpoint.json").write_text(ref.checkpoints[k])
+        assert reproduce(out, resume=True) == ref.results, f"resumed from checkpoint {k}"
+        assert results_of(out) == ref.results
+
+
+def test_a_finished_run_resumes_to_the_same_files_without_running(reference, tmp_path):
+    ref = reference(3)
+    out = tmp_path / "done"
+    out.mkdir()
+    (out / "checkpoint.json").write_text(ref.checkpoints[-1])
+    start = time.perf_counter()
+    assert reproduce(out, resume=True) == ref.results
+    assert time.perf_counter() - start < 5.0  # figures and report only: nothing is simulated again
+    assert (out / "report.md").exists() and (out / "networks" / "study2.json").exists()
+
+
+def kill_at_random(out, seed, delay, python=sys.executable):
+    """Start a tiny reproduce, SIGKILL it ``delay`` s after its first checkpoint; True if it was killed."""
+    proc = subprocess.Popen([python, "-c", RUN, str(out), str(seed)], stderr=subprocess.PIPE)
+    while not (out / "checkpoint.json").exists() and proc.poll() is None:
+        time.sleep(0.02)
+    time.sleep(delay)
+    killed = proc.poll() is None
+    if killed:
+        os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    if not killed:
+        assert proc.returncode == 0, proc.stderr.read().decode()
+    return killed
+
+
+@pytest.mark.parametrize("seed", [3, 4])
+def test_sigkill_at_random_points_then_resume(reference, tmp_path, seed):
+    ref = reference(seed)
+    rng = np.random.default_rng(seed)
+    out = tmp_path / "run"
+    out.mkdir()
+    assert kill_at_random(out, seed, delay=float(rng.uniform(0.5, 4.0)))
+    # resume, and kill the resumed run too, at another random point
+    resumed = subprocess.Popen(
+        [sys.executable, "-m", "expnet.cli", "reproduce", "--resume", str(out)], stderr=subprocess.PIPE
+    )
+    time.sleep(float(rng.uniform(1.0, 3.0)))
+    if resumed.poll() is None:
+        os.kill(resumed.pid, signal.SIGKILL)
+    resumed.wait()
+    done = subprocess.run(
+        [sys.executable, "-m", "expnet.cli", "reproduce", "--resume", str(out)],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stderr
+    assert results_of(out) == ref.results
+    assert not list(out.glob(".*.tmp")), "a killed write left a temporary file behind"
+
+
+def test_no_checkpoint_to_resume(tmp_path):
+    with pytest.raises(CheckpointError, match=r"no checkpoint\.json to resume from"):
+        reproduce(tmp_path, resume=True)
+
+
+def test_an_unfinished_run_is_not_overwritten(reference, tmp_path):
+    text = reference(3).checkpoints[2]
+    (tmp_path / "checkpoint.json").write_text(text)
+    with pytest.raises(CheckpointError, match=r"holds an unfinished run .* --resume"):
+        reproduce(tmp_path, seed=1, quick=True)
+    assert (tmp_path / "checkpoint.json").read_text() == text
+
+
+@pytest.mark.parametrize(
+    ("damage", "message"),
+    [
+        (lambda d: d.pop("budget"), "missing field 'budget'"),
+        (lambda d: d.update(seed=-1), "seed: must be an integer"),
+        (lambda d: d["budget"].update(runs=0), "budget: runs must be an integer >= 1"),
+        (lambda d: d["params"].update(turn_speed="fast"), "turn_speed"),
+        (lambda d: d["stages"].update(extra={}), "unknown field 'extra'"),
+        (
+            lambda d: d["stages"]["study 1"]["live"]["robot"]["world"]["physics"].pop(),
+            "physics: must have 91",
+        ),
+        (lambda d: d["stages"]["study 1"]["live"]["agent"].pop("command"), "missing field 'command'"),
+        (
+            lambda d: d["stages"]["study 1"]["runs"][0].update(time_s=None),
+            r"runs\[0\].time_s: must be a finite",
+        ),
+        (
+            lambda d: d["stages"]["study 1"]["live"]["robot"]["rng"].update(bit_generator="MT19937"),
+            "live.robot.rng: a 'MT19937' state cannot restore a PCG64",
+        ),
+        (lambda d: d["stages"]["study 1"]["live"]["network"].update(links=7), "links: must be a list"),
+    ],
+)
+def test_a_damaged_checkpoint_is_refused_naming_the_field(reference, tmp_path, damage, message):
+    data = json.loads(reference(3).checkpoints[1])
+    damage(data)
+    (tmp_path / "checkpoint.json").write_text(json.dumps(data))
+    with pytest.raises(ExpnetError, match=message) as err:
+        reproduce(tmp_path, resume=True)
+    assert "\n" not in str(err.value)
+
+
+def test_a_truncated_checkpoint_is_refused(reference, tmp_path):
+    (tmp_path / "checkpoint.json").write_text(reference(3).checkpoints[3][:-100])
+    with pytest.raises(CheckpointError, match="not a readable checkpoint"):
+        Checkpoints.load(tmp_path)
