@@ -18,9 +18,9 @@ from numpy.typing import NDArray
 from expnet.behaviour import Behaviour, Decision, Mode
 from expnet.network import ExperienceNetwork
 from expnet.params import Params
-from expnet.perception import BlobDetector
+from expnet.perception import BlobDetector, FrameError
 from expnet.planning import GoalLike, as_goal
-from expnet.robot import Frame, Robot
+from expnet.robot import Frame, Robot, check_frame
 from expnet.state import FIELDS
 
 
@@ -68,24 +68,77 @@ class Agent:
         self.separate_goal = p.separate_goal
         self.motor_source = p.motor_source
         self._command: tuple[float, float] = (0.0, 0.0)  # sent over the frame now ending
+        self._view: tuple[bool, float, float] | None = None  # the last camera frame's (detected, x, y)
+        self._held = 0  # dropped camera frames in a row, each holding ``_view``
+        self._odometry: tuple[float, float] = (0.0, 0.0)  # the last plausible encoder reading
+        self.dropped_frames = 0  # camera frames dropped (and held) so far
+        self.encoder_glitches = 0  # encoder readings refused (and held) so far
 
     def get_state(self) -> dict[str, Any]:
-        """The behaviour's state and the command in force (the robot and the network save their own)."""
-        return {"behaviour": self.behaviour.get_state(), "command": list(self._command)}
+        """The behaviour's state, the command in force and the held readings (the robot and the
+        network save their own)."""
+        view = None if self._view is None else [self._view[0], *(_json(v) for v in self._view[1:])]
+        return {
+            "behaviour": self.behaviour.get_state(),
+            "command": list(self._command),
+            "view": view,
+            "held": self._held,
+            "odometry": list(self._odometry),
+            "dropped_frames": self.dropped_frames,
+            "encoder_glitches": self.encoder_glitches,
+        }
 
     def set_state(self, state: Any, where: str = "agent") -> None:
-        FIELDS.keys(state, {"behaviour", "command"}, where)
-        v, w = FIELDS.numbers(state["command"], f"{where}.command", 2)
+        F = FIELDS
+        keys = {"behaviour", "command", "view", "held", "odometry", "dropped_frames", "encoder_glitches"}
+        F.keys(state, keys, where)
+        v, w = F.numbers(state["command"], f"{where}.command", 2)
+        view = None
+        if state["view"] is not None:
+            detected, x, y = F.list(state["view"], f"{where}.view", 3)
+            xy = [
+                math.nan if c is None else F.number(c, f"{where}.view[{k + 1}]") for k, c in enumerate((x, y))
+            ]
+            view = (F.boolean(detected, f"{where}.view[0]"), xy[0], xy[1])
+        held = F.integer(state["held"], f"{where}.held", 0, MAX_HELD_FRAMES + 1)
+        ov, ow = F.numbers(state["odometry"], f"{where}.odometry", 2)
+        dropped = F.integer(state["dropped_frames"], f"{where}.dropped_frames")
+        glitches = F.integer(state["encoder_glitches"], f"{where}.encoder_glitches")
         self.behaviour.set_state(state["behaviour"], f"{where}.behaviour")
-        self._command = (v, w)
+        self._command, self._view, self._held, self._odometry = (v, w), view, held, (ov, ow)
+        self.dropped_frames, self.encoder_glitches = dropped, glitches
 
     def perceive(self) -> Perceived:
-        """Sense one frame, turn it into a sensation and ground it (Eq. 1–4)."""
+        """Sense one frame, turn it into a sensation and ground it (Eq. 1–4).
+
+        A frame with parts of the wrong type, shape or dtype, or NaN laser ranges, is refused
+        (``FrameError``). Two transient faults are handled instead:
+
+        - a dropped camera frame (``image is None``) holds the last frame's (detected, x, y), with
+          the current break-beam; with nothing to hold (just after a pause) it reads as nothing
+          seen. More than ``MAX_HELD_FRAMES`` dropped in a row is refused: the camera is gone.
+        - an encoder reading that is not finite or beyond the Pioneer's top speed
+          (``MAX_SPEED_MM_S``, ``MAX_TURN_DEG_S``) holds the last plausible reading.
+
+        ``dropped_frames`` and ``encoder_glitches`` count them.
+        """
         frame = self.robot.sense()
-        if frame.image is None:
-            raise ValueError("the camera frame was dropped (image is None)")
-        sensation = self.detector.sensation(frame.image, frame.break_beam)
-        motor = self._command if self.motor_source == "commanded" else frame.odometry
+        check_frame(frame)
+        if frame.image is not None:
+            blob = self.detector.detect(frame.image)
+            self._view, self._held = (blob.detected, blob.x, blob.y), 0
+        else:
+            if self._held >= MAX_HELD_FRAMES:
+                raise FrameError(f"the camera dropped more than {MAX_HELD_FRAMES} frames in a row")
+            self._held += 1
+            self.dropped_frames += 1
+        detected, x, y = self._view or (False, math.nan, math.nan)
+        sensation = {"detected": detected, "x": x, "y": y, "haptic": bool(frame.break_beam)}
+        if plausible_odometry(frame.odometry):
+            self._odometry = (float(frame.odometry[0]), float(frame.odometry[1]))
+        else:
+            self.encoder_glitches += 1
+        motor = self._command if self.motor_source == "commanded" else self._odometry
         separate = self.behaviour.goal if self.separate_goal else None
         experience = self.network.observe(sensation, motor, separate=separate)
         return Perceived(frame, sensation, experience)
@@ -114,6 +167,24 @@ class Agent:
         self.network.break_chain()
         self.behaviour.reset()
         self._command = (0.0, 0.0)
+        self._view, self._held, self._odometry = None, 0, (0.0, 0.0)
+
+
+MAX_HELD_FRAMES = 10  # dropped camera frames in a row (1 s at 10 Hz) before the camera counts as gone
+MAX_SPEED_MM_S = (
+    1500.0  # above the Pioneer 3-DX's top speed (1.2 m/s): an encoder reading this fast is a glitch
+)
+MAX_TURN_DEG_S = 400.0  # likewise above its top turn rate (300 deg/s)
+
+
+def plausible_odometry(odometry: tuple[float, float]) -> bool:
+    """Whether an encoder reading could be real motion (finite, within the robot's top speeds)."""
+    v, w = odometry
+    return bool(np.isfinite(v) and np.isfinite(w) and abs(v) <= MAX_SPEED_MM_S and abs(w) <= MAX_TURN_DEG_S)
+
+
+def _json(value: float) -> float | None:
+    return None if math.isnan(value) else value
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,9 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from expnet.perception import FrameError, check_image
+from expnet.validate import is_finite, shorten
+
 
 @dataclass(frozen=True)
 class Frame:
@@ -30,6 +33,37 @@ class Frame:
     scan: NDArray[np.float64]
     odometry: tuple[float, float]
     time: float
+
+
+def check_frame(frame: Frame) -> None:
+    """Refuse a frame whose parts have the wrong type, shape or dtype (``FrameError``, one line).
+
+    A dropped image (``None``) and non-finite odometry are not refused: they are transient faults
+    that the agent handles (``expnet.agent.Agent.perceive``). NaN laser ranges are refused; +inf
+    means "no return" and is allowed.
+    """
+    if not isinstance(frame, Frame):
+        raise FrameError(f"a robot must sense a Frame, got {type(frame).__name__}")
+    if frame.image is not None:
+        check_image(frame.image)
+    if not isinstance(frame.break_beam, (bool, np.bool_)):
+        raise FrameError(f"break_beam must be a bool, got {shorten(frame.break_beam)}")
+    scan = frame.scan
+    if not isinstance(scan, np.ndarray) or scan.ndim != 1 or scan.dtype.kind != "f":
+        raise FrameError(f"scan must be a 1-D float array, got {shorten(scan)}")
+    if np.isnan(scan).any():
+        raise FrameError(f"scan has {int(np.isnan(scan).sum())} NaN ranges")
+    odometry = frame.odometry
+    if (
+        not isinstance(odometry, (tuple, list))
+        or len(odometry) != 2
+        or not all(
+            isinstance(v, (int, float, np.number)) and not isinstance(v, (bool, np.bool_)) for v in odometry
+        )
+    ):
+        raise FrameError(f"odometry must be two numbers (v mm/s, w deg/s), got {shorten(odometry)}")
+    if not is_finite(frame.time):
+        raise FrameError(f"time must be a finite number, got {shorten(frame.time)}")
 
 
 @runtime_checkable
