@@ -111,16 +111,16 @@ class Behaviour:
     def set_state(self, state: Any, where: str = "behaviour") -> None:
         F = FIELDS
         F.keys(state, {"rng", "started", "experience", "frames", "timed_out", "decision"}, where)
+        n, links = self.network.n_experiences, self.network.n_links
         started: defaultdict[tuple[int, int], int] = defaultdict(int)
         for k, entry in enumerate(F.list(state["started"], f"{where}.started")):
             at = f"{where}.started[{k}]"
             e, a, c = F.list(entry, at, 3)
-            started[F.integer(e, f"{at}[0]"), F.integer(a, f"{at}[1]", 0, len(self.actions))] = F.integer(
-                c, f"{at}[2]"
-            )
+            key = (F.integer(e, f"{at}[0]", 0, n), F.integer(a, f"{at}[1]", 0, len(self.actions)))
+            started[key] = F.integer(c, f"{at}[2]")
         experience = state["experience"]
         if experience is not None:
-            F.integer(experience, f"{where}.experience")
+            F.integer(experience, f"{where}.experience", 0, n)
         frames = F.integer(state["frames"], f"{where}.frames")
         timed_out = F.boolean(state["timed_out"], f"{where}.timed_out")
         decision, d = None, state["decision"]
@@ -129,8 +129,9 @@ class Behaviour:
             F.keys(d, {"motor", "mode", "link"}, at)
             if d["mode"] not in ("explore", "follow"):
                 raise StateError(f"{at}.mode: must be 'explore' or 'follow', got {shorten(d['mode'])}")
-            link = None if d["link"] is None else F.integer(d["link"], f"{at}.link")
-            decision = Decision(tuple(F.numbers(d["motor"], f"{at}.motor")), Mode(d["mode"]), link)
+            link = None if d["link"] is None else F.integer(d["link"], f"{at}.link", 0, links)
+            motor = F.numbers(d["motor"], f"{at}.motor", len(self.actions[0]))
+            decision = Decision(tuple(motor), Mode(d["mode"]), link)
         set_rng_state(self.rng, state["rng"], f"{where}.rng")
         self.started, self._experience, self._frames = started, experience, frames
         self.timed_out, self._decision = timed_out, decision

@@ -33,6 +33,13 @@ def set_rng_state(rng: np.random.Generator, state: Any, where: str) -> None:
     name = FIELDS.get(state, "bit_generator", where)
     if name != type(rng.bit_generator).__name__:
         raise StateError(f"{where}: a {name!r} state cannot restore a {type(rng.bit_generator).__name__}")
+    if name == "PCG64":  # numpy takes bools and out-of-range integers here; refuse them first
+        FIELDS.keys(state, {"bit_generator", "state", "has_uint32", "uinteger"}, where)
+        inner = FIELDS.keys(state["state"], {"state", "inc"}, f"{where}.state")
+        for key in ("state", "inc"):
+            FIELDS.integer(inner[key], f"{where}.state.{key}", 0, 2**128)
+        FIELDS.integer(state["has_uint32"], f"{where}.has_uint32", 0, 2)
+        FIELDS.integer(state["uinteger"], f"{where}.uinteger", 0, 2**32)
     try:
         rng.bit_generator.state = state
     except (TypeError, ValueError, KeyError, OverflowError) as err:

@@ -77,3 +77,46 @@ def test_the_shipped_literal_reading_loads():
         False,
     )
     assert p.forward_speed == 100.0  # everything else at its default
+
+
+# --- fuzz: any TOML text or value is refused with a ParamsError or gives valid Params -----------
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+NAMES = sorted(Params().to_dict())
+values = st.one_of(
+    st.none(), st.booleans(), st.integers(), st.floats(), st.text(max_size=6), st.just(10**400),
+    st.lists(st.integers(), max_size=2),
+)  # fmt: skip
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(st.dictionaries(st.sampled_from([*NAMES, "nonsense"]), values, max_size=3))
+def test_any_parameter_values_are_refused_or_valid(changes):
+    try:
+        p = Params.from_dict(changes)
+    except ParamsError as err:
+        assert "\n" not in str(err)
+        return
+    default = Params().to_dict()
+    for name, value in p.to_dict().items():
+        assert type(value) is type(default[name]) or {type(value), type(default[name])} == {int, float}
+        if isinstance(value, float):
+            assert value == value and abs(value) != float("inf")
+
+
+@settings(
+    max_examples=200,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.function_scoped_fixture],
+)
+@given(st.text(max_size=60))
+def test_any_toml_text_is_refused_or_valid(tmp_path, text):
+    path = tmp_path / "p.toml"
+    path.write_text(text, encoding="utf-8")
+    try:
+        Params.from_toml(path)
+    except ParamsError as err:
+        assert "\n" not in str(err)

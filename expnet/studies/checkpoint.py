@@ -82,6 +82,11 @@ class Checkpoints:
         if schema != SCHEMA:
             raise CheckpointError(f"{where}: not an {SCHEMA} file (schema {schema!r})")
         F.keys(data, HEADER, where)
+        version = F.string(data["version"], f"{where}: version")
+        if version != __version__:  # a run resumes bit for bit only with the code that started it
+            raise CheckpointError(
+                f"{where}: written by expnet {version}; this is {__version__}, which cannot resume it"
+            )
         try:
             params = Params.from_dict(data["params"], where=f"{where}: params")
             budget = Budget.from_dict(data["budget"], where=f"{where}: budget")

@@ -66,11 +66,26 @@ def check_run(entry: Any, where: str) -> dict[str, Any]:
     F.boolean(entry["reached"], f"{where}.reached")
     F.integer(entry["experiences"], f"{where}.experiences", 0)
     F.integer(entry["links"], f"{where}.links", 0)
+    _agrees(
+        entry["explore_s"] + entry["follow_s"], entry["time_s"], f"{where}.time_s", "explore_s + follow_s"
+    )
     return entry
+
+
+def _agrees(computed: float, stored: Any, where: str, what: str) -> None:
+    """A derived number must be what the rest of the file says it is."""
+    if abs(computed - stored) > 1e-6 * max(1.0, abs(computed)):
+        raise ResultsFileError(f"{where}: is {stored!r}, but {what} gives {computed!r}")
+
+
+def _mean(values: list[float]) -> float:
+    return sum(values) / len(values)
 
 
 def check_runs(value: Any, where: str) -> list[dict[str, Any]]:
     runs = [check_run(r, f"{where}[{k}]") for k, r in enumerate(F.list(value, where))]
+    if not runs:
+        raise ResultsFileError(f"{where}: no runs")
     for k, r in enumerate(runs):
         if r["run"] != k + 1:
             raise ResultsFileError(f"{where}[{k}].run: must be {k + 1} (runs are numbered in order)")
@@ -93,7 +108,10 @@ def check_trial(entry: Any, where: str) -> dict[str, Any]:
 
 
 def _items(value: Any, where: str, check: Any) -> list[dict[str, Any]]:
-    return [check(t, f"{where}[{k}]") for k, t in enumerate(F.list(value, where))]
+    items = [check(t, f"{where}[{k}]") for k, t in enumerate(F.list(value, where))]
+    if not items:
+        raise ResultsFileError(f"{where}: no trials")
+    return items
 
 
 def check_results(data: Any, where: str = "results") -> dict[str, Any]:
@@ -109,25 +127,43 @@ def check_results(data: Any, where: str = "results") -> dict[str, Any]:
         Params.from_dict(data["params"], where=f"{where}: params")
     except ParamsError as err:
         raise ResultsFileError(str(err)) from None
+    F.keys(data["params"], set(Params().to_dict()), f"{where}: params")  # every one, as written
     at = f"{where}: study1"
     s1 = F.keys(data["study1"], {"runs", "grounded_time_s", "random"}, at)
-    check_runs(s1["runs"], f"{at}.runs")
-    F.number(s1["grounded_time_s"], f"{at}.grounded_time_s", 0.0)
+    runs1 = check_runs(s1["runs"], f"{at}.runs")
+    grounded = F.number(s1["grounded_time_s"], f"{at}.grounded_time_s", 0.0)
+    _agrees(_mean([r["time_s"] for r in runs1[-5:]]), grounded, f"{at}.grounded_time_s", "the last 5 runs")
     random = F.keys(s1["random"], {"trials", "mean_time_s"}, f"{at}.random")
-    _items(random["trials"], f"{at}.random.trials", check_random_trial)
-    F.number(random["mean_time_s"], f"{at}.random.mean_time_s", 0.0)
+    trials = _items(random["trials"], f"{at}.random.trials", check_random_trial)
+    mean = F.number(random["mean_time_s"], f"{at}.random.mean_time_s", 0.0)
+    _agrees(_mean([t["time_s"] for t in trials]), mean, f"{at}.random.mean_time_s", "the trials")
     at = f"{where}: study2"
     s2 = F.keys(data["study2"], {"goal_box", "pregrounded", "fresh"}, at)
     F.numbers(s2["goal_box"], f"{at}.goal_box", 3)
     keys = {"runs", "experiences_before", "experiences_after", "links_before", "links_after"}
     pre = F.keys(s2["pregrounded"], keys, f"{at}.pregrounded")
-    check_runs(pre["runs"], f"{at}.pregrounded.runs")
+    runs2 = check_runs(pre["runs"], f"{at}.pregrounded.runs")
     for key in sorted(keys - {"runs"}):
         F.integer(pre[key], f"{at}.pregrounded.{key}")
-    check_runs(F.keys(s2["fresh"], {"runs"}, f"{at}.fresh")["runs"], f"{at}.fresh.runs")
+    for key in ("experiences", "links"):  # study 2 starts from study 1's last network
+        _agrees(runs1[-1][key], pre[f"{key}_before"], f"{at}.pregrounded.{key}_before", "study 1's last run")
+        _agrees(runs2[-1][key], pre[f"{key}_after"], f"{at}.pregrounded.{key}_after", "its last run")
+    fresh = check_runs(F.keys(s2["fresh"], {"runs"}, f"{at}.fresh")["runs"], f"{at}.fresh.runs")
+    if not len(runs1) == len(runs2) == len(fresh):
+        raise ResultsFileError(
+            f"{at}: {len(runs2)} pre-grounded and {len(fresh)} fresh runs, but study 1 has {len(runs1)}"
+        )
     at = f"{where}: study3"
     s3 = F.keys(data["study3"], {"duration_s", "en", "wander"}, at)
-    F.number(s3["duration_s"], f"{at}.duration_s", 0.0)
+    duration = F.number(s3["duration_s"], f"{at}.duration_s", 0.0)
+    sides = {}
     for side in ("en", "wander"):
-        _items(F.keys(s3[side], {"trials"}, f"{at}.{side}")["trials"], f"{at}.{side}.trials", check_trial)
+        sides[side] = _items(
+            F.keys(s3[side], {"trials"}, f"{at}.{side}")["trials"], f"{at}.{side}.trials", check_trial
+        )
+        for k, t in enumerate(sides[side]):
+            if t["time_in_view_s"] > duration + 1e-6:
+                raise ResultsFileError(f"{at}.{side}.trials[{k}].time_in_view_s: longer than the trial")
+    if len(sides["en"]) != len(sides["wander"]):
+        raise ResultsFileError(f"{at}: {len(sides['en'])} EN trials but {len(sides['wander'])} wander trials")
     return data

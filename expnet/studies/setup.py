@@ -136,8 +136,11 @@ def repeat_runs(
     if state is not None:
         done = FIELDS.list(FIELDS.get(state, "runs", "state"), "runs")
         runs = [check(r, f"runs[{k}]") for k, r in enumerate(done)]
-        if len(runs) > n:
-            raise StateError(f"runs: {len(runs)} runs saved, but the study has only {n}")
+        if not 1 <= len(runs) <= n:  # a state is saved after a run, and only during the study
+            raise StateError(f"runs: {len(runs)} runs saved, but the study has 1 to {n}")
+        for k, r in enumerate(runs):
+            if r.get("run", k + 1) != k + 1:
+                raise StateError(f"runs[{k}].run: must be {k + 1} (runs are numbered in order)")
         setup.set_state(agent, state["live"])
         if progress and runs:
             progress(len(runs))

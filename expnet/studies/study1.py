@@ -14,7 +14,7 @@ from expnet.network import ExperienceNetwork
 from expnet.params import Params
 from expnet.persist import network_from_dict, network_to_dict
 from expnet.planning import goal
-from expnet.state import FIELDS
+from expnet.state import FIELDS, StateError
 from expnet.studies.results import check_run
 from expnet.studies.setup import Budget, Checkpoint, Progress, Setup, State, network_of, repeat_runs, run_dict
 
@@ -48,6 +48,14 @@ def run_study1(
             snapshots[FIELDS.integer(run, f"snapshots[{k}][0]", 1)] = data
             network_from_dict(data, where=f"snapshots[{k}][1]")  # validated now, not when drawn
     snapshot_at = {min(r, budget.runs) for r in SNAPSHOT_RUNS}
+    if state is not None:
+        expected = {
+            r for r in snapshot_at if r <= len(FIELDS.list(FIELDS.get(state, "runs", "state"), "runs"))
+        }
+        if set(snapshots) != expected:
+            raise StateError(
+                f"snapshots: of runs {sorted(snapshots)}, but the runs done need {sorted(expected)}"
+            )
 
     def run_one(run: int) -> dict[str, Any]:
         record = run_to_goal(agent, GOAL, place, frames_for(budget.run_limit_s, params))
