@@ -170,6 +170,69 @@ def reproduce(
 
 
 @app.command()
+def sweep(
+    seeds: Annotated[str, typer.Option(help="Seeds: a range like 0-29 or a list like 1,4,9.")] = "0-29",
+    quick: Annotated[bool, typer.Option("--quick", help="Few, short runs per seed.")] = False,
+    out: Annotated[Path, typer.Option(help="Folder for seed-NNN/ results, sweep.json and sweep.md.")] = Path(
+        "sweep"
+    ),
+    scheduler: Annotated[
+        str | None, typer.Option(help="Address of a running Dask scheduler (default: a local cluster).")
+    ] = None,
+    workers: Annotated[int, typer.Option(min=1, help="Worker processes of the local cluster.")] = 2,
+    params: Annotated[Path | None, typer.Option(help="TOML file of parameters (see expnet.Params).")] = None,
+    baseline: Annotated[
+        bool, typer.Option("--baseline/--no-baseline", help="Also run the Q-learning baseline per seed.")
+    ] = True,
+) -> None:
+    """Reproduce every seed on Dask; write per-seed results and the statistics over seeds."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from expnet.sweep.run import parse_seeds
+    from expnet.sweep.run import sweep as run
+
+    chosen = parse_seeds(seeds)
+    out = _out_dir(out)
+    p = _params(params)
+    err = Console(stderr=True)
+    bars = Progress(
+        TextColumn("{task.description:<8}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=err,
+    )
+    with bars:
+        task = bars.add_task("seeds", total=len(chosen))
+
+        def progress(seed: int, status: str) -> None:
+            if status == "done":
+                bars.advance(task)
+            else:
+                bars.console.print(f"seed {seed}: {status}")
+                if status == "failed":
+                    bars.advance(task)
+
+        summary = run(
+            chosen, out, quick=quick, params=p, baseline=baseline, scheduler=scheduler, workers=workers,
+            progress=progress,
+        )  # fmt: skip
+    h = summary["headlines"]
+    table = Table("quantity", "mean", "95% CI", title=f"expnet sweep ({len(summary['seeds'])} seeds)")
+    for key in ("study1_random_s", "study1_grounded_s", "study2_pregrounded_s", "study2_fresh_first10_s",
+                "study3_in_view_ratio", "q_study1_last5_s", "q_study2_switched_s"):  # fmt: skip
+        if key in h and h[key]["mean"] is not None:
+            table.add_row(key, f"{h[key]['mean']:.3g}", f"[{h[key]['ci_low']:.3g}, {h[key]['ci_high']:.3g}]")
+    console.print(table)
+    console.print(f"wrote {out / 'sweep.json'} and {out / 'sweep.md'}")
+    if summary["failed"]:
+        seeds_failed = ", ".join(str(f["seed"]) for f in summary["failed"])
+        raise ExpnetError(
+            f"{len(summary['failed'])} seed(s) failed twice: {seeds_failed} (see {out / 'sweep.json'})"
+        )
+
+
+@app.command()
 def study(
     number: Annotated[int, typer.Argument(help="Which study: 1, 2 or 3.")],
     network: Annotated[

@@ -108,8 +108,11 @@ class World:
         before = self.data.qpos[self._wheel_qpos].copy()
         ramp = ACCELERATION / WHEEL_RADIUS * self.model.opt.timestep  # rad/s per physics step
         ctrl = self.data.ctrl
-        for _ in range(self.substeps):
+        for k in range(self.substeps):
             current = ctrl[self._wheel_act]
+            if (current == self._target).all():  # the set-points have arrived: step the rest at once
+                mujoco.mj_step(self.model, self.data, self.substeps - k)
+                break
             ctrl[self._wheel_act] = current + np.clip(self._target - current, -ramp, ramp)
             mujoco.mj_step(self.model, self.data)
         mujoco.mj_forward(self.model, self.data)  # poses and contacts of the state now, for the sensors

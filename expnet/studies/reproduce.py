@@ -46,10 +46,12 @@ def reproduce(
     budget: Budget | None = None,
     progress: Callable[[str, int], None] | None = None,
     resume: bool = False,
+    figures: bool = True,
 ) -> dict[str, Any]:
     """Run everything and write it under ``out``; returns the results document.
 
     ``budget`` overrides the runs and durations that ``quick`` selects (for tests and sweeps).
+    ``figures=False`` writes no figures and no report (a sweep draws its own over all seeds).
     ``out/checkpoint.json`` is rewritten after every run; with ``resume``, the run saved there
     continues (its seed, mode, parameters and budget are the checkpoint's; the arguments are unused)
     and ends with the same results as if it had never stopped.
@@ -81,10 +83,11 @@ def reproduce(
     study3 = stage("study 3", partial(run_study3, seed, params, budget, net2))
     results = assemble(seed, quick, params, study1=study1, study2=study2, study3=study3)
     write_results(results, out / "results.json")
-    figures = draw_figures(results, snapshots, out)
-    from expnet.report.report import write_report
+    if figures:
+        from expnet.report.report import write_report
 
-    write_report(results, figures, out / "report.md", elapsed_s=time.perf_counter() - start)
+        names = draw_figures(results, snapshots, out)
+        write_report(results, names, out / "report.md", elapsed_s=time.perf_counter() - start)
     ck.finish()
     return results
 

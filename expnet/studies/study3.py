@@ -33,10 +33,9 @@ def count_onsets(flags: list[bool], gap: int) -> int:
     return onsets
 
 
-def run_trial(
-    seed: int, name: str, params: Params, duration_s: float, network: ExperienceNetwork | None
-) -> dict[str, Any]:
-    """One trial in the arena: the EN (when ``network`` is given) or wander only."""
+def arena(seed: int, name: str, params: Params) -> tuple[Setup, Wander]:
+    """A trial's arena: the robot at a seeded pose at least 0.6 m from the object at the centre,
+    and its seeded wander behaviour."""
     setup = Setup(seed, name, params, scene="arena")
     (pose_rng, wander_rng) = generators(seed, name + "-pose", 2)
     x, y = pose_rng.uniform(-0.9, 0.9, size=2)
@@ -45,10 +44,17 @@ def run_trial(
     setup.robot.reset(
         robot=(float(x), float(y), float(pose_rng.uniform(-math.pi, math.pi))), marker=(0.0, 0.0)
     )
+    return setup, Wander(wander_rng, speed=params.forward_speed)
+
+
+def run_trial(
+    seed: int, name: str, params: Params, duration_s: float, network: ExperienceNetwork | None
+) -> dict[str, Any]:
+    """One trial in the arena: the EN (when ``network`` is given) or wander only."""
+    setup, wander = arena(seed, name, params)
     net = network if network is not None else ExperienceNetwork.pioneer(params)
     behaviour = Behaviour(net, GOAL if network is not None else None, setup.behaviour_rng, params)
     agent = Agent(setup.robot, net, behaviour, setup.detector)
-    wander = Wander(wander_rng, speed=params.forward_speed)
     laser = setup.robot.laser
     in_view, contacts = 0, []
     for _ in range(frames_for(duration_s, params)):
@@ -61,6 +67,11 @@ def run_trial(
         v, w = study3_command(wander, seen.frame.scan, laser.angles, en_motor)
         agent.drive(v, w)
         contacts.append(setup.robot.world.marker_contacts_robot(front_only=True))
+    return trial_dict(in_view, contacts, params)
+
+
+def trial_dict(in_view: int, contacts: list[bool], params: Params) -> dict[str, Any]:
+    """A trial entry of results.json from its frames in view and per-frame front-on contacts."""
     return {"time_in_view_s": in_view / params.frame_rate_hz, "collisions": count_onsets(contacts, gap=10)}
 
 

@@ -1,0 +1,1 @@
+"""Conventional learners to compare the EN with (tabular Q-learning)."""

@@ -1,0 +1,117 @@
+"""``sweep.md``: the statistics over seeds as tables and interval plots, EN beside the Q-learner."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from expnet.persist import write_atomic
+
+# headline → (label, the paper's value or what it claims)
+LABELS = {
+    "study1_random_s": ("Study 1: random exploration, mean time to goal (s)", "≈147"),
+    "study1_grounded_s": ("Study 1: grounded EN, mean of the last 5 runs (s)", "≈10"),
+    "study1_speedup": ("Study 1: random / grounded, per seed", "≈15×"),
+    "study1_experiences": ("Study 1: experiences in the final network", "41"),
+    "study1_links": ("Study 1: links in the final network", "117"),
+    "study2_pregrounded_s": ("Study 2: pre-grounded EN, mean time per run (s)", "about study 1's"),
+    "study2_fresh_first10_s": ("Study 2: fresh EN, mean of its first 10 runs (s)", "a learning curve"),
+    "study2_pregrounded_reached": ("Study 2: pre-grounded runs reaching the goal (fraction)", "all"),
+    "study2_fresh_reached": ("Study 2: fresh runs reaching the goal (fraction)", "all"),
+    "study3_en_in_view_s": ("Study 3: EN, time with the object in view per trial (s)", ""),
+    "study3_wander_in_view_s": ("Study 3: wander only, time in view per trial (s)", ""),
+    "study3_in_view_ratio": ("Study 3: time in view, EN / wander, per seed", "≈0.5×"),
+    "study3_en_collisions": ("Study 3: EN, front-on collisions (all trials)", "fewer"),
+    "study3_wander_collisions": ("Study 3: wander only, front-on collisions (all trials)", ""),
+    "q_study1_last5_s": ("Q-learning, study 1: mean of the last 5 runs (s)", ""),
+    "q_study1_reached": ("Q-learning, study 1: runs reaching the goal (fraction)", ""),
+    "q_study2_switched_s": ("Q-learning, study 2 with its study-1 table: mean time per run (s)", ""),
+    "q_study2_switched_reached": ("Q-learning, study 2 with its study-1 table: runs reaching the goal", ""),
+    "q_study2_fresh_first10_s": ("Q-learning, study 2 from an empty table: first 10 runs (s)", ""),
+    "q_study3_in_view_s": ("Q-learning, study 3: time in view per trial (s)", ""),
+    "q_study3_collisions": ("Q-learning, study 3: front-on collisions (all trials)", ""),
+}
+
+
+def _fmt(x: float | None) -> str:
+    return "–" if x is None else f"{x:.3g}" if abs(x) < 100 else f"{x:.0f}"
+
+
+def table(summary: dict[str, Any]) -> list[str]:
+    lines = ["| quantity | paper | n | mean | median | 95% CI of the mean |", "|---|---|---|---|---|---|"]
+    for key, s in summary["headlines"].items():
+        label, paper = LABELS.get(key, (key, ""))
+        ci = f"[{_fmt(s['ci_low'])}, {_fmt(s['ci_high'])}]"
+        lines.append(f"| {label} | {paper} | {s['n']} | {_fmt(s['mean'])} | {_fmt(s['median'])} | {ci} |")
+    return lines
+
+
+def write_sweep_report(summary: dict[str, Any], out: Path, elapsed_s: float | None = None) -> Path:
+    """Figures and ``sweep.md`` in ``out``; returns the report's path."""
+    from expnet.sweep.figures import headline_intervals, study_bands
+
+    figures = {}
+    figures["Study 1 over seeds: time per run (mean and 95% CI), EN and Q-learning"] = study_bands(
+        summary, ["en_study1", "q_study1"], "Study 1: goal haptic", out / "sweep_study1.png",
+        reference=summary["headlines"].get("study1_random_s"),
+    ).name  # fmt: skip
+    figures["Study 2 over seeds: the new goal, with the study-1 network/table and from scratch"] = (
+        study_bands(
+            summary,
+            ["en_study2_pregrounded", "en_study2_fresh", "q_study2_switched", "q_study2_fresh"],
+            "Study 2: goal box (50, 80) ± 15 px",
+            out / "sweep_study2.png",
+        ).name
+    )
+    figures["Headlines with 95% bootstrap intervals"] = headline_intervals(
+        summary, out / "sweep_headlines.png"
+    ).name
+    seeds = summary["seeds"]
+    lines = [
+        "# expnet sweep: the paper's studies over many seeds",
+        "",
+        f"{len(seeds)} seeds ({_ranges(seeds)}), "
+        f"{'quick mode (short runs: a smoke test, not the paper’s protocol)' if summary['quick'] else 'full protocol'}, "
+        f"expnet {summary['version']}"
+        + (f", {elapsed_s:.0f} s of computing." if elapsed_s is not None else "."),
+        "Intervals: percentile bootstrap of the mean over seeds (10,000 resamples). Ratios are per seed",
+        "(a seed where the denominator is 0 is left out of that ratio).",
+        "",
+    ]
+    if summary.get("failed"):
+        lines += ["**Failed seeds** (after one retry):", ""]
+        lines += [f"- seed {f['seed']}: {f['error']}" for f in summary["failed"]]
+        lines.append("")
+    if summary.get("retried"):
+        lines += [f"Seeds retried once: {', '.join(map(str, summary['retried']))}.", ""]
+    lines += table(summary)
+    lines += [
+        "",
+        "## What transfers and what must be re-learned",
+        "",
+        "The EN's network holds no goal: study 2 plans to the new goal over the experiences and links",
+        "grounded in study 1 (Eq. 5–8), so what was learned about how actions move the object in the image",
+        "is re-used. The Q-learner's table holds the values of one goal: switched to study 2, its study-1",
+        "values point at the gripper, not at the box, and must be unlearned before they help; in study 3",
+        "they drive it towards the object it should avoid. Compare its switched and fresh curves below",
+        "with the EN's pre-grounded and fresh curves.",
+        "",
+        "## Figures",
+        "",
+    ]
+    for caption, name in figures.items():
+        lines += [f"### {caption}", "", f"![{caption}]({name})", ""]
+    path = out / "sweep.md"
+    write_atomic(path, "\n".join(lines) + "\n")
+    return path
+
+
+def _ranges(seeds: list[int]) -> str:
+    parts, start = [], None
+    for k, s in enumerate(seeds):
+        if start is None:
+            start = s
+        if k + 1 == len(seeds) or seeds[k + 1] != s + 1:
+            parts.append(f"{start}" if start == s else f"{start}–{s}")
+            start = None
+    return ", ".join(parts)

@@ -1,0 +1,224 @@
+"""``expnet sweep``: ``reproduce`` (and the Q-learning baseline) for many seeds as independent tasks
+on Dask distributed, then the statistics over seeds.
+
+Each seed is one task: it writes ``DIR/seed-NNN/results.json`` (and ``baseline.json``) and returns
+their content. By default the tasks run on a ``LocalCluster`` of worker processes with one thread
+each (the simulation is single-threaded); given a scheduler address, on that cluster instead. A task
+that fails is retried once; a seed that fails twice is reported in ``sweep.json`` and by the command,
+never dropped silently. Seeds give the same results on Dask as serially: each task is a pure
+function of its seed (``expnet.studies.reproduce``).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from expnet import __version__
+from expnet.errors import ExpnetError
+from expnet.params import Params
+from expnet.persist import write_atomic
+from expnet.studies.setup import Budget
+from expnet.sweep.stats import headlines, per_run_bands, summarise
+
+SCHEMA = "expnet/sweep-v1"
+Task = Callable[..., dict[str, Any]]
+
+
+def parse_seeds(text: str) -> list[int]:
+    """``"0-29"``, ``"1,4,9"`` or ``"0-4,10"`` → sorted distinct seeds."""
+    seeds: set[int] = set()
+    for part in text.split(","):
+        m = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", part)
+        if not m:
+            raise ExpnetError(f"--seeds {text!r}: expected ranges like 0-29 or lists like 1,4,9")
+        lo, hi = int(m[1]), int(m[2] or m[1])
+        if hi < lo:
+            raise ExpnetError(f"--seeds {text!r}: range {lo}-{hi} runs backwards")
+        seeds.update(range(lo, hi + 1))
+    return sorted(seeds)
+
+
+def run_seed(
+    seed: int, out: str, quick: bool, params: dict[str, Any], budget: dict[str, Any] | None, baseline: bool
+) -> dict[str, Any]:
+    """One seed's task: reproduce (no figures) and, with ``baseline``, the Q-learner, under ``out``.
+
+    A seed folder left by an earlier sweep with the same settings is resumed from its checkpoint
+    (a finished one only re-read), so a killed sweep continues where it stopped.
+    """
+    from expnet.studies.checkpoint import FILE, Checkpoints
+    from expnet.studies.reproduce import reproduce
+
+    folder = Path(out) / f"seed-{seed:03d}"
+    p = Params.from_dict(params)
+    b = Budget(**budget) if budget else (Budget.quick() if quick else Budget())
+    resume = False
+    if (folder / FILE).exists():
+        ck = Checkpoints.load(folder)
+        resume = (ck.seed, ck.quick, ck.params, ck.budget) == (seed, quick, p, b)
+    results = reproduce(folder, seed=seed, quick=quick, params=p, budget=b, figures=False, resume=resume)
+    q = None
+    if baseline:
+        from expnet.studies.baseline import run_baseline
+
+        q = run_baseline(seed, p, b)
+        write_atomic(folder / "baseline.json", json.dumps(q, indent=1, allow_nan=False))
+    return {"seed": seed, "results": results, "baseline": q}
+
+
+def sweep(
+    seeds: list[int],
+    out: Path,
+    *,
+    quick: bool = False,
+    params: Params | None = None,
+    budget: Budget | None = None,
+    baseline: bool = True,
+    scheduler: str | None = None,
+    workers: int = 2,
+    progress: Callable[[int, str], None] | None = None,
+    task: Task = run_seed,
+    client: Any = None,
+) -> dict[str, Any]:
+    """Run every seed on Dask and write ``out/sweep.json``, ``out/sweep.md`` and its figures;
+    returns the summary.
+
+    ``progress(seed, status)`` is called as each task ends ("done", "retrying", "failed").
+    ``client`` uses an existing ``distributed.Client`` (tests); otherwise one is made for
+    ``scheduler`` or a new ``LocalCluster(n_workers=workers, threads_per_worker=1)``.
+    """
+    from distributed import Client, LocalCluster, as_completed
+
+    from expnet.sweep.report import write_sweep_report
+
+    if not seeds:
+        raise ExpnetError("no seeds to run")
+    start = time.perf_counter()
+    if workers < 1:
+        raise ExpnetError(f"--workers must be >= 1, got {workers}")
+    params = params or Params()
+    out.mkdir(parents=True, exist_ok=True)
+    args = (str(out), quick, params.to_dict(), None if budget is None else budget.to_dict(), baseline)
+    own: list[Any] = []
+    if client is None:
+        if scheduler:
+            client = Client(scheduler)
+        else:
+            cluster = LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            )
+            own.append(cluster)
+            client = Client(cluster)
+        own.insert(0, client)
+    try:
+        futures = {
+            client.submit(task, seed, *args, pure=False, key=f"seed-{seed}-try1"): seed for seed in seeds
+        }
+        tries = dict.fromkeys(seeds, 1)
+        done: dict[int, dict[str, Any]] = {}
+        failed: dict[int, str] = {}
+        pending = as_completed(list(futures))
+        for future in pending:
+            seed = futures[future]
+            if future.status == "finished":
+                done[seed] = future.result()
+                status = "done"
+            elif tries[seed] == 1:
+                tries[seed] = 2
+                retry = client.submit(task, seed, *args, pure=False, key=f"seed-{seed}-try2")
+                futures[retry] = seed
+                pending.add(retry)
+                status = "retrying"
+            else:
+                failed[seed] = _one_line(future.exception())
+                status = "failed"
+            if progress:
+                progress(seed, status)
+    finally:
+        for thing in own:
+            thing.close()
+    summary = aggregate([done[s] for s in sorted(done)], quick, params)
+    summary["failed"] = [{"seed": s, "error": failed[s]} for s in sorted(failed)]
+    summary["retried"] = sorted(s for s, n in tries.items() if n > 1)
+    write_atomic(out / "sweep.json", json.dumps(summary, indent=1, allow_nan=False))
+    if done:
+        write_sweep_report(summary, out, elapsed_s=time.perf_counter() - start)
+    return summary
+
+
+def _one_line(err: BaseException | None) -> str:
+    text = f"{type(err).__name__}: {err}" if err is not None else "unknown error"
+    return " ".join(text.split())[:300]
+
+
+def _clean(value: Any) -> Any:
+    """NaN (an undefined statistic) as null, for strict JSON."""
+    if isinstance(value, float) and value != value:
+        return None
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_clean(v) for v in value]
+    return value
+
+
+def baseline_headlines(q: dict[str, Any]) -> dict[str, float]:
+    """One seed's Q-learning numbers, beside the EN's."""
+
+    def mean_time(runs: list[dict[str, Any]]) -> float:
+        return float(np.mean([r["time_s"] for r in runs]))
+
+    runs1 = q["study1"]["runs"]
+    trials = q["study3"]["trials"]
+    return {
+        "q_study1_last5_s": mean_time(runs1[-5:]),
+        "q_study1_reached": float(np.mean([r["reached"] for r in runs1])),
+        "q_study2_switched_s": mean_time(q["study2"]["switched"]["runs"]),
+        "q_study2_fresh_first10_s": mean_time(q["study2"]["fresh"]["runs"][:10]),
+        "q_study2_switched_reached": float(np.mean([r["reached"] for r in q["study2"]["switched"]["runs"]])),
+        "q_study3_in_view_s": float(np.mean([t["time_in_view_s"] for t in trials])),
+        "q_study3_collisions": float(sum(t["collisions"] for t in trials)),
+    }
+
+
+def aggregate(per_seed: list[dict[str, Any]], quick: bool, params: Params) -> dict[str, Any]:
+    """The statistics over seeds: every headline's n, mean, median and 95% bootstrap interval, and
+    per-run bands of the time-per-run curves (Figures 6–8 over seeds)."""
+    rng = np.random.default_rng(0)  # the bootstrap's resampling: fixed, so the summary is reproducible
+    rows = [headlines(s["results"]) for s in per_seed]
+    q_rows = [baseline_headlines(s["baseline"]) for s in per_seed if s.get("baseline")]
+    stats = {k: summarise([r[k] for r in rows], rng) for k in (rows[0] if rows else {})}
+    stats.update({k: summarise([r[k] for r in q_rows], rng) for k in (q_rows[0] if q_rows else {})})
+
+    def curves(get: Callable[[dict[str, Any]], list[dict[str, Any]]]) -> dict[str, list[float]] | None:
+        lists = [[r["time_s"] for r in get(s)] for s in per_seed]
+        return per_run_bands(lists, rng) if lists and len({len(c) for c in lists}) == 1 else None
+
+    bands = {
+        "en_study1": curves(lambda s: s["results"]["study1"]["runs"]),
+        "en_study2_pregrounded": curves(lambda s: s["results"]["study2"]["pregrounded"]["runs"]),
+        "en_study2_fresh": curves(lambda s: s["results"]["study2"]["fresh"]["runs"]),
+    }
+    if q_rows and len(q_rows) == len(per_seed):
+        bands["q_study1"] = curves(lambda s: s["baseline"]["study1"]["runs"])
+        bands["q_study2_switched"] = curves(lambda s: s["baseline"]["study2"]["switched"]["runs"])
+        bands["q_study2_fresh"] = curves(lambda s: s["baseline"]["study2"]["fresh"]["runs"])
+    return _clean(
+        {
+            "schema": SCHEMA,
+            "version": __version__,
+            "quick": quick,
+            "params": params.to_dict(),
+            "seeds": [s["seed"] for s in per_seed],
+            "headlines": stats,
+            "per_seed": [{"seed": s["seed"], **h} for s, h in zip(per_seed, rows, strict=True)],
+            "bands": bands,
+        }
+    )

@@ -1,0 +1,90 @@
+"""Statistics over seeds: each seed's headline numbers, and their mean, median and 95% bootstrap
+interval.
+
+The interval is the percentile bootstrap of the mean: resample the seeds with replacement
+``resamples`` times, take each resample's mean, and report the 2.5th and 97.5th percentiles. Seeds
+where a headline is undefined (NaN, e.g. a ratio over zero) are left out of that headline only.
+"""
+
+from __future__ import annotations
+
+import math
+from statistics import mean
+from typing import Any
+
+import numpy as np
+
+
+def _mean_time(runs: list[dict[str, Any]]) -> float:
+    return mean(r["time_s"] for r in runs)
+
+
+def _ratio(a: float, b: float) -> float:
+    return a / b if b > 0 else math.nan
+
+
+def headlines(results: dict[str, Any]) -> dict[str, float]:
+    """One seed's headline numbers from its ``results.json`` (the rows of the report)."""
+    s1, s2, s3 = results["study1"], results["study2"], results["study3"]
+    random, grounded = s1["random"]["mean_time_s"], s1["grounded_time_s"]
+    pre, fresh = s2["pregrounded"]["runs"], s2["fresh"]["runs"]
+    en = [t["time_in_view_s"] for t in s3["en"]["trials"]]
+    wander = [t["time_in_view_s"] for t in s3["wander"]["trials"]]
+    return {
+        "study1_random_s": random,
+        "study1_grounded_s": grounded,
+        "study1_speedup": _ratio(random, grounded),
+        "study1_experiences": float(s1["runs"][-1]["experiences"]),
+        "study1_links": float(s1["runs"][-1]["links"]),
+        "study2_pregrounded_s": _mean_time(pre),
+        "study2_fresh_first10_s": _mean_time(fresh[:10]),
+        "study2_pregrounded_reached": mean(r["reached"] for r in pre),
+        "study2_fresh_reached": mean(r["reached"] for r in fresh),
+        "study3_en_in_view_s": mean(en),
+        "study3_wander_in_view_s": mean(wander),
+        "study3_in_view_ratio": _ratio(mean(en), mean(wander)),
+        "study3_en_collisions": float(sum(t["collisions"] for t in s3["en"]["trials"])),
+        "study3_wander_collisions": float(sum(t["collisions"] for t in s3["wander"]["trials"])),
+    }
+
+
+def bootstrap_ci(
+    values: Any, rng: np.random.Generator, *, level: float = 0.95, resamples: int = 10_000
+) -> tuple[float, float]:
+    """Percentile bootstrap interval of the mean of ``values`` (NaNs dropped)."""
+    x = np.asarray(values, dtype=np.float64)
+    x = x[~np.isnan(x)]
+    if x.size == 0:
+        return math.nan, math.nan
+    means = x[rng.integers(0, x.size, size=(resamples, x.size))].mean(axis=1)
+    tail = (1.0 - level) / 2.0
+    low, high = np.quantile(means, [tail, 1.0 - tail])
+    return float(low), float(high)
+
+
+def summarise(values: Any, rng: np.random.Generator, *, resamples: int = 10_000) -> dict[str, float]:
+    """n, mean, median and the 95% bootstrap interval of the mean (NaNs dropped)."""
+    x = np.asarray(values, dtype=np.float64)
+    x = x[~np.isnan(x)]
+    if x.size == 0:
+        return {"n": 0, "mean": math.nan, "median": math.nan, "ci_low": math.nan, "ci_high": math.nan}
+    low, high = bootstrap_ci(x, rng, resamples=resamples)
+    return {
+        "n": int(x.size),
+        "mean": float(x.mean()),
+        "median": float(np.median(x)),
+        "ci_low": low,
+        "ci_high": high,
+    }
+
+
+def per_run_bands(
+    curves: list[list[float]], rng: np.random.Generator, *, resamples: int = 2_000
+) -> dict[str, list[float]]:
+    """For curves of equal length (time per run, one curve per seed): per run, the mean over seeds
+    and its 95% bootstrap interval (for Fig. 6 with bands)."""
+    arr = np.asarray(curves, dtype=np.float64)
+    lows, highs = zip(
+        *(bootstrap_ci(arr[:, k], rng, resamples=resamples) for k in range(arr.shape[1])), strict=True
+    )
+    return {"mean": arr.mean(axis=0).tolist(), "ci_low": list(lows), "ci_high": list(highs)}

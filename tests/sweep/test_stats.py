@@ -1,0 +1,65 @@
+"""Statistics over seeds: bootstrap intervals on data whose answer is known."""
+
+import math
+
+import numpy as np
+import pytest
+
+from expnet.errors import ExpnetError
+from expnet.sweep.run import parse_seeds
+from expnet.sweep.stats import bootstrap_ci, headlines, per_run_bands, summarise
+
+
+def test_constant_data_has_a_zero_width_interval():
+    assert bootstrap_ci([4.0] * 7, np.random.default_rng(0)) == (4.0, 4.0)
+
+
+def test_two_values_resample_to_their_extremes():
+    # resampled means of (0, 1) are 0, 0.5, 1 with probabilities 1/4, 1/2, 1/4: the 2.5% and 97.5%
+    # percentiles are 0 and 1
+    assert bootstrap_ci([0.0, 1.0], np.random.default_rng(0)) == (0.0, 1.0)
+
+
+def test_normal_data_gives_the_textbook_interval():
+    x = np.random.default_rng(1).normal(10.0, 2.0, size=400)
+    low, high = bootstrap_ci(x, np.random.default_rng(2))
+    half = 1.96 * x.std() / math.sqrt(len(x))  # 0.196 for σ = 2, n = 400
+    assert low < x.mean() < high
+    assert (high - low) / 2 == pytest.approx(half, rel=0.1)
+
+
+def test_summary_drops_nan_seeds():
+    s = summarise([1.0, math.nan, 3.0], np.random.default_rng(0))
+    assert (s["n"], s["mean"], s["median"]) == (2, 2.0, 2.0)
+    assert 1.0 <= s["ci_low"] <= s["ci_high"] <= 3.0
+    assert summarise([math.nan], np.random.default_rng(0))["n"] == 0
+
+
+def test_the_same_generator_seed_gives_the_same_interval():
+    x = [3.0, 1.0, 4.0, 1.0, 5.0, 9.0]
+    assert bootstrap_ci(x, np.random.default_rng(7)) == bootstrap_ci(x, np.random.default_rng(7))
+
+
+def test_per_run_bands():
+    bands = per_run_bands([[1.0, 10.0], [3.0, 10.0]], np.random.default_rng(0))
+    assert bands["mean"] == [2.0, 10.0]
+    assert bands["ci_low"] == [1.0, 10.0] and bands["ci_high"] == [3.0, 10.0]
+
+
+def test_headlines_of_a_results_file(reference):
+    r = reference(3).results
+    h = headlines(r)
+    assert h["study1_speedup"] == pytest.approx(
+        r["study1"]["random"]["mean_time_s"] / r["study1"]["grounded_time_s"]
+    )
+    assert h["study1_links"] == r["study1"]["runs"][-1]["links"]
+    fresh = r["study2"]["fresh"]["runs"]
+    assert h["study2_fresh_first10_s"] == pytest.approx(sum(x["time_s"] for x in fresh) / len(fresh))
+
+
+def test_seed_lists():
+    assert parse_seeds("0-2,5") == [0, 1, 2, 5]
+    assert parse_seeds("4, 1,4") == [1, 4]
+    for bad in ("3-1", "a", "1-", ""):
+        with pytest.raises(ExpnetError, match="--seeds"):
+            parse_seeds(bad)

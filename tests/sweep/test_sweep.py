@@ -1,0 +1,86 @@
+"""The sweep on Dask: the same results as serial runs on a real LocalCluster; failures retried once
+and reported, never dropped."""
+
+import json
+
+import pytest
+from distributed import Client, LocalCluster
+
+from expnet.studies.baseline import run_baseline
+from expnet.sweep.run import sweep
+
+_tries: dict[int, int] = {}
+_results: dict[str, object] = {}
+
+
+def flaky_task(seed, out, quick, params, budget, baseline):
+    """Seed 1 crashes on its first try, seed 2 on every try; the others return a real results file."""
+    _tries[seed] = _tries.get(seed, 0) + 1  # the in-process cluster shares this module
+    if seed == 2 or (seed == 1 and _tries[seed] == 1):
+        raise RuntimeError(f"simulated crash of seed {seed}, try {_tries[seed]}\nsecond line")
+    return {"seed": seed, "results": {**_results, "seed": seed}, "baseline": None}
+
+
+def test_a_failed_seed_is_retried_once_and_then_reported(reference, tmp_path):
+    _tries.clear()
+    _results.update(reference(3).results)
+    statuses = []
+    with Client(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None) as client:
+        summary = sweep(
+            [0, 1, 2], tmp_path, quick=True, client=client, task=flaky_task,
+            progress=lambda seed, status: statuses.append((seed, status)),
+        )  # fmt: skip
+    assert _tries == {0: 1, 1: 2, 2: 2}
+    assert summary["seeds"] == [0, 1] and summary["retried"] == [1, 2]
+    assert summary["failed"] == [
+        {"seed": 2, "error": "RuntimeError: simulated crash of seed 2, try 2 second line"}
+    ]
+    assert sorted(statuses) == [(0, "done"), (1, "done"), (1, "retrying"), (2, "failed"), (2, "retrying")]
+    assert json.loads((tmp_path / "sweep.json").read_text())["failed"][0]["seed"] == 2
+    report = (tmp_path / "sweep.md").read_text()
+    assert "seed 2: RuntimeError" in report and "Seeds retried once: 1, 2" in report
+    assert summary["headlines"]["study1_grounded_s"]["n"] == 2
+
+
+def test_dask_gives_the_serial_results(reference, tiny_budget, tmp_path):
+    """Two seeds on a real LocalCluster of two worker processes: each seed's results.json equals the
+    serial run's, and the Q-learner's baseline.json equals a serial run_baseline."""
+    with (
+        LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        Client(cluster) as client,
+    ):
+        summary = sweep([3, 4], tmp_path, quick=True, budget=tiny_budget, client=client)
+    assert summary["failed"] == [] and summary["seeds"] == [3, 4]
+    for seed in (3, 4):
+        got = json.loads((tmp_path / f"seed-{seed:03d}" / "results.json").read_text())
+        assert got == reference(seed).results, f"seed {seed}"
+    params = reference(4).results["params"]
+    from expnet import Params
+
+    serial = run_baseline(4, Params.from_dict(params), tiny_budget)
+    assert json.loads((tmp_path / "seed-004" / "baseline.json").read_text()) == serial
+    assert (tmp_path / "sweep_study1.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_a_killed_sweep_resumes_its_seeds(reference, tiny_budget, tmp_path):
+    """A seed folder left finished by an earlier sweep is re-read, not run again, and gives the
+    same results."""
+    folder = tmp_path / "seed-003"
+    folder.mkdir()
+    (folder / "checkpoint.json").write_text(reference(3).checkpoints[-1])
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as client:
+        summary = sweep([3], tmp_path, quick=True, budget=tiny_budget, baseline=False, client=client)
+    assert summary["per_seed"][0]["study1_grounded_s"] == reference(3).results["study1"]["grounded_time_s"]
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"), [(("--seeds", "5-3"), "runs backwards"), (("--workers", 0), "--workers")]
+)
+def test_bad_sweep_arguments(args, fragment, tmp_path):
+    from typer.testing import CliRunner
+
+    from expnet.cli import app
+
+    result = CliRunner().invoke(app, ["sweep", "--out", str(tmp_path), *map(str, args)])
+    assert result.exit_code != 0
+    assert fragment in result.output + str(result.exception)
