@@ -93,6 +93,8 @@ def test_unwritable_output_folder(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("")
     one_line_error(invoke("reproduce", "--quick", "--out", blocker), "is not a folder")
+    one_line_error(invoke("reproduce", "--quick", "--out", blocker / "sub"), "cannot create --out")
+    one_line_error(invoke("sweep", "--quick", "--out", blocker / "sub"), "cannot create --out")
 
 
 def test_resume_without_a_checkpoint(tmp_path):

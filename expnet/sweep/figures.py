@@ -6,6 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from matplotlib.ticker import MaxNLocator
+
 from expnet.report.figures import _save, plt
 
 STYLE = {
@@ -35,6 +37,7 @@ def study_bands(
         ax.axhspan(reference["ci_low"], reference["ci_high"], color="0.6", alpha=0.25, lw=0)
         ax.axhline(reference["mean"], color="0.4", ls="--", lw=1, label="random exploration (mean, 95% CI)")
     ax.set(xlabel="run", ylabel="time to goal (s)", title=f"{title} — {len(summary['seeds'])} seeds")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.legend(fontsize=8, frameon=False)
     ax.grid(alpha=0.3)
     return _save(fig, path)
@@ -68,8 +71,10 @@ def headline_intervals(summary: dict[str, Any], path: Path) -> Path:
                 fmt="o", color=colour, capsize=4,
             )  # fmt: skip
         ax.set_xticks(range(len(shown)), [n for _, n in shown], rotation=25, ha="right", fontsize=8)
-        ax.set(ylabel=ylabel, xlim=(-0.6, len(shown) - 0.4))
+        ax.set_title(ylabel, fontsize=9)
+        ax.set_xlim(-0.6, len(shown) - 0.4)
         ax.set_ylim(bottom=0)
         ax.grid(axis="y", alpha=0.3)
     fig.suptitle(f"Means over {len(summary['seeds'])} seeds with 95% bootstrap intervals", fontsize=10)
+    fig.tight_layout()
     return _save(fig, path)

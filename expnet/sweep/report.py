@@ -89,12 +89,7 @@ def write_sweep_report(summary: dict[str, Any], out: Path, elapsed_s: float | No
         "",
         "## What transfers and what must be re-learned",
         "",
-        "The EN's network holds no goal: study 2 plans to the new goal over the experiences and links",
-        "grounded in study 1 (Eq. 5–8), so what was learned about how actions move the object in the image",
-        "is re-used. The Q-learner's table holds the values of one goal: switched to study 2, its study-1",
-        "values point at the gripper, not at the box, and must be unlearned before they help; in study 3",
-        "they drive it towards the object it should avoid. Compare its switched and fresh curves below",
-        "with the EN's pre-grounded and fresh curves.",
+        *transfer(summary["headlines"]),
         "",
         "## Figures",
         "",
@@ -104,6 +99,44 @@ def write_sweep_report(summary: dict[str, Any], out: Path, elapsed_s: float | No
     path = out / "sweep.md"
     write_atomic(path, "\n".join(lines) + "\n")
     return path
+
+
+def transfer(h: dict[str, Any]) -> list[str]:
+    """The comparison of re-use across goals, in words, from the numbers."""
+
+    def m(key: str) -> float | None:
+        return h.get(key, {}).get("mean")
+
+    lines = [
+        "The EN's network holds no goal: study 2 plans to the new goal over the experiences and links",
+        "grounded in study 1 (Eq. 5–8). The Q-learner's table holds one goal's values: switched to study 2,",
+        "its study-1 values point at the gripper, not at the box.",
+        "",
+    ]
+    pairs = [
+        ("EN", "study2_pregrounded_s", "study2_fresh_first10_s", "its study-1 network", "an empty network"),
+        (
+            "Q-learning",
+            "q_study2_switched_s",
+            "q_study2_fresh_first10_s",
+            "its study-1 table",
+            "an empty table",
+        ),
+    ]
+    for who, reused, fresh, with_, without in pairs:
+        a, b = m(reused), m(fresh)
+        if a is not None and b is not None and b > 0:
+            lines.append(
+                f"- Study 2, {who}: {a:.1f} s per run with {with_} against {b:.1f} s for the first runs "
+                f"from {without} ({a / b:.2f}×)."
+            )
+    en, wa, q = m("study3_en_in_view_s"), m("study3_wander_in_view_s"), m("q_study3_in_view_s")
+    if en is not None and wa is not None and q is not None:
+        lines.append(
+            f"- Study 3 (goal: the object out of view): time in view per trial {en:.1f} s for the EN, "
+            f"{q:.1f} s for Q-learning with its study-2 table, {wa:.1f} s for the wander alone."
+        )
+    return lines
 
 
 def _ranges(seeds: list[int]) -> str:
