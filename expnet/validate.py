@@ -56,13 +56,8 @@ class Fields:
 
     def integer(self, value: Any, where: str, minimum: int = 0, maximum: int = MAX_INT) -> int:
         if isinstance(value, bool) or not isinstance(value, int) or not minimum <= value < maximum:
-            bound = (
-                "2^62"
-                if maximum == MAX_INT
-                else f"2^{maximum.bit_length() - 1}"
-                if maximum > 2**40
-                else str(maximum)
-            )
+            big = maximum >= 2**32  # the large bounds are powers of 2: 2^32, 2^62, 2^128
+            bound = f"2^{maximum.bit_length() - 1}" if big else str(maximum)
             raise self.error(f"{where}: must be an integer in [{minimum}, {bound}), got {shorten(value)}")
         return value
 

@@ -20,8 +20,7 @@ from expnet.params import Params, ParamsError
 from expnet.persist import NetworkFileError, write_atomic
 from expnet.state import StateError
 from expnet.studies.results import ResultsFileError
-from expnet.studies.setup import Budget, State
-from expnet.studies.setup import Checkpoint as Save
+from expnet.studies.setup import Budget, SaveState, State
 from expnet.validate import Fields, strict_json
 
 SCHEMA = "expnet/checkpoint-v1"
@@ -102,7 +101,7 @@ class Checkpoints:
         checkpoints.stages = stages
         return checkpoints
 
-    def stage(self, name: str, run: Callable[[State | None, Save], T]) -> T:
+    def stage(self, name: str, run: Callable[[State | None, SaveState], T]) -> T:
         """Run (or resume, or rebuild) one stage: ``run(state, save)`` gets the stage's saved state
         (``None`` at first) and the function that checkpoints it."""
 

@@ -9,7 +9,7 @@ from expnet.behaviour import Behaviour
 from expnet.network import ExperienceNetwork
 from expnet.params import Params
 from expnet.studies.results import check_random_trial
-from expnet.studies.setup import Budget, Checkpoint, Progress, Setup, State, network_of, repeat_runs
+from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, network_of, repeat_runs
 from expnet.studies.study1 import GOAL
 
 
@@ -20,7 +20,7 @@ def run_random_control(
     *,
     progress: Progress | None = None,
     state: State | None = None,
-    checkpoint: Checkpoint | None = None,
+    checkpoint: SaveState | None = None,
 ) -> dict[str, Any]:
     """Random exploration only: a uniformly drawn Table 3 action at every change of experience and
     every timeout, never following; ``budget.random_trials`` runs to the haptic goal."""

@@ -30,7 +30,7 @@ from expnet.validate import is_finite, shorten
 
 State = dict[str, Any]
 Progress = Callable[[int], None]
-Checkpoint = Callable[[State], None]
+SaveState = Callable[[State], None]  # called with the state to checkpoint after every run
 
 
 @dataclass(frozen=True)
@@ -126,7 +126,7 @@ def repeat_runs(
     *,
     state: State | None,
     check: Callable[[Any, str], dict[str, Any]],
-    checkpoint: Checkpoint | None,
+    checkpoint: SaveState | None,
     progress: Progress | None,
     extra: Callable[[], State] = dict,
 ) -> list[dict[str, Any]]:

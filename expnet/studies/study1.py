@@ -16,7 +16,7 @@ from expnet.persist import network_from_dict, network_to_dict
 from expnet.planning import goal
 from expnet.state import FIELDS, StateError
 from expnet.studies.results import check_run
-from expnet.studies.setup import Budget, Checkpoint, Progress, Setup, State, network_of, repeat_runs, run_dict
+from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, network_of, repeat_runs, run_dict
 
 GOAL = goal(haptic=True)
 SNAPSHOT_RUNS = (1, 5, 20)
@@ -30,7 +30,7 @@ def run_study1(
     network: ExperienceNetwork | None = None,
     progress: Progress | None = None,
     state: State | None = None,
-    checkpoint: Checkpoint | None = None,
+    checkpoint: SaveState | None = None,
 ) -> tuple[dict[str, Any], ExperienceNetwork, dict[int, dict[str, Any]]]:
     """Study 1. Returns (its results.json section without the random control, the network,
     network snapshots by run number).

@@ -13,7 +13,7 @@ from expnet.persist import network_from_dict, network_to_dict
 from expnet.planning import goal_box
 from expnet.state import FIELDS
 from expnet.studies.results import check_run
-from expnet.studies.setup import Budget, Checkpoint, Progress, Setup, State, network_of, repeat_runs, run_dict
+from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, network_of, repeat_runs, run_dict
 
 GOAL_BOX = (50.0, 80.0, 15.0)
 
@@ -27,7 +27,7 @@ def _runs(
     box: tuple[float, float, float],
     progress: Progress | None,
     state: State | None,
-    checkpoint: Checkpoint | None,
+    checkpoint: SaveState | None,
 ) -> tuple[list[dict[str, Any]], ExperienceNetwork]:
     target = goal_box(*box)
     setup = Setup(seed, name, params)
@@ -55,7 +55,7 @@ def run_study2(
     box: tuple[float, float, float] = GOAL_BOX,
     progress: Progress | None = None,
     state: State | None = None,
-    checkpoint: Checkpoint | None = None,
+    checkpoint: SaveState | None = None,
 ) -> tuple[dict[str, Any], ExperienceNetwork]:
     """Study 2. ``pregrounded`` (study 1's network) is copied, not changed. Returns (the results.json
     section, the pre-grounded network after study 2).
@@ -63,9 +63,9 @@ def run_study2(
     The checkpoint state holds each part's (``"pregrounded"``, then ``"fresh"``) run state.
     """
     saved = {} if state is None else FIELDS.keys(state, {"pregrounded"}, "state", optional={"fresh"})
-    parts: State = {}
+    parts: State = dict(saved)  # what the next checkpoint holds: both parts' states so far
 
-    def save_part(name: str) -> Checkpoint:
+    def save_part(name: str) -> SaveState:
         def save(part: State) -> None:
             parts[name] = part
             if checkpoint:
@@ -79,7 +79,6 @@ def run_study2(
         seed, "study2-pregrounded", net, params, budget, box, progress,
         saved.get("pregrounded"), save_part("pregrounded"),
     )  # fmt: skip
-    parts.setdefault("pregrounded", saved.get("pregrounded", {}))
     fresh_runs, _ = _runs(
         seed, "study2-fresh", ExperienceNetwork.pioneer(params), params, budget, box, progress,
         saved.get("fresh"), save_part("fresh"),

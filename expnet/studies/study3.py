@@ -16,7 +16,7 @@ from expnet.persist import network_from_dict, network_to_dict
 from expnet.planning import goal
 from expnet.state import FIELDS, StateError
 from expnet.studies.results import check_trial
-from expnet.studies.setup import Budget, Checkpoint, Progress, Setup, State, generators
+from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, generators
 
 GOAL = goal(detected=False)
 
@@ -83,7 +83,7 @@ def run_study3(
     *,
     progress: Progress | None = None,
     state: State | None = None,
-    checkpoint: Checkpoint | None = None,
+    checkpoint: SaveState | None = None,
 ) -> dict[str, Any]:
     """Study 3: ``budget.trials`` trials of ``budget.duration_s`` each, EN and wander only.
 
