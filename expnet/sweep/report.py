@@ -109,8 +109,8 @@ def transfer(h: dict[str, Any]) -> list[str]:
 
     lines = [
         "The EN's network holds no goal: study 2 plans to the new goal over the experiences and links",
-        "grounded in study 1 (Eq. 5–8). The Q-learner's table holds one goal's values: switched to study 2,",
-        "its study-1 values point at the gripper, not at the box.",
+        "grounded in study 1 (Eq. 5–8). The Q-learner's table holds the values of the goal it learned: switched",
+        "to study 2 it starts from study 1's values, which were learned for the gripper, not for the box.",
         "",
     ]
     pairs = [
