@@ -40,14 +40,25 @@ def test_resuming_from_any_checkpoint_gives_the_same_results(reference, tmp_path
         assert results_of(out) == ref.results
 
 
-def test_a_finished_run_resumes_to_the_same_files_without_running(reference, tmp_path):
-    ref = reference(3)
+def test_a_finished_run_resumes_to_the_same_files_without_running(reference, tmp_path, monkeypatch):
+    from expnet.studies import controls, study1, study2, study3
+
+    ref = reference(3)  # before anything is patched
+
+    def never(*args, **kwargs):
+        raise AssertionError("a finished stage was simulated again")
+
+    for module, name in (
+        (study1, "run_to_goal"),
+        (study2, "run_to_goal"),
+        (controls, "run_to_goal"),
+        (study3, "run_trial"),
+    ):
+        monkeypatch.setattr(module, name, never)
     out = tmp_path / "done"
     out.mkdir()
     (out / "checkpoint.json").write_text(ref.checkpoints[-1])
-    start = time.perf_counter()
     assert reproduce(out, resume=True) == ref.results
-    assert time.perf_counter() - start < 5.0  # figures and report only: nothing is simulated again
     assert (out / "report.md").exists() and (out / "networks" / "study2.json").exists()
 
 
