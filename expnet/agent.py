@@ -22,6 +22,7 @@ from expnet.perception import BlobDetector, FrameError
 from expnet.planning import GoalLike, as_goal
 from expnet.robot import Frame, Robot, check_frame
 from expnet.state import FIELDS
+from expnet.validate import json_number
 
 
 @dataclass(frozen=True)
@@ -77,7 +78,7 @@ class Agent:
     def get_state(self) -> dict[str, Any]:
         """The behaviour's state, the command in force and the held readings (the robot and the
         network save their own)."""
-        view = None if self._view is None else [self._view[0], *(_json(v) for v in self._view[1:])]
+        view = None if self._view is None else [self._view[0], *(json_number(v) for v in self._view[1:])]
         return {
             "behaviour": self.behaviour.get_state(),
             "command": list(self._command),
@@ -181,10 +182,6 @@ def plausible_odometry(odometry: tuple[float, float]) -> bool:
     """Whether an encoder reading could be real motion (finite, within the robot's top speeds)."""
     v, w = odometry
     return bool(np.isfinite(v) and np.isfinite(w) and abs(v) <= MAX_SPEED_MM_S and abs(w) <= MAX_TURN_DEG_S)
-
-
-def _json(value: float) -> float | None:
-    return None if math.isnan(value) else value
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from expnet.errors import ExpnetError
 from expnet.network import ExperienceNetwork
 from expnet.params import Params, ParamsError
 from expnet.spec import Continuous, MotorSpec, SensorSpec, SpecError
-from expnet.validate import Fields, strict_json
+from expnet.validate import Fields, json_number, strict_json
 
 if TYPE_CHECKING:
     import networkx
@@ -57,10 +57,6 @@ def write_atomic(path: str | Path, text: str) -> None:
         raise
 
 
-def _json_number(x: float) -> float | None:
-    return None if math.isnan(x) else x
-
-
 def network_to_dict(net: ExperienceNetwork) -> dict[str, Any]:
     """The network as plain JSON-able data (gated-off continuous values become ``null``)."""
     a = net.arrays()
@@ -68,7 +64,7 @@ def network_to_dict(net: ExperienceNetwork) -> dict[str, Any]:
     experiences = []
     for i in range(net.n_experiences):
         features: dict[str, Any] = {f: bool(a["flags"][i, k]) for k, f in enumerate(flags)}
-        features.update({c: _json_number(float(a["values"][i, k])) for k, c in enumerate(cont)})
+        features.update({c: json_number(float(a["values"][i, k])) for k, c in enumerate(cont)})
         experiences.append({"id": i, "count": int(a["counts"][i]), "features": features})
     links = [
         {

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -30,8 +31,24 @@ def strict_json(text: str) -> Any:
     return json.loads(text, parse_constant=_refuse_constant)
 
 
+def read_json(path: Path, error: type[Exception], *, missing: str, unreadable: str) -> Any:
+    """A strict-JSON file's content; ``error(missing)`` when there is no file, ``error(unreadable
+    (reason))`` when it cannot be read or parsed."""
+    try:
+        return strict_json(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise error(missing) from None
+    except (OSError, UnicodeDecodeError, ValueError) as err:
+        raise error(f"{unreadable} ({err})") from None
+
+
 def _refuse_constant(name: str) -> Any:
     raise ValueError(f"non-finite number {name} is not allowed")
+
+
+def json_number(x: float) -> float | None:
+    """NaN (a gated-off element, an undefined statistic) as JSON null."""
+    return None if math.isnan(x) else x
 
 
 MAX_INT = 2**62  # counts, ids and seeds are stored as int64

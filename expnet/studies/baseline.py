@@ -21,7 +21,7 @@ from expnet.behaviour import Behaviour
 from expnet.network import ExperienceNetwork
 from expnet.params import Params
 from expnet.planning import Goal, goal_box
-from expnet.studies.setup import Budget, Progress, Setup
+from expnet.studies.setup import Budget, Progress, Setup, generators
 from expnet.studies.study1 import GOAL as HAPTIC
 from expnet.studies.study2 import GOAL_BOX
 from expnet.studies.study3 import arena, trial_dict
@@ -29,7 +29,8 @@ from expnet.studies.study3 import arena, trial_dict
 
 def _agent(setup: Setup, params: Params) -> Agent:
     net = ExperienceNetwork.pioneer(params)
-    return Agent(setup.robot, net, Behaviour(net, None, np.random.default_rng(0), params), setup.detector)
+    unused = np.random.default_rng(0)  # the behaviour is never asked to decide: the learner does
+    return Agent(setup.robot, net, Behaviour(net, None, unused, params), setup.detector)
 
 
 def run_q_to_goal(agent: Agent, learner: QLearner, target: Goal, place: Any, max_frames: int) -> RunRecord:
@@ -96,9 +97,8 @@ def _trial(seed: int, name: str, learner: QLearner, params: Params, duration_s: 
 
 
 def learner_for(seed: int, name: str, params: Params) -> QLearner:
-    (rng,) = np.random.default_rng(np.random.SeedSequence([seed, *name.encode()])).spawn(1)
     return QLearner(
-        params.actions, rng, timeout_frames=params.timeout_frames, frame_rate_hz=params.frame_rate_hz,
+        params.actions, generators(seed, name, 1)[0], timeout_frames=params.timeout_frames, frame_rate_hz=params.frame_rate_hz,
         failure_s=params.failure_time,
     )  # fmt: skip
 

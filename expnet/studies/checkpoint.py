@@ -21,7 +21,7 @@ from expnet.persist import NetworkFileError, write_atomic
 from expnet.state import StateError
 from expnet.studies.results import ResultsFileError
 from expnet.studies.setup import Budget, SaveState, State
-from expnet.validate import Fields, strict_json
+from expnet.validate import Fields, read_json
 
 SCHEMA = "expnet/checkpoint-v1"
 FILE = "checkpoint.json"
@@ -70,12 +70,12 @@ class Checkpoints:
     def load(cls, out: Path) -> Checkpoints:
         """The checkpoint in ``out``, validated; raises ``CheckpointError`` naming the field at fault."""
         path = out / FILE
-        try:
-            data = strict_json(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise CheckpointError(f"{out}: no {FILE} to resume from") from None
-        except (OSError, UnicodeDecodeError, ValueError) as err:
-            raise CheckpointError(f"{path}: not a readable checkpoint ({err})") from None
+        data = read_json(
+            path,
+            CheckpointError,
+            missing=f"{out}: no {FILE} to resume from",
+            unreadable=f"{path}: not a readable checkpoint",
+        )
         where = str(path)
         schema = F.get(data, "schema", where)
         if schema != SCHEMA:

@@ -14,7 +14,7 @@ from expnet import __version__
 from expnet.errors import ExpnetError
 from expnet.params import Params, ParamsError
 from expnet.persist import write_atomic
-from expnet.validate import Fields, strict_json
+from expnet.validate import Fields, read_json
 
 SCHEMA = "expnet/results-v1"
 RUN_KEYS = {"run", "time_s", "explore_s", "follow_s", "reached", "experiences", "links"}
@@ -48,12 +48,12 @@ def write_results(results: dict[str, Any], path: str | Path) -> None:
 def read_results(path: str | Path) -> dict[str, Any]:
     """Read a results file back, refusing anything that is not a valid ``expnet/results-v1``."""
     path = Path(path)
-    try:
-        data = strict_json(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ResultsFileError(f"{path}: no such results file") from None
-    except (OSError, UnicodeDecodeError, ValueError) as err:
-        raise ResultsFileError(f"{path}: not a readable results file ({err})") from None
+    data = read_json(
+        path,
+        ResultsFileError,
+        missing=f"{path}: no such results file",
+        unreadable=f"{path}: not a readable results file",
+    )
     return check_results(data, str(path))
 
 

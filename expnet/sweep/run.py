@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import re
 import time
+import uuid
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -25,7 +26,8 @@ from expnet.errors import ExpnetError
 from expnet.params import Params
 from expnet.persist import write_atomic
 from expnet.studies.setup import Budget
-from expnet.sweep.stats import headlines, per_run_bands, summarise
+from expnet.sweep.stats import baseline_headlines, headlines, per_run_bands, summarise
+from expnet.validate import json_number
 
 SCHEMA = "expnet/sweep-v1"
 Task = Callable[..., dict[str, Any]]
@@ -117,9 +119,11 @@ def sweep(
             own.append(cluster)
             client = Client(cluster)
         own.insert(0, client)
+    token = uuid.uuid4().hex[:8]  # task keys unique to this sweep, even on a shared scheduler
     try:
         futures = {
-            client.submit(task, seed, *args, pure=False, key=f"seed-{seed}-try1"): seed for seed in seeds
+            client.submit(task, seed, *args, pure=False, key=f"expnet-{token}-seed-{seed}-try1"): seed
+            for seed in seeds
         }
         tries = dict.fromkeys(seeds, 1)
         done: dict[int, dict[str, Any]] = {}
@@ -132,7 +136,7 @@ def sweep(
                 status = "done"
             elif tries[seed] == 1:
                 tries[seed] = 2
-                retry = client.submit(task, seed, *args, pure=False, key=f"seed-{seed}-try2")
+                retry = client.submit(task, seed, *args, pure=False, key=f"expnet-{token}-seed-{seed}-try2")
                 futures[retry] = seed
                 pending.add(retry)
                 status = "retrying"
@@ -160,32 +164,13 @@ def _one_line(err: BaseException | None) -> str:
 
 def _clean(value: Any) -> Any:
     """NaN (an undefined statistic) as null, for strict JSON."""
-    if isinstance(value, float) and value != value:
-        return None
+    if isinstance(value, float):
+        return json_number(value)
     if isinstance(value, dict):
         return {k: _clean(v) for k, v in value.items()}
     if isinstance(value, list):
         return [_clean(v) for v in value]
     return value
-
-
-def baseline_headlines(q: dict[str, Any]) -> dict[str, float]:
-    """One seed's Q-learning numbers, beside the EN's."""
-
-    def mean_time(runs: list[dict[str, Any]]) -> float:
-        return float(np.mean([r["time_s"] for r in runs]))
-
-    runs1 = q["study1"]["runs"]
-    trials = q["study3"]["trials"]
-    return {
-        "q_study1_last5_s": mean_time(runs1[-5:]),
-        "q_study1_reached": float(np.mean([r["reached"] for r in runs1])),
-        "q_study2_switched_s": mean_time(q["study2"]["switched"]["runs"]),
-        "q_study2_fresh_first10_s": mean_time(q["study2"]["fresh"]["runs"][:10]),
-        "q_study2_switched_reached": float(np.mean([r["reached"] for r in q["study2"]["switched"]["runs"]])),
-        "q_study3_in_view_s": float(np.mean([t["time_in_view_s"] for t in trials])),
-        "q_study3_collisions": float(sum(t["collisions"] for t in trials)),
-    }
 
 
 def aggregate(per_seed: list[dict[str, Any]], quick: bool, params: Params) -> dict[str, Any]:

@@ -48,6 +48,25 @@ def headlines(results: dict[str, Any]) -> dict[str, float]:
     }
 
 
+def baseline_headlines(q: dict[str, Any]) -> dict[str, float]:
+    """One seed's Q-learning numbers, beside the EN's."""
+
+    def mean_time(runs: list[dict[str, Any]]) -> float:
+        return float(np.mean([r["time_s"] for r in runs]))
+
+    runs1 = q["study1"]["runs"]
+    trials = q["study3"]["trials"]
+    return {
+        "q_study1_last5_s": mean_time(runs1[-5:]),
+        "q_study1_reached": float(np.mean([r["reached"] for r in runs1])),
+        "q_study2_switched_s": mean_time(q["study2"]["switched"]["runs"]),
+        "q_study2_fresh_first10_s": mean_time(q["study2"]["fresh"]["runs"][:10]),
+        "q_study2_switched_reached": float(np.mean([r["reached"] for r in q["study2"]["switched"]["runs"]])),
+        "q_study3_in_view_s": float(np.mean([t["time_in_view_s"] for t in trials])),
+        "q_study3_collisions": float(sum(t["collisions"] for t in trials)),
+    }
+
+
 def bootstrap_ci(
     values: Any, rng: np.random.Generator, *, level: float = 0.95, resamples: int = 10_000
 ) -> tuple[float, float]:

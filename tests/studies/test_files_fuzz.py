@@ -111,7 +111,7 @@ def test_damaged_checkpoints_are_refused(checkpoint_after_run_1, tmp_path_factor
         # a parameter left out takes its default; an exploration count left out reads as 0
         assert not delete or "params" in where or "started" in where, f"deleting {path} was accepted"
         if not delete:
-            nullable = where[-1] in NULLABLE or where[-1] == "view"
+            nullable = where[-1] in NULLABLE
             assert same_kind(old, value) or (nullable and (old is None or value is None)), (
                 f"{path}: {old!r} → {value!r} was accepted"
             )
