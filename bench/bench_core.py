@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 
+import expnet
 from expnet import ExperienceNetwork, Params, goal, recognition_radius
 
 
@@ -60,9 +61,9 @@ def measure(n: int, rng: np.random.Generator) -> tuple[int, int, float, float, f
     # alternate between two neighbours: every frame changes experience and grounds a link
     moving = per_call(lambda: net.observe(there if net.current == n // 2 else here, (0.0, 5.0)))
     t0 = time.perf_counter()
-    plan = net.plan(target)
+    plan = expnet.plan(net, target)
     first = time.perf_counter() - t0
-    planning = per_call(lambda: net.plan(target), min_time=1.0) if first < 2.0 else first
+    planning = per_call(lambda: expnet.plan(net, target), min_time=1.0) if first < 2.0 else first
     return n, net.n_links, same * 1e6, moving * 1e6, planning * 1e3, plan.sweeps
 
 

@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 
 import expnet.sim  # noqa: F401  (chooses a headless GL backend before MuJoCo loads)
-from expnet.perception import BlobDetector
+from expnet.robot.perception import BlobDetector
 from expnet.sim.pioneer import SimPioneer
 
 

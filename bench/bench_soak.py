@@ -17,9 +17,9 @@ import cv2
 import numpy as np
 
 from expnet import ExperienceNetwork, Params
-from expnet.agent import Agent, frames_for, run_to_goal
-from expnet.behaviour import Behaviour
-from expnet.faults import FaultyRobot
+from expnet.core.behaviour import Behaviour
+from expnet.robot.agent import Agent, frames_for, run_to_goal
+from expnet.robot.faults import FaultyRobot
 from expnet.studies.setup import Setup, generators
 from expnet.studies.study1 import GOAL
 

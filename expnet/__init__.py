@@ -1,21 +1,29 @@
 """expnet: Experience Networks that ground action in visuo-haptic space (Glover et al., ACRA 2010).
 
-The core (this namespace) needs numpy only. The simulator (``expnet.sim``), perception, figures and
-the CLI import their optional dependencies when they are used.
+The public API of the EN core (``expnet.core``: numpy only) and its files (``expnet.io``). The robot
+seam (``expnet.robot``), the simulator (``expnet.sim``), the studies, figures and the CLI import their
+optional dependencies when they are used.
 """
 
 from __future__ import annotations
 
-from expnet.behaviour import Behaviour, Decision, Mode, exploration_weights
-from expnet.errors import ExpnetError
-from expnet.network import Experience, ExperienceNetwork, Link
-from expnet.params import Params, ParamsError
-from expnet.persist import NetworkFileError, load, save, to_networkx, write_graphml
-from expnet.planning import Goal, GoalError, Plan, goal, goal_box
-from expnet.similarity import link_similarity, recognition_radius, recognition_score
-from expnet.spec import Continuous, MotorSpec, SensorSpec, SpecError, pioneer_specs
+from importlib.metadata import PackageNotFoundError, version
 
-__version__ = "0.1.0"
+from expnet.core.behaviour import Behaviour, Decision, Mode, exploration_weights
+from expnet.core.errors import ExpnetError
+from expnet.core.goals import Goal, GoalError, goal, goal_box, parse_goal
+from expnet.core.network import Experience, ExperienceNetwork, Link
+from expnet.core.params import Params, ParamsError
+from expnet.core.planning import Plan, plan
+from expnet.core.similarity import link_similarity, recognition_radius, recognition_score
+from expnet.core.spec import Continuous, MotorSpec, SensorSpec, SpecError, pioneer_specs
+from expnet.io.graph import to_networkx, write_graphml
+from expnet.io.network_file import NetworkFileError, load, save
+
+try:
+    __version__ = version("expnet")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree that is not installed
+    __version__ = "0.0.0+unknown"
 
 __all__ = [
     "Behaviour",
@@ -41,7 +49,9 @@ __all__ = [
     "goal_box",
     "link_similarity",
     "load",
+    "parse_goal",
     "pioneer_specs",
+    "plan",
     "recognition_radius",
     "recognition_score",
     "save",

@@ -8,15 +8,16 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 from rich.console import Console
 from rich.table import Table
 
-from expnet.errors import ExpnetError
-from expnet.params import Params
+from expnet.core.errors import ExpnetError
+from expnet.core.params import Params
 
 app = typer.Typer(
     add_completion=False,
@@ -39,8 +40,8 @@ def demo(
     save: Annotated[Path | None, typer.Option(help="Save the grown network to this JSON file.")] = None,
 ) -> None:
     """Grow an EN on a synthetic stream (numpy only) and print the network and its plan."""
-    from expnet.demo import run_demo
-    from expnet.persist import save as save_network
+    from expnet.io.network_file import save as save_network
+    from expnet.synthetic.demo import run_demo
 
     result = run_demo(seed=seed, goals=goals)
     net, plan = result.network, result.plan
@@ -71,7 +72,7 @@ def demo(
         console.print(f"saved {save}")
 
 
-def _progress(stages: list[tuple[str, int]]):  # type: ignore[no-untyped-def]
+def _progress(stages: list[tuple[str, int]]) -> tuple[Any, Callable[[str, int], None]]:
     """A rich progress display with one bar per stage, and the callback that advances them."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -259,13 +260,15 @@ def study(
     """Run one study on its own."""
     if number not in (1, 2, 3):
         raise ExpnetError(f"unknown study {number}; expected 1, 2 or 3")
-    from expnet.persist import load, save
+    from expnet.core.network import ExperienceNetwork
+    from expnet.io.network_file import load, save
     from expnet.report import figures
-    from expnet.studies.results import assemble, write_results
+    from expnet.studies.results import assemble_study, write_results
     from expnet.studies.setup import Budget
 
     p = _params(params)
     start = load(network) if network is not None else None
+    grounded = start if start is not None else ExperienceNetwork.pioneer(p)
     if number in (2, 3) and start is None:
         raise ExpnetError(
             f"study {number} starts from a grounded network: give --network FILE (e.g. from study 1)"
@@ -290,7 +293,7 @@ def study(
         elif number == 2:
             from expnet.studies.study2 import run_study2
 
-            section, net = run_study2(seed, p, budget, start, box=goal_box, progress=tick)
+            section, net = run_study2(seed, p, budget, grounded, box=goal_box, progress=tick)
             figures.time_per_run(
                 section["pregrounded"]["runs"],
                 "Study 2, pre-grounded EN",
@@ -300,8 +303,8 @@ def study(
         else:
             from expnet.studies.study3 import run_study3
 
-            section, net = run_study3(seed, p, budget, start, progress=tick), start
-    write_results(assemble(seed, False, p, **{f"study{number}": section}), out / "results.json")
+            section, net = run_study3(seed, p, budget, grounded, progress=tick), grounded
+    write_results(assemble_study(seed, p, number, section), out / "results.json")
     if save_network is not None and net is not None:
         save(net, save_network)
     console.print(f"wrote {out / 'results.json'}")
@@ -311,27 +314,15 @@ def study(
 def show(
     network: Annotated[Path, typer.Argument(help="A saved network (expnet/network-v1 JSON).")],
     out: Annotated[Path, typer.Option(help="PNG file to write.")],
-    goal: Annotated[str, typer.Option(help="'haptic', 'unseen', or 'box:X,Y,HALF'.")] = "haptic",
+    goal: Annotated[str, typer.Option(help="'haptic', 'undetected', or 'box:X,Y,HALF'.")] = "haptic",
 ) -> None:
     """Draw Figure 5 for any saved network."""
-    from expnet.persist import load
-    from expnet.planning import goal as equal_goal
-    from expnet.planning import goal_box as box_goal
+    from expnet.core.goals import parse_goal
+    from expnet.io.network_file import load
     from expnet.report.figures import figure5
 
     net = load(network)
-    if goal == "haptic":
-        target = equal_goal(haptic=True)
-    elif goal == "unseen":
-        target = equal_goal(detected=False)
-    elif goal.startswith("box:"):
-        try:
-            x, y, half = (float(v) for v in goal[4:].split(","))
-        except ValueError:
-            raise ExpnetError(f"--goal {goal!r}: expected box:X,Y,HALF, e.g. box:50,80,15") from None
-        target = box_goal(x, y, half)
-    else:
-        raise ExpnetError(f"--goal {goal!r}: expected 'haptic', 'unseen' or 'box:X,Y,HALF'")
+    target = parse_goal(goal)
     if out.suffix.lower() != ".png":
         raise ExpnetError(f"--out {out}: must be a .png file")
     if not out.parent.is_dir():
@@ -341,15 +332,30 @@ def show(
 
 
 def main() -> None:
-    """Entry point: run the app, turning expnet's own errors into one line and exit status 2."""
+    """Entry point: run the app; a bad argument, file or frame is one line on stderr and exit status 2.
+
+    Click's own usage errors (an unknown option, a value of the wrong type) are turned into one line
+    too, instead of its usage box.
+    """
     try:
-        app()
-    except ExpnetError as err:
-        print(f"expnet: error: {err}", file=sys.stderr)
-        sys.exit(2)
-    except OSError as err:
-        print(f"expnet: error: {err}", file=sys.stderr)
-        sys.exit(2)
+        code = app(standalone_mode=False)
+    except (ExpnetError, OSError) as err:
+        _fail(str(err))
+    except typer.Abort:
+        _fail("aborted")
+    except typer.TyperException as err:  # click's usage errors: a bad option, value or command
+        message = err.format_message() if hasattr(err, "format_message") else str(err)
+        if not message.strip():  # no command given: the help was printed
+            sys.exit(2)
+        ctx = getattr(err, "ctx", None)
+        where = f" (see '{ctx.command_path} --help')" if ctx is not None else ""
+        _fail(message + where)
+    sys.exit(code if isinstance(code, int) else 0)
+
+
+def _fail(message: str) -> None:
+    print(f"expnet: error: {' '.join(message.split())}", file=sys.stderr)
+    sys.exit(2)
 
 
 if __name__ == "__main__":

@@ -1,10 +1,14 @@
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
 
 from expnet import ExperienceNetwork, save
 from expnet.cli import app
+from expnet.studies.results import read_results
 
 runner = CliRunner()
 
@@ -54,17 +58,20 @@ def test_study_1_writes_results(tmp_path):
         tmp_path / "n.json",
     )
     assert result.exit_code == 0, result.output
-    data = json.loads((tmp_path / "results.json").read_text())
+    data = read_results(tmp_path / "results.json")  # the project's own loader accepts it
+    assert data["schema"] == "expnet/study-v1" and data["study"] == 1
     assert len(data["study1"]["runs"]) == 1 and (tmp_path / "n.json").exists()
 
 
-def one_line_error(result, fragment):
-    assert result.exit_code != 0
-    text = result.output + (
-        str(result.exception) if result.exception and not isinstance(result.exception, SystemExit) else ""
-    )
-    assert fragment in text, text
-    assert "Traceback" not in result.output
+def one_line_error(args, fragment):
+    """The real console command: exit status 2, nothing on stdout, one line on stderr naming the fault."""
+    command = [str(Path(sys.executable).parent / "expnet"), *(str(a) for a in args)]
+    out = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2, out
+    lines = out.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("expnet: error: "), out.stderr
+    assert fragment in lines[0], lines[0]
+    assert out.stdout == "", out.stdout
 
 
 @pytest.mark.parametrize(
@@ -77,56 +84,34 @@ def one_line_error(result, fragment):
         (("study", 2, "--network", "/nonexistent/net.json"), "no such network file"),
         (("show", "/nonexistent/net.json", "--out", "x.png"), "no such network file"),
         (("reproduce", "--params", "/nonexistent/p.toml"), "no such parameter file"),
-        (("reproduce", "--seed", "abc"), "Invalid value"),
+        (("reproduce", "--seed", "abc"), "Invalid value for '--seed'"),
+        (("reproduce", "--bogus"), "No such option: --bogus"),
         (("reproduce", "--resume", "/nonexistent/run"), "--resume /nonexistent/run: no such folder"),
         (("reproduce", "--resume", "/tmp", "--seed", 2, "--quick"), "drop --seed, --quick"),
         (("study", 3, "--trials", 0), "--trials"),
         (("study", 1, "--duration", -5), "--duration"),
+        (("sweep", "--seeds", "5-2"), "runs backwards"),
         (("frobnicate",), "No such command"),
     ],
 )
-def test_bad_arguments_give_one_line_and_a_non_zero_exit(args, fragment):
-    one_line_error(invoke(*args), fragment)
+def test_bad_arguments_give_one_line_and_exit_2(args, fragment):
+    one_line_error(args, fragment)
 
 
 def test_unwritable_output_folder(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("")
-    one_line_error(invoke("reproduce", "--quick", "--out", blocker), "is not a folder")
-    one_line_error(invoke("reproduce", "--quick", "--out", blocker / "sub"), "cannot create --out")
-    one_line_error(invoke("sweep", "--quick", "--out", blocker / "sub"), "cannot create --out")
+    one_line_error(("reproduce", "--quick", "--out", blocker), "is not a folder")
+    one_line_error(("reproduce", "--quick", "--out", blocker / "sub"), "cannot create --out")
+    one_line_error(("sweep", "--quick", "--out", blocker / "sub"), "cannot create --out")
 
 
 def test_resume_without_a_checkpoint(tmp_path):
-    one_line_error(invoke("reproduce", "--resume", tmp_path), "no checkpoint.json to resume from")
+    one_line_error(("reproduce", "--resume", tmp_path), "no checkpoint.json to resume from")
 
 
 def test_show_refuses_a_bad_goal(tmp_path, network_file):
     one_line_error(
-        invoke("show", network_file, "--out", tmp_path / "a.png", "--goal", "box:1,2"),
-        "expected box:X,Y,HALF",
+        ("show", network_file, "--out", tmp_path / "a.png", "--goal", "box:1,2"), "expected box:X,Y,HALF"
     )
-    one_line_error(invoke("show", network_file, "--out", tmp_path / "a.jpg"), "must be a .png")
-
-
-def test_the_real_command_prints_one_line_and_exits_2(tmp_path):
-    import subprocess
-    import sys
-
-    out = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "expnet.cli",
-            "show",
-            str(tmp_path / "missing.json"),
-            "--out",
-            str(tmp_path / "a.png"),
-        ],
-        capture_output=True,
-        text=True,
-    )
-    assert out.returncode == 2
-    assert out.stderr.strip().splitlines() == [
-        f"expnet: error: {tmp_path / 'missing.json'}: no such network file"
-    ]
+    one_line_error(("show", network_file, "--out", tmp_path / "a.jpg"), "must be a .png")

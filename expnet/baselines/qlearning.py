@@ -78,7 +78,7 @@ class QLearner:
         alpha: float = 0.3,
         failure_s: float = 600.0,
     ) -> None:
-        self.actions = [tuple(float(v) for v in a) for a in actions]
+        self.actions = [(float(a[0]), float(a[1])) for a in actions]
         self.rng = rng
         self.q = np.zeros((states or n_states(), len(self.actions)))
         self.timeout_frames, self.hz = timeout_frames, frame_rate_hz

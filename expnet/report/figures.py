@@ -15,8 +15,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 
-from expnet.network import ExperienceNetwork
-from expnet.planning import GoalLike
+from expnet.core.goals import GoalLike
+from expnet.core.network import ExperienceNetwork
+from expnet.core.planning import plan
 
 IMAGE_W, IMAGE_H = 320, 240
 EXPLORE, FOLLOW = "#9ecae1", "#08519c"
@@ -35,7 +36,7 @@ def draw_network(ax: Axes, net: ExperienceNetwork, goal: GoalLike, title: str = 
     """Figure 5's drawing: experiences at their (x, y) in the image, labelled id / T (s) / P(goal);
     link width by traversal count; links to the undetected experience as short red stubs pointing
     away from the image centre."""
-    plan = net.plan(goal)
+    route = plan(net, goal)
     a = net.arrays()
     detected = a["flags"][:, net.sensor.flags.index("detected")]
     haptic = (
@@ -60,12 +61,12 @@ def draw_network(ax: Axes, net: ExperienceNetwork, goal: GoalLike, title: str = 
             norm = math.hypot(dx, dy) or 1.0
             ax.plot([x0, x0 + 18 * dx / norm], [y0, y0 + 18 * dy / norm], color="crimson", lw=width[k])
     shown = detected
-    colours = np.where(plan.is_goal[shown], "gold", np.where(haptic[shown], "seagreen", "white"))
+    colours = np.where(route.is_goal[shown], "gold", np.where(haptic[shown], "seagreen", "white"))
     ax.scatter(xy[shown, 0], xy[shown, 1], s=60, c=colours, edgecolors="k", zorder=3)
     hz = net.params.frame_rate_hz
     for i in np.flatnonzero(shown):
-        t = plan.time[i]
-        label = f"{i}/{'∞' if math.isinf(t) else f'{t / hz:.0f}'}/{plan.probability[i]:.2f}"
+        t = route.time[i]
+        label = f"{i}/{'∞' if math.isinf(t) else f'{t / hz:.0f}'}/{route.probability[i]:.2f}"
         ax.annotate(label, xy[i], xytext=(4, 4), textcoords="offset points", fontsize=6)
     ax.set_xlim(0, IMAGE_W)
     ax.set_ylim(IMAGE_H, 0)  # image coordinates: y down

@@ -6,7 +6,8 @@ from pathlib import Path
 from statistics import mean
 from typing import Any
 
-from expnet.persist import write_atomic
+from expnet.io.files import write_atomic
+from expnet.report.paper import PAPER
 
 
 def _runs_mean(runs: list[dict[str, Any]], first: int | None = None, last: int | None = None) -> float:
@@ -21,14 +22,18 @@ def comparison_rows(results: dict[str, Any]) -> list[tuple[str, str, str]]:
     if s1:
         random = s1["random"]["mean_time_s"]
         grounded = s1["grounded_time_s"]
-        rows.append(("Study 1: random exploration, mean time to goal", "≈147 s", f"{random:.1f} s"))
-        rows.append(("Study 1: grounded EN, mean of the last 5 runs", "≈10 s", f"{grounded:.1f} s"))
-        rows.append(("Study 1: random / grounded", "≈15×", f"{random / grounded:.1f}×"))
+        rows.append(
+            ("Study 1: random exploration, mean time to goal", PAPER["study1_random_s"], f"{random:.1f} s")
+        )
+        rows.append(
+            ("Study 1: grounded EN, mean of the last 5 runs", PAPER["study1_grounded_s"], f"{grounded:.1f} s")
+        )
+        rows.append(("Study 1: random / grounded", PAPER["study1_speedup"], f"{random / grounded:.1f}×"))
         last = s1["runs"][-1]
         rows.append(
             (
                 "Study 1: final network",
-                "41 experiences, 117 links",
+                PAPER["study1_network"],
                 f"{last['experiences']} experiences, {last['links']} links",
             )
         )
@@ -38,7 +43,7 @@ def comparison_rows(results: dict[str, Any]) -> list[tuple[str, str, str]]:
         rows.append(
             (
                 "Study 2: pre-grounded network growth",
-                "41 → 46 experiences, 117 → 177 links",
+                PAPER["study2_growth"],
                 f"{g['experiences_before']} → {g['experiences_after']} experiences, {g['links_before']} → {g['links_after']} links",
             )
         )
@@ -46,14 +51,14 @@ def comparison_rows(results: dict[str, Any]) -> list[tuple[str, str, str]]:
         rows.append(
             (
                 "Study 2: pre-grounded EN, mean time per run",
-                "about study 1's",
+                PAPER["study2_pregrounded_s"],
                 f"{_runs_mean(g['runs']):.1f} s",
             )
         )
         rows.append(
             (
                 f"Study 2: fresh EN, mean of its first {first} runs",
-                "a learning curve",
+                PAPER["study2_fresh_first10_s"],
                 f"{_runs_mean(s2['fresh']['runs'], first=first):.1f} s",
             )
         )
@@ -61,7 +66,7 @@ def comparison_rows(results: dict[str, Any]) -> list[tuple[str, str, str]]:
         rows.append(
             (
                 "Study 2: runs that reached the goal (pre-grounded, fresh)",
-                "all",
+                PAPER["study2_reached"],
                 f"{reached[0]}/{len(g['runs'])}, {reached[1]}/{len(s2['fresh']['runs'])}",
             )
         )
@@ -73,7 +78,7 @@ def comparison_rows(results: dict[str, Any]) -> list[tuple[str, str, str]]:
         rows.append(
             (
                 "Study 3: time with the object in view, EN / wander",
-                "≈0.5×",
+                PAPER["study3_in_view_ratio"],
                 f"{mean(en):.1f} s / {mean(wa):.1f} s = {ratio}",
             )
         )
@@ -82,7 +87,7 @@ def comparison_rows(results: dict[str, Any]) -> list[tuple[str, str, str]]:
         rows.append(
             (
                 "Study 3: collisions with the object, EN vs wander (all trials)",
-                "fewer with the EN",
+                PAPER["study3_collisions"],
                 f"{ce} vs {cw}",
             )
         )

@@ -16,7 +16,7 @@ try:
     import cv2  # noqa: F401
     import mujoco  # noqa: F401
 except ImportError as err:  # pragma: no cover - depends on the installation
-    from expnet.errors import ExpnetError
+    from expnet.core.errors import ExpnetError
 
     raise ExpnetError(f"expnet.sim needs MuJoCo and OpenCV ({err}): pip install 'expnet[sim]'") from None
 

@@ -1,31 +1,69 @@
-"""``expnet/Pioneer-v0``: the simulated Pioneer as a Gymnasium environment.
-
-Observation: the camera image (240×320×3 uint8), the break-beam (0/1), the laser scan (m) and the
-encoders' odometry (v mm/s, w deg/s). Action: (v mm/s, w deg/s). On the open floor the task is study
-1's: reward 1 and the episode ends when the object breaks the gripper's beam; the experimenter places the
-object in view at every reset. In the arena the object starts at the centre and the robot at a random
-pose; reward −1 for every frame with the object in view (study 3's avoidance), never terminated.
-"""
+"""``expnet/Pioneer-v0``: the simulated Pioneer as a Gymnasium environment (see ``PioneerEnv``)."""
 
 from __future__ import annotations
 
-import math
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from expnet.perception import BlobDetector
+from expnet.core.params import Params
+from expnet.robot.perception import BlobDetector
 from expnet.sim.camera import HEIGHT, WIDTH
-from expnet.sim.experimenter import Experimenter
+from expnet.sim.experimenter import Experimenter, arena_start
 from expnet.sim.pioneer import SimPioneer
 
 MAX_V, MAX_W = 300.0, 30.0  # mm/s, deg/s
+LIMITS = np.array([MAX_V, MAX_W])
 
 
 class PioneerEnv(gym.Env[dict[str, Any], np.ndarray]):
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
+    """The simulated Pioneer 3-DX of the paper's studies, one 10 Hz frame per step.
+
+    ## Description
+
+    A Pioneer 3-DX with a webcam, a gripper break-beam, a laser range finder and wheel encoders, on
+    MuJoCo, with a blue cylinder it can push (``expnet.sim.SimPioneer``). On the open floor the task is
+    study 1's (bring the object into the gripper), in the arena study 3's (keep it out of view).
+
+    ## Action Space
+
+    ``Box([-300, -30], [300, 30], float32)``: (v mm/s forward, w deg/s to the left), clipped to the
+    box, held for one frame (0.1 s) of the robot's velocity controller.
+
+    ## Observation Space
+
+    ``Dict``: ``image`` — the camera, ``Box(0, 255, (240, 320, 3), uint8)`` RGB; ``break_beam`` —
+    ``Discrete(2)``; ``scan`` — 668 laser ranges right to left over 240°, ``Box(0.02, 4.0)`` m;
+    ``odometry`` — the encoders' (v mm/s, w deg/s) over the last frame, ``Box([-2000, -360],
+    [2000, 360])``.
+
+    ## Rewards
+
+    Open floor: 1 on the frame the object breaks the beam, else 0. Arena: −1 on every frame with the
+    object in view (the colour blob detected, as the EN perceives it), else 0.
+
+    ## Starting State
+
+    Open floor: the robot at the origin and the object placed by the experimenter at a random point
+    in view (0.4–1.6 m ahead, clear of the image's edges and the gripper). Arena: the object at the
+    centre, the robot at a random pose at least 0.6 m from it (``arena_start``, as in study 3).
+
+    ## Episode End
+
+    Open floor: terminated when the object breaks the beam. Arena: never terminated. Both are
+    truncated after 3,000 steps (5 minutes of robot time) by the registered ``TimeLimit``.
+
+    ## Arguments
+
+    ``gymnasium.make("expnet/Pioneer-v0", scene="open_floor" | "arena", renderer="projection" |
+    "mujoco", laser_step_deg=0.36, render_mode=None | "rgb_array", params=expnet.Params())``.
+    ``params`` sets the sensors' noise, the detector and the start poses. ``close()`` releases the
+    renderer (MuJoCo's OpenGL context with ``renderer="mujoco"``).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}  # noqa: RUF012 (Gymnasium's contract)
 
     def __init__(
         self,
@@ -33,6 +71,7 @@ class PioneerEnv(gym.Env[dict[str, Any], np.ndarray]):
         scene: str = "open_floor",
         renderer: str = "projection",
         laser_step_deg: float = 0.36,
+        params: Params | None = None,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
@@ -40,7 +79,8 @@ class PioneerEnv(gym.Env[dict[str, Any], np.ndarray]):
             )
         self.render_mode = render_mode
         self.scene = scene
-        self._robot = SimPioneer(scene, renderer=renderer, laser_step_deg=laser_step_deg)
+        self.params = params or Params()
+        self._robot = SimPioneer(scene, renderer=renderer, laser_step_deg=laser_step_deg, params=self.params)
         n = len(self._robot.laser.angles)
         self.observation_space = spaces.Dict(
             {
@@ -57,7 +97,7 @@ class PioneerEnv(gym.Env[dict[str, Any], np.ndarray]):
         self.action_space = spaces.Box(
             np.array([-MAX_V, -MAX_W], dtype=np.float32), np.array([MAX_V, MAX_W], dtype=np.float32)
         )
-        self._detector = BlobDetector()
+        self._detector = BlobDetector.from_params(self.params)
         self._image: np.ndarray | None = None
 
     def _observe(self) -> dict[str, Any]:
@@ -81,20 +121,17 @@ class PioneerEnv(gym.Env[dict[str, Any], np.ndarray]):
         super().reset(seed=seed)
         self._robot.rng = self.np_random
         if self.scene == "arena":
-            x, y = self.np_random.uniform(-1.0, 1.0, size=2)
-            while math.hypot(x, y) < 0.6:  # not on top of the object
-                x, y = self.np_random.uniform(-1.0, 1.0, size=2)
-            self._robot.reset(
-                robot=(float(x), float(y), float(self.np_random.uniform(-math.pi, math.pi))),
-                marker=(0.0, 0.0),
-            )
+            self._robot.reset(robot=arena_start(self.np_random, self.params), marker=(0.0, 0.0))
         else:
             self._robot.reset()
-            Experimenter(self._robot, self.np_random, self._detector).place()
+            p = self.params
+            Experimenter(
+                self._robot, self.np_random, self._detector, distance=(p.place_min_m, p.place_max_m)
+            ).place()
         return self._observe(), self._info()
 
     def step(self, action: np.ndarray) -> tuple[dict[str, Any], float, bool, bool, dict[str, Any]]:
-        v, w = np.clip(np.asarray(action, dtype=np.float64), self.action_space.low, self.action_space.high)
+        v, w = np.clip(np.asarray(action, dtype=np.float64), -LIMITS, LIMITS)
         self._robot.act(float(v), float(w))
         obs = self._observe()
         if self.scene == "arena":
@@ -109,3 +146,8 @@ class PioneerEnv(gym.Env[dict[str, Any], np.ndarray]):
         if self.render_mode == "rgb_array":
             return None if self._image is None else self._image.copy()
         return None
+
+    def close(self) -> None:
+        """Release the renderer; the environment cannot be stepped afterwards."""
+        self._robot.close()
+        super().close()

@@ -1,4 +1,5 @@
-"""The experimenter of §3.3.1: puts the object back at a random place in the robot's view."""
+"""The experimenter of §3.3: puts the object back at a random place in the robot's view (studies 1
+and 2), and puts the robot at a random start in the arena (study 3)."""
 
 from __future__ import annotations
 
@@ -8,14 +9,25 @@ from typing import Any
 
 import numpy as np
 
-from expnet.errors import ExpnetError
-from expnet.perception import Blob, BlobDetector
+from expnet.core.errors import ExpnetError
+from expnet.core.params import Params
+from expnet.core.state import FIELDS, rng_state, set_rng_state
+from expnet.robot.perception import Blob, BlobDetector
 from expnet.sim.camera import WIDTH
 from expnet.sim.pioneer import SimPioneer
-from expnet.state import FIELDS, rng_state, set_rng_state
 
 GRIPPER_REACH = 0.42  # m ahead of the axle: the paddles' tips (pioneer.xml)
 GRIPPER_HALF_WIDTH = 0.115  # m: the paddles' outer faces
+
+
+def arena_start(rng: np.random.Generator, params: Params) -> tuple[float, float, float]:
+    """A start pose (x, y, yaw) in the arena: x, y uniform in ±``arena_start_half_m`` and at least
+    ``arena_start_min_m`` from the object at the centre, the heading uniform."""
+    half, least = params.arena_start_half_m, params.arena_start_min_m
+    x, y = rng.uniform(-half, half, size=2)
+    while math.hypot(x, y) < least:  # not on top of the object
+        x, y = rng.uniform(-half, half, size=2)
+    return float(x), float(y), float(rng.uniform(-math.pi, math.pi))
 
 
 class Experimenter:
@@ -36,12 +48,12 @@ class Experimenter:
         rng: np.random.Generator,
         detector: BlobDetector | None = None,
         *,
-        distance: tuple[float, float] = (0.4, 1.6),
+        distance: tuple[float, float] = (Params.place_min_m, Params.place_max_m),
         max_tries: int = 1000,
     ) -> None:
         self.robot = robot
         self.rng = rng
-        self.detector = detector or BlobDetector()
+        self.detector = detector or BlobDetector.from_params(robot.params)
         self.distance = distance
         self.max_tries = max_tries
         self._half_fov = math.atan(WIDTH / 2 / robot.camera.pinhole.f)

@@ -6,11 +6,12 @@ from typing import Any
 
 import numpy as np
 
-from expnet.robot import Frame
+from expnet.core.params import Params
+from expnet.core.state import FIELDS, rng_state, set_rng_state
+from expnet.robot.protocol import Frame
 from expnet.sim.camera import make_renderer
 from expnet.sim.sensors import BreakBeam, Encoders, Laser
 from expnet.sim.world import World
-from expnet.state import FIELDS, rng_state, set_rng_state
 
 
 class SimPioneer:
@@ -21,7 +22,7 @@ class SimPioneer:
         rng: the source of all sensor noise (camera, laser, encoders).
         renderer: ``"projection"`` (default, fast) or ``"mujoco"`` (OpenGL).
         laser_step_deg: the laser's angular step; 0.36° is the URG-04LX's own, larger values down-sample.
-        camera_noise: per-pixel noise σ in 8-bit levels.
+        params: the sensors' noise (``camera_noise``, ``laser_noise_m``, ``encoder_noise_*``).
     """
 
     def __init__(
@@ -31,15 +32,16 @@ class SimPioneer:
         *,
         renderer: str = "projection",
         laser_step_deg: float = 0.36,
-        camera_noise: float = 4.0,
+        params: Params | None = None,
     ) -> None:
+        p = self.params = params or Params()
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.world = World(scene)
-        options = {"noise": camera_noise} if renderer == "projection" else {}
+        options = {"noise": p.camera_noise} if renderer == "projection" else {}
         self.camera = make_renderer(self.world, renderer, **options)
         self.break_beam = BreakBeam(self.world)
-        self.laser = Laser(self.world, step_deg=laser_step_deg)
-        self.encoders = Encoders(self.world)
+        self.laser = Laser(self.world, step_deg=laser_step_deg, noise=p.laser_noise_m)
+        self.encoders = Encoders(self.world, noise_v=p.encoder_noise_v, noise_w=p.encoder_noise_w)
         self._odometry = (0.0, 0.0)
 
     def reset(
@@ -50,7 +52,7 @@ class SimPioneer:
         self._odometry = (0.0, 0.0)
 
     def get_state(self) -> dict[str, Any]:
-        """The world, the sensors' noise generator and the last odometry (see ``expnet.state``)."""
+        """The world, the sensors' noise generator and the last odometry (see ``expnet.core.state``)."""
         return {"world": self.world.get_state(), "rng": rng_state(self.rng), "odometry": list(self._odometry)}
 
     def set_state(self, state: Any, where: str = "robot") -> None:
@@ -77,3 +79,7 @@ class SimPioneer:
     def pause(self) -> None:
         self.world.stop()
         self._odometry = (0.0, 0.0)
+
+    def close(self) -> None:
+        """Release the renderer (MuJoCo's OpenGL context, when ``renderer="mujoco"``)."""
+        self.camera.close()

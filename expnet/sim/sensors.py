@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from expnet.core.params import Params
 from expnet.sim.world import GROUP_OBJECT, GROUP_WALLS, TRACK, WHEEL_RADIUS, World
 
 
@@ -51,7 +52,7 @@ class Laser:
     step_deg: float = 0.36
     min_range: float = 0.02
     max_range: float = 4.0
-    noise: float = 0.01
+    noise: float = Params.laser_noise_m
     angles: NDArray[np.float64] = field(init=False)
 
     def __post_init__(self) -> None:
@@ -83,8 +84,8 @@ class Encoders:
     """Wheel encoders → (v mm/s, w deg/s) over the last frame, with Gaussian noise of σ (v, w)."""
 
     world: World
-    noise_v: float = 2.0
-    noise_w: float = 0.2
+    noise_v: float = Params.encoder_noise_v
+    noise_w: float = Params.encoder_noise_w
 
     def read(self, rng: np.random.Generator | None = None) -> tuple[float, float]:
         left, right = self.world.wheel_travel * WHEEL_RADIUS / self.world.dt  # m/s at each wheel

@@ -15,8 +15,8 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from expnet.errors import ExpnetError
-from expnet.state import FIELDS
+from expnet.core.errors import ExpnetError
+from expnet.core.state import FIELDS
 
 SCENES = ("open_floor", "arena")
 WHEEL_RADIUS = 0.095  # m, pioneer.xml

@@ -11,49 +11,54 @@ agent's network is grown but never consulted.
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from expnet.agent import Agent, RunRecord, frames_for, study3_command
-from expnet.baselines.qlearning import QLearner, discretise
-from expnet.behaviour import Behaviour
-from expnet.network import ExperienceNetwork
-from expnet.params import Params
-from expnet.planning import Goal, goal_box
+from expnet.baselines.qlearning import QLearner, discretise, n_states
+from expnet.core.goals import Goal, goal_box
+from expnet.core.network import ExperienceNetwork
+from expnet.core.params import Params
+from expnet.io.fingerprint import code_fingerprint
+from expnet.robot.agent import Agent, Perceived
+from expnet.robot.control import Command
+from expnet.robot.wander import Wander
+from expnet.studies.protocol import RunRecord, arena_trial, runs_to_goal
 from expnet.studies.setup import Budget, Progress, Setup, generators
 from expnet.studies.study1 import GOAL as HAPTIC
 from expnet.studies.study2 import GOAL_BOX
-from expnet.studies.study3 import arena, trial_dict
+from expnet.studies.study3 import GOAL as UNDETECTED
+
+SCHEMA = "expnet/baseline-v1"
+
+
+class QController:
+    """The Q-learner as a ``Controller``: its state is the discretised sensation, and it reaches the
+    goal when the *sensation* is a goal (it has no experiences)."""
+
+    def __init__(self, learner: QLearner, goal: Goal, params: Params) -> None:
+        self.learner, self.goal, self.cell = learner, goal, params.q_cell_px
+
+    def begin(self) -> None:
+        self.learner.reset()
+
+    def reached(self, seen: Perceived) -> bool:
+        return self.goal(seen.sensation)
+
+    def command(self, seen: Perceived) -> Command:
+        v, w = self.learner.step(discretise(seen.sensation, cell=self.cell))
+        return Command((v, w), "explore")
+
+    def end(self, reached: bool | None) -> None:
+        if reached is None:
+            self.learner.reset()  # cut off by the run limit: no update
+        else:
+            self.learner.end(reached=reached)
 
 
 def _agent(setup: Setup, params: Params) -> Agent:
-    net = ExperienceNetwork.pioneer(params)
-    unused = np.random.default_rng(0)  # the behaviour is never asked to decide: the learner does
-    return Agent(setup.robot, net, Behaviour(net, None, unused, params), setup.detector)
-
-
-def run_q_to_goal(agent: Agent, learner: QLearner, target: Goal, place: Any, max_frames: int) -> RunRecord:
-    """``run_to_goal``'s protocol for the Q-learner: place the object, act until the sensation is a
-    goal; when the object leaves the view the run's decision fails and the object is placed again."""
-    place()
-    agent.interrupt()
-    learner.reset()
-    frames = 0
-    while frames < max_frames:
-        sensation = agent.perceive().sensation
-        if target(sensation):
-            learner.end(reached=True)
-            return RunRecord(frames, frames, 0, True)
-        if not sensation["detected"]:
-            learner.end(reached=False)
-            place()
-            agent.interrupt()
-            continue
-        agent.drive(*learner.step(discretise(sensation)))
-        frames += 1
-    learner.reset()  # cut off by the run limit: no update
-    return RunRecord(frames, frames, 0, False)
+    """An agent for its perception only: its network is grown but never consulted."""
+    return setup.agent(ExperienceNetwork.pioneer(params), None)
 
 
 def _runs(
@@ -66,40 +71,29 @@ def _runs(
     progress: Progress | None,
 ) -> list[dict[str, Any]]:
     setup = Setup(seed, name, params)
-    agent, place = _agent(setup, params), setup.placer(target)
-    runs = []
-    for run in range(1, budget.runs + 1):
-        record = run_q_to_goal(agent, learner, target, place, frames_for(budget.run_limit_s, params))
-        runs.append({"run": run, "time_s": record.frames / params.frame_rate_hz, "reached": record.reached})
-        if progress:
-            progress(1)
-    return runs
+    agent = _agent(setup, params)
+
+    def entry(run: int, record: RunRecord) -> dict[str, Any]:
+        return {"run": run, "time_s": record.frames / params.frame_rate_hz, "reached": record.reached}
+
+    return runs_to_goal(
+        setup, agent, QController(learner, target, params), target, budget, entry, progress=progress,
+    )  # fmt: skip
 
 
 def _trial(seed: int, name: str, learner: QLearner, params: Params, duration_s: float) -> dict[str, Any]:
-    setup, wander = arena(seed, name, params)
-    agent, laser = _agent(setup, params), setup.robot.laser
-    in_view, contacts, was_seen = 0, [], False
-    for _ in range(frames_for(duration_s, params)):
-        seen = agent.perceive()
-        detected = bool(seen.sensation["detected"])
-        in_view += detected
-        motor = None
-        if detected:
-            motor = learner.step(discretise(seen.sensation))
-        elif was_seen:
-            learner.end(reached=True)  # study 3's goal: the object out of view
-        was_seen = detected
-        v, w = study3_command(wander, seen.frame.scan, laser.angles, motor)
-        agent.drive(v, w)
-        contacts.append(setup.robot.world.marker_contacts_robot(front_only=True))
-    return trial_dict(in_view, contacts, params)
+    setup, wander_rng = Setup.arena(seed, name, params)
+    agent = _agent(setup, params)
+    steer = QController(learner, UNDETECTED, params)
+    wander = Wander(wander_rng, params, setup.robot.laser.angles, steer)
+    return arena_trial(agent, wander, setup.robot.world, duration_s)
 
 
 def learner_for(seed: int, name: str, params: Params) -> QLearner:
     return QLearner(
-        params.actions, generators(seed, name, 1)[0], timeout_frames=params.timeout_frames, frame_rate_hz=params.frame_rate_hz,
-        failure_s=params.failure_time,
+        params.actions, generators(seed, name, 1)[0], states=n_states(cell=params.q_cell_px),
+        timeout_frames=params.timeout_frames, frame_rate_hz=params.frame_rate_hz,
+        epsilon=params.q_epsilon, alpha=params.q_alpha, failure_s=params.failure_time,
     )  # fmt: skip
 
 
@@ -118,11 +112,30 @@ def run_baseline(
         if progress:
             progress(1)
     return {
-        "schema": "expnet/baseline-v1",
+        "schema": SCHEMA,
+        "code": code_fingerprint(),
         "seed": seed,
+        "params": params.to_dict(),
+        "budget": budget.to_dict(),
         "learner": f"tabular Q-learning, {learner.q.shape[0]} states, epsilon {learner.epsilon}, "
         f"alpha {learner.alpha}",
         "study1": {"runs": study1},
         "study2": {"goal_box": list(GOAL_BOX), "switched": {"runs": switched}, "fresh": {"runs": fresh}},
         "study3": {"duration_s": budget.duration_s, "trials": trials},
     }
+
+
+def read_baseline(path: Path, seed: int, params: Params, budget: Budget) -> dict[str, Any] | None:
+    """A ``baseline.json`` written by ``run_baseline`` for this seed, parameters and budget under
+    this code, or ``None`` (missing, unreadable, or from other settings: it is run again)."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return None
+    header = (SCHEMA, code_fingerprint(), seed, params.to_dict(), budget.to_dict())
+    if (
+        not isinstance(data, dict)
+        or tuple(data.get(k) for k in ("schema", "code", "seed", "params", "budget")) != header
+    ):
+        return None
+    return data

@@ -15,18 +15,20 @@ from pathlib import Path
 from typing import TypeVar
 
 from expnet import __version__
-from expnet.errors import ExpnetError
-from expnet.params import Params, ParamsError
-from expnet.persist import NetworkFileError, write_atomic
-from expnet.state import StateError
+from expnet.core.errors import ExpnetError
+from expnet.core.params import Params, ParamsError
+from expnet.core.state import StateError
+from expnet.core.validate import Fields
+from expnet.io.files import read_json, write_atomic
+from expnet.io.fingerprint import code_fingerprint
+from expnet.io.network_file import NetworkFileError
 from expnet.studies.results import ResultsFileError
 from expnet.studies.setup import Budget, SaveState, State
-from expnet.validate import Fields, read_json
 
 SCHEMA = "expnet/checkpoint-v1"
 FILE = "checkpoint.json"
 STAGES = ("study 1", "random control", "study 2", "study 3")
-HEADER = {"schema", "version", "seed", "quick", "params", "budget", "complete", "stages"}
+HEADER = {"schema", "version", "code", "seed", "quick", "params", "budget", "complete", "stages"}
 
 T = TypeVar("T")
 
@@ -82,9 +84,12 @@ class Checkpoints:
             raise CheckpointError(f"{where}: not an {SCHEMA} file (schema {schema!r})")
         F.keys(data, HEADER, where)
         version = F.string(data["version"], f"{where}: version")
-        if version != __version__:  # a run resumes bit for bit only with the code that started it
+        code = F.string(data["code"], f"{where}: code")
+        if code != code_fingerprint():  # a run resumes bit for bit only under the code that started it
             raise CheckpointError(
-                f"{where}: written by expnet {version}; this is {__version__}, which cannot resume it"
+                f"{where}: written by other code (expnet {version}, code {code}; this is expnet "
+                f"{__version__}, code {code_fingerprint()}), which cannot resume it bit for bit: "
+                "start a new run in another folder, or resume with the code that wrote it"
             )
         try:
             params = Params.from_dict(data["params"], where=f"{where}: params")
@@ -122,6 +127,7 @@ class Checkpoints:
         document = {
             "schema": SCHEMA,
             "version": __version__,
+            "code": code_fingerprint(),
             "seed": self.seed,
             "quick": self.quick,
             "params": self.params.to_dict(),

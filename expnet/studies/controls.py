@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from typing import Any
 
-from expnet.agent import Agent, frames_for, run_to_goal
-from expnet.behaviour import Behaviour
-from expnet.network import ExperienceNetwork
-from expnet.params import Params
+from expnet.core.network import ExperienceNetwork
+from expnet.core.params import Params
+from expnet.robot.control import EnController
+from expnet.studies.protocol import RunRecord, runs_to_goal
 from expnet.studies.results import check_random_trial
-from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, network_of, repeat_runs
+from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, network_of
 from expnet.studies.study1 import GOAL
 
 
@@ -26,16 +26,13 @@ def run_random_control(
     every timeout, never following; ``budget.random_trials`` runs to the haptic goal."""
     setup = Setup(seed, "random", params)
     net = network_of(state, ExperienceNetwork.pioneer(params))  # only to know when to re-draw
-    behaviour = Behaviour(net, None, setup.behaviour_rng, params, exploration="uniform")
-    agent = Agent(setup.robot, net, behaviour, setup.detector)
-    place = setup.placer(GOAL)
+    agent = setup.agent(net, None, exploration="uniform")
 
-    def run_one(_: int) -> dict[str, Any]:
-        record = run_to_goal(agent, GOAL, place, frames_for(budget.run_limit_s, params))
+    def entry(_: int, record: RunRecord) -> dict[str, Any]:
         return {"time_s": record.frames / params.frame_rate_hz, "reached": record.reached}
 
-    trials = repeat_runs(
-        budget.random_trials, run_one, setup, agent, state=state, check=check_random_trial,
-        checkpoint=checkpoint, progress=progress,
+    trials = runs_to_goal(
+        setup, agent, EnController(agent, GOAL), GOAL, budget, entry, n=budget.random_trials,
+        check=check_random_trial, state=state, checkpoint=checkpoint, progress=progress,
     )  # fmt: skip
     return {"trials": trials, "mean_time_s": sum(t["time_s"] for t in trials) / len(trials)}

@@ -13,8 +13,8 @@ from functools import partial
 from pathlib import Path
 from typing import Any, TypeVar
 
-from expnet.params import Params
-from expnet.persist import network_from_dict, save
+from expnet.core.params import Params
+from expnet.io.network_file import network_from_dict, save
 from expnet.studies.checkpoint import Checkpoints
 from expnet.studies.controls import run_random_control
 from expnet.studies.results import assemble, write_results
@@ -99,7 +99,9 @@ def draw_figures(results: dict[str, Any], snapshots: dict[int, dict[str, Any]], 
     s1, s2, s3 = results["study1"], results["study2"], results["study3"]
     names = {}
     nets = [(f"after run {run}", network_from_dict(data)) for run, data in sorted(snapshots.items())]
-    names["Figure 5: the study-1 network after 1, 5 and 20 runs"] = fig.figure5(
+    runs = sorted(snapshots)
+    after = ", ".join(map(str, runs[:-1])) + f" and {runs[-1]}" if len(runs) > 1 else str(runs[0])
+    names[f"Figure 5: the study-1 network after run{'s' if len(runs) > 1 else ''} {after}"] = fig.figure5(
         nets, HAPTIC, out / "fig5_networks.png"
     ).name
     names["Figure 6: study 1, time to the goal per run"] = fig.time_per_run(

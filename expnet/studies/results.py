@@ -1,4 +1,5 @@
-"""``results.json`` (schema ``expnet/results-v1``, DESIGN §7): assemble, write atomically, read back.
+"""``results.json`` (schema ``expnet/results-v1``, or ``expnet/study-v1`` for one study on its own;
+docs/design.md, "Files"): assemble, write atomically, read back.
 
 ``read_results`` validates the whole document field by field (``check_results``); the checkpoints
 validate their finished runs with the same checks (``check_run``, ``check_trial``).
@@ -11,22 +12,33 @@ from pathlib import Path
 from typing import Any
 
 from expnet import __version__
-from expnet.errors import ExpnetError
-from expnet.params import Params, ParamsError
-from expnet.persist import write_atomic
-from expnet.validate import Fields, read_json
+from expnet.core.errors import ExpnetError
+from expnet.core.params import Params, ParamsError
+from expnet.core.validate import Fields
+from expnet.io.files import read_json, write_atomic
 
 SCHEMA = "expnet/results-v1"
+STUDY_SCHEMA = "expnet/study-v1"  # one study on its own (``expnet study N``)
 RUN_KEYS = {"run", "time_s", "explore_s", "follow_s", "reached", "experiences", "links"}
 RANDOM_KEYS = {"time_s", "reached"}
 TRIAL_KEYS = {"time_in_view_s", "collisions"}
 
 
 class ResultsFileError(ExpnetError, ValueError):
-    """A results file is missing, unreadable or not ``expnet/results-v1``."""
+    """A results file is missing, unreadable or invalid."""
 
 
 F = Fields(ResultsFileError)
+
+
+def assemble_study(seed: int, params: Params, number: int, section: dict[str, Any]) -> dict[str, Any]:
+    """One study's results document (``expnet/study-v1``): the header, then ``study{number}``."""
+    return {
+        **assemble(seed, False, params),
+        "schema": STUDY_SCHEMA,
+        "study": number,
+        f"study{number}": section,
+    }
 
 
 def assemble(seed: int, quick: bool, params: Params, **sections: dict[str, Any]) -> dict[str, Any]:
@@ -46,7 +58,7 @@ def write_results(results: dict[str, Any], path: str | Path) -> None:
 
 
 def read_results(path: str | Path) -> dict[str, Any]:
-    """Read a results file back, refusing anything that is not a valid ``expnet/results-v1``."""
+    """Read a results file back, refusing anything that is not a valid results or study document."""
     path = Path(path)
     data = read_json(
         path,
@@ -114,47 +126,39 @@ def _items(value: Any, where: str, check: Any) -> list[dict[str, Any]]:
     return items
 
 
-def check_results(data: Any, where: str = "results") -> dict[str, Any]:
-    """The whole results document, field by field; returns it unchanged when valid."""
-    schema = F.get(data, "schema", where)
-    if schema != SCHEMA:
-        raise ResultsFileError(f"{where}: not an {SCHEMA} file (schema {schema!r})")
-    F.keys(data, {"schema", "version", "seed", "quick", "params", "study1", "study2", "study3"}, where)
-    F.string(data["version"], f"{where}: version")
-    F.integer(data["seed"], f"{where}: seed")
-    F.boolean(data["quick"], f"{where}: quick")
-    try:
-        Params.from_dict(data["params"], where=f"{where}: params")
-    except ParamsError as err:
-        raise ResultsFileError(str(err)) from None
-    F.keys(data["params"], set(Params().to_dict()), f"{where}: params")  # every one, as written
-    at = f"{where}: study1"
-    s1 = F.keys(data["study1"], {"runs", "grounded_time_s", "random"}, at)
-    runs1 = check_runs(s1["runs"], f"{at}.runs")
+def check_study1(value: Any, at: str) -> list[dict[str, Any]]:
+    """Study 1's section (with its random control); returns its runs."""
+    s1 = F.keys(value, {"runs", "grounded_time_s", "random"}, at)
+    runs = check_runs(s1["runs"], f"{at}.runs")
     grounded = F.number(s1["grounded_time_s"], f"{at}.grounded_time_s", 0.0)
-    _agrees(_mean([r["time_s"] for r in runs1[-5:]]), grounded, f"{at}.grounded_time_s", "the last 5 runs")
+    _agrees(_mean([r["time_s"] for r in runs[-5:]]), grounded, f"{at}.grounded_time_s", "the last 5 runs")
     random = F.keys(s1["random"], {"trials", "mean_time_s"}, f"{at}.random")
     trials = _items(random["trials"], f"{at}.random.trials", check_random_trial)
     mean = F.number(random["mean_time_s"], f"{at}.random.mean_time_s", 0.0)
     _agrees(_mean([t["time_s"] for t in trials]), mean, f"{at}.random.mean_time_s", "the trials")
-    at = f"{where}: study2"
-    s2 = F.keys(data["study2"], {"goal_box", "pregrounded", "fresh"}, at)
+    return runs
+
+
+def check_study2(value: Any, at: str) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """Study 2's section; returns the pre-grounded runs and the pre-grounded part."""
+    s2 = F.keys(value, {"goal_box", "pregrounded", "fresh"}, at)
     F.numbers(s2["goal_box"], f"{at}.goal_box", 3)
     keys = {"runs", "experiences_before", "experiences_after", "links_before", "links_after"}
     pre = F.keys(s2["pregrounded"], keys, f"{at}.pregrounded")
-    runs2 = check_runs(pre["runs"], f"{at}.pregrounded.runs")
+    runs = check_runs(pre["runs"], f"{at}.pregrounded.runs")
     for key in sorted(keys - {"runs"}):
         F.integer(pre[key], f"{at}.pregrounded.{key}")
-    for key in ("experiences", "links"):  # study 2 starts from study 1's last network
-        _agrees(runs1[-1][key], pre[f"{key}_before"], f"{at}.pregrounded.{key}_before", "study 1's last run")
-        _agrees(runs2[-1][key], pre[f"{key}_after"], f"{at}.pregrounded.{key}_after", "its last run")
+    for key in ("experiences", "links"):
+        _agrees(runs[-1][key], pre[f"{key}_after"], f"{at}.pregrounded.{key}_after", "its last run")
     fresh = check_runs(F.keys(s2["fresh"], {"runs"}, f"{at}.fresh")["runs"], f"{at}.fresh.runs")
-    if not len(runs1) == len(runs2) == len(fresh):
-        raise ResultsFileError(
-            f"{at}: {len(runs2)} pre-grounded and {len(fresh)} fresh runs, but study 1 has {len(runs1)}"
-        )
-    at = f"{where}: study3"
-    s3 = F.keys(data["study3"], {"duration_s", "en", "wander"}, at)
+    if len(fresh) != len(runs):
+        raise ResultsFileError(f"{at}: {len(runs)} pre-grounded runs but {len(fresh)} fresh runs")
+    return runs, pre
+
+
+def check_study3(value: Any, at: str) -> None:
+    """Study 3's section: as many EN as wander trials, none longer than the trial."""
+    s3 = F.keys(value, {"duration_s", "en", "wander"}, at)
     duration = F.number(s3["duration_s"], f"{at}.duration_s", 0.0)
     sides = {}
     for side in ("en", "wander"):
@@ -166,4 +170,46 @@ def check_results(data: Any, where: str = "results") -> dict[str, Any]:
                 raise ResultsFileError(f"{at}.{side}.trials[{k}].time_in_view_s: longer than the trial")
     if len(sides["en"]) != len(sides["wander"]):
         raise ResultsFileError(f"{at}: {len(sides['en'])} EN trials but {len(sides['wander'])} wander trials")
+
+
+def _header(data: Any, where: str, sections: set[str]) -> None:
+    F.keys(data, {"schema", "version", "seed", "quick", "params"} | sections, where)
+    F.string(data["version"], f"{where}: version")
+    F.integer(data["seed"], f"{where}: seed")
+    F.boolean(data["quick"], f"{where}: quick")
+    try:
+        Params.from_dict(data["params"], where=f"{where}: params")
+    except ParamsError as err:
+        raise ResultsFileError(str(err)) from None
+    F.keys(data["params"], set(Params().to_dict()), f"{where}: params")  # every one, as written
+
+
+def check_results(data: Any, where: str = "results") -> dict[str, Any]:
+    """A results document (``expnet/results-v1`` or ``expnet/study-v1``), field by field; returns it
+    unchanged when valid."""
+    schema = F.get(data, "schema", where)
+    if schema == STUDY_SCHEMA:
+        return check_study(data, where)
+    if schema != SCHEMA:
+        raise ResultsFileError(f"{where}: not an {SCHEMA} or {STUDY_SCHEMA} file (schema {schema!r})")
+    _header(data, where, {"study1", "study2", "study3"})
+    runs1 = check_study1(data["study1"], f"{where}: study1")
+    at = f"{where}: study2"
+    runs2, pre = check_study2(data["study2"], at)
+    for key in ("experiences", "links"):  # study 2 starts from study 1's last network
+        _agrees(runs1[-1][key], pre[f"{key}_before"], f"{at}.pregrounded.{key}_before", "study 1's last run")
+    if len(runs1) != len(runs2):
+        raise ResultsFileError(
+            f"{at}: {len(runs2)} pre-grounded and fresh runs, but study 1 has {len(runs1)}"
+        )
+    check_study3(data["study3"], f"{where}: study3")
+    return data
+
+
+def check_study(data: Any, where: str = "results") -> dict[str, Any]:
+    """One study's results document (``expnet/study-v1``, what ``expnet study N`` writes)."""
+    study = F.integer(F.get(data, "study", where), f"{where}: study", 1, 4)
+    _header(data, where, {"study", f"study{study}"})
+    check = {1: check_study1, 2: check_study2, 3: check_study3}[study]
+    check(data[f"study{study}"], f"{where}: study{study}")
     return data

@@ -1,5 +1,5 @@
-"""What every study sets up: seeded generators, the simulated robot, the experimenter, a run record,
-and the loop of runs that checkpoints after every run.
+"""What every study sets up: seeded generators, the simulated robot, the experimenter, the agent, and
+the loop of runs that checkpoints after every run.
 
 A study's checkpoint state is ``{"runs": [...], "live": {...}}`` plus what the study adds: the runs
 done so far and the live state after the last of them (the network, the robot's physics and sensor
@@ -16,17 +16,18 @@ from typing import Any
 
 import numpy as np
 
-from expnet.agent import Agent, RunRecord
-from expnet.errors import ExpnetError
-from expnet.network import ExperienceNetwork
-from expnet.params import Params
-from expnet.perception import Blob, BlobDetector
-from expnet.persist import network_from_dict, network_to_dict
-from expnet.planning import Goal
-from expnet.sim.experimenter import Experimenter
+from expnet.core.behaviour import Behaviour
+from expnet.core.errors import ExpnetError
+from expnet.core.goals import Goal
+from expnet.core.network import ExperienceNetwork
+from expnet.core.params import Params
+from expnet.core.state import FIELDS, StateError
+from expnet.core.validate import is_finite, shorten
+from expnet.io.network_file import network_from_dict, network_to_dict
+from expnet.robot.agent import Agent
+from expnet.robot.perception import Blob, BlobDetector
+from expnet.sim.experimenter import Experimenter, arena_start
 from expnet.sim.pioneer import SimPioneer
-from expnet.state import FIELDS, StateError
-from expnet.validate import is_finite, shorten
 
 State = dict[str, Any]
 Progress = Callable[[int], None]
@@ -83,9 +84,27 @@ class Setup:
     def __init__(self, seed: int, name: str, params: Params, scene: str = "open_floor") -> None:
         sensor_rng, experimenter_rng, self.behaviour_rng = generators(seed, name, 3)
         self.params = params
-        self.robot = SimPioneer(scene, rng=sensor_rng)
+        self.robot = SimPioneer(scene, rng=sensor_rng, params=params)
         self.detector = BlobDetector.from_params(params)
-        self.experimenter = Experimenter(self.robot, experimenter_rng, self.detector)
+        self.experimenter = Experimenter(
+            self.robot, experimenter_rng, self.detector, distance=(params.place_min_m, params.place_max_m)
+        )
+
+    @classmethod
+    def arena(cls, seed: int, name: str, params: Params) -> tuple[Setup, np.random.Generator]:
+        """Study 3's arena: the robot at a seeded start pose (``arena_start``), the object at the
+        centre; returns the setup and the generator of its wander."""
+        setup = cls(seed, name, params, scene="arena")
+        pose_rng, wander_rng = generators(seed, name + "-pose", 2)
+        setup.robot.reset(robot=arena_start(pose_rng, params), marker=(0.0, 0.0))
+        return setup, wander_rng
+
+    def agent(
+        self, network: ExperienceNetwork, goal: Goal | None, exploration: str = "least-performed"
+    ) -> Agent:
+        """An agent grounding ``network`` on this robot, its behaviour towards ``goal`` (§3.2.3)."""
+        behaviour = Behaviour(network, goal, self.behaviour_rng, self.params, exploration=exploration)
+        return Agent(self.robot, network, behaviour, self.detector)
 
     def placer(self, goal: Goal) -> Callable[[], Blob]:
         def reject(blob: Blob) -> bool:
@@ -125,15 +144,18 @@ def repeat_runs(
     agent: Agent,
     *,
     state: State | None,
-    check: Callable[[Any, str], dict[str, Any]],
+    check: Callable[[Any, str], dict[str, Any]] | None,
     checkpoint: SaveState | None,
     progress: Progress | None,
     extra: Callable[[], State] = dict,
 ) -> list[dict[str, Any]]:
     """Runs 1..n of a study (``run_one(k)`` gives run k's entry), resuming after the runs in
-    ``state``; after every run ``checkpoint`` gets the state to save (with ``extra()`` merged in)."""
+    ``state`` (each validated by ``check``); after every run ``checkpoint`` gets the state to save
+    (with ``extra()`` merged in)."""
     runs: list[dict[str, Any]] = []
     if state is not None:
+        if check is None:
+            raise StateError("runs: this study cannot be resumed (it has no check of its runs)")
         done = FIELDS.list(FIELDS.get(state, "runs", "state"), "runs")
         runs = [check(r, f"runs[{k}]") for k, r in enumerate(done)]
         if not 1 <= len(runs) <= n:  # a state is saved after a run, and only during the study
@@ -151,16 +173,3 @@ def repeat_runs(
         if progress:
             progress(1)
     return runs
-
-
-def run_dict(run: int, record: RunRecord, network: Any, hz: float) -> dict[str, Any]:
-    """A RUN entry of results.json (DESIGN §7)."""
-    return {
-        "run": run,
-        "time_s": record.frames / hz,
-        "explore_s": record.explore_frames / hz,
-        "follow_s": record.follow_frames / hz,
-        "reached": record.reached,
-        "experiences": network.n_experiences,
-        "links": network.n_links,
-    }

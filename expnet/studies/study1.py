@@ -8,15 +8,15 @@ from __future__ import annotations
 
 from typing import Any
 
-from expnet.agent import Agent, frames_for, run_to_goal
-from expnet.behaviour import Behaviour
-from expnet.network import ExperienceNetwork
-from expnet.params import Params
-from expnet.persist import network_from_dict, network_to_dict
-from expnet.planning import goal
-from expnet.state import FIELDS, StateError
+from expnet.core.goals import goal
+from expnet.core.network import ExperienceNetwork
+from expnet.core.params import Params
+from expnet.core.state import FIELDS, StateError
+from expnet.io.network_file import network_from_dict, network_to_dict
+from expnet.robot.control import EnController
+from expnet.studies.protocol import RunRecord, run_dict, runs_to_goal
 from expnet.studies.results import check_run
-from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, network_of, repeat_runs, run_dict
+from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, network_of
 
 GOAL = goal(haptic=True)
 SNAPSHOT_RUNS = (1, 5, 20)
@@ -39,8 +39,7 @@ def run_study1(
     """
     setup = Setup(seed, "study1", params)
     net = network_of(state, network if network is not None else ExperienceNetwork.pioneer(params))
-    agent = Agent(setup.robot, net, Behaviour(net, GOAL, setup.behaviour_rng, params), setup.detector)
-    place = setup.placer(GOAL)
+    agent = setup.agent(net, GOAL)
     snapshots: dict[int, dict[str, Any]] = {}
     if state is not None:
         for k, pair in enumerate(FIELDS.list(FIELDS.get(state, "snapshots", "state"), "snapshots")):
@@ -57,15 +56,15 @@ def run_study1(
                 f"snapshots: of runs {sorted(snapshots)}, but the runs done need {sorted(expected)}"
             )
 
-    def run_one(run: int) -> dict[str, Any]:
-        record = run_to_goal(agent, GOAL, place, frames_for(budget.run_limit_s, params))
+    def entry(run: int, record: RunRecord) -> dict[str, Any]:
         if run in snapshot_at:
             snapshots[run] = network_to_dict(net)
         return run_dict(run, record, net, params.frame_rate_hz)
 
-    runs = repeat_runs(
-        budget.runs, run_one, setup, agent, state=state, check=check_run, checkpoint=checkpoint,
-        progress=progress, extra=lambda: {"snapshots": [[r, d] for r, d in snapshots.items()]},
+    runs = runs_to_goal(
+        setup, agent, EnController(agent, GOAL), GOAL, budget, entry, check=check_run, state=state,
+        checkpoint=checkpoint, progress=progress,
+        extra=lambda: {"snapshots": [[r, d] for r, d in snapshots.items()]},
     )  # fmt: skip
     last = runs[-5:]
     section = {"runs": runs, "grounded_time_s": sum(r["time_s"] for r in last) / len(last)}

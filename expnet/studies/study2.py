@@ -5,15 +5,15 @@ from __future__ import annotations
 
 from typing import Any
 
-from expnet.agent import Agent, frames_for, run_to_goal
-from expnet.behaviour import Behaviour
-from expnet.network import ExperienceNetwork
-from expnet.params import Params
-from expnet.persist import network_from_dict, network_to_dict
-from expnet.planning import goal_box
-from expnet.state import FIELDS
+from expnet.core.goals import goal_box
+from expnet.core.network import ExperienceNetwork
+from expnet.core.params import Params
+from expnet.core.state import FIELDS
+from expnet.io.network_file import network_from_dict, network_to_dict
+from expnet.robot.control import EnController
+from expnet.studies.protocol import RunRecord, run_dict, runs_to_goal
 from expnet.studies.results import check_run
-from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, network_of, repeat_runs, run_dict
+from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, network_of
 
 GOAL_BOX = (50.0, 80.0, 15.0)
 
@@ -32,16 +32,14 @@ def _runs(
     target = goal_box(*box)
     setup = Setup(seed, name, params)
     net = network_of(state, net)
-    agent = Agent(setup.robot, net, Behaviour(net, target, setup.behaviour_rng, params), setup.detector)
-    place = setup.placer(target)
+    agent = setup.agent(net, target)
 
-    def run_one(run: int) -> dict[str, Any]:
-        record = run_to_goal(agent, target, place, frames_for(budget.run_limit_s, params))
+    def entry(run: int, record: RunRecord) -> dict[str, Any]:
         return run_dict(run, record, net, params.frame_rate_hz)
 
-    runs = repeat_runs(
-        budget.runs, run_one, setup, agent, state=state, check=check_run, checkpoint=checkpoint,
-        progress=progress,
+    runs = runs_to_goal(
+        setup, agent, EnController(agent, target), target, budget, entry, check=check_run, state=state,
+        checkpoint=checkpoint, progress=progress,
     )  # fmt: skip
     return runs, net
 

@@ -5,23 +5,33 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from expnet.persist import write_atomic
+from expnet.io.files import write_atomic
+from expnet.report.paper import PAPER
 
 # headline → (label, the paper's value or what it claims)
 LABELS = {
-    "study1_random_s": ("Study 1: random exploration, mean time to goal (s)", "≈147"),
-    "study1_grounded_s": ("Study 1: grounded EN, mean of the last 5 runs (s)", "≈10"),
-    "study1_speedup": ("Study 1: random / grounded, per seed", "≈15×"),
-    "study1_experiences": ("Study 1: experiences in the final network", "41"),
-    "study1_links": ("Study 1: links in the final network", "117"),
-    "study2_pregrounded_s": ("Study 2: pre-grounded EN, mean time per run (s)", "about study 1's"),
-    "study2_fresh_first10_s": ("Study 2: fresh EN, mean of its first 10 runs (s)", "a learning curve"),
-    "study2_pregrounded_reached": ("Study 2: pre-grounded runs reaching the goal (fraction)", "all"),
-    "study2_fresh_reached": ("Study 2: fresh runs reaching the goal (fraction)", "all"),
+    "study1_random_s": ("Study 1: random exploration, mean time to goal (s)", PAPER["study1_random_s"]),
+    "study1_grounded_s": ("Study 1: grounded EN, mean of the last 5 runs (s)", PAPER["study1_grounded_s"]),
+    "study1_speedup": ("Study 1: random / grounded, per seed", PAPER["study1_speedup"]),
+    "study1_experiences": ("Study 1: experiences in the final network", PAPER["study1_experiences"]),
+    "study1_links": ("Study 1: links in the final network", PAPER["study1_links"]),
+    "study2_pregrounded_s": (
+        "Study 2: pre-grounded EN, mean time per run (s)",
+        PAPER["study2_pregrounded_s"],
+    ),
+    "study2_fresh_first10_s": (
+        "Study 2: fresh EN, mean of its first 10 runs (s)",
+        PAPER["study2_fresh_first10_s"],
+    ),
+    "study2_pregrounded_reached": (
+        "Study 2: pre-grounded runs reaching the goal (fraction)",
+        PAPER["study2_reached"],
+    ),
+    "study2_fresh_reached": ("Study 2: fresh runs reaching the goal (fraction)", PAPER["study2_reached"]),
     "study3_en_in_view_s": ("Study 3: EN, time with the object in view per trial (s)", ""),
     "study3_wander_in_view_s": ("Study 3: wander only, time in view per trial (s)", ""),
-    "study3_in_view_ratio": ("Study 3: time in view, EN / wander, per seed", "≈0.5×"),
-    "study3_en_collisions": ("Study 3: EN, front-on collisions (all trials)", "fewer"),
+    "study3_in_view_ratio": ("Study 3: time in view, EN / wander, per seed", PAPER["study3_in_view_ratio"]),
+    "study3_en_collisions": ("Study 3: EN, front-on collisions (all trials)", PAPER["study3_collisions"]),
     "study3_wander_collisions": ("Study 3: wander only, front-on collisions (all trials)", ""),
     "q_study1_last5_s": ("Q-learning, study 1: mean of the last 5 runs (s)", ""),
     "q_study1_reached": ("Q-learning, study 1: runs reaching the goal (fraction)", ""),

@@ -22,14 +22,15 @@ from typing import Any
 import numpy as np
 
 from expnet import __version__
-from expnet.errors import ExpnetError
-from expnet.params import Params
-from expnet.persist import write_atomic
+from expnet.core.errors import ExpnetError
+from expnet.core.params import Params
+from expnet.core.validate import json_number
+from expnet.io.files import write_atomic
 from expnet.studies.setup import Budget
 from expnet.sweep.stats import baseline_headlines, headlines, per_run_bands, summarise
-from expnet.validate import json_number
 
 SCHEMA = "expnet/sweep-v1"
+BASELINE = "baseline.json"
 Task = Callable[..., dict[str, Any]]
 
 
@@ -53,7 +54,8 @@ def run_seed(
     """One seed's task: reproduce (no figures) and, with ``baseline``, the Q-learner, under ``out``.
 
     A seed folder left by an earlier sweep with the same settings is resumed from its checkpoint
-    (a finished one only re-read), so a killed sweep continues where it stopped.
+    (a finished one only re-read), and a finished ``baseline.json`` of the same settings is kept, so
+    a killed sweep continues where it stopped.
     """
     from expnet.studies.checkpoint import FILE, Checkpoints
     from expnet.studies.reproduce import reproduce
@@ -68,10 +70,12 @@ def run_seed(
     results = reproduce(folder, seed=seed, quick=quick, params=p, budget=b, figures=False, resume=resume)
     q = None
     if baseline:
-        from expnet.studies.baseline import run_baseline
+        from expnet.studies.baseline import read_baseline, run_baseline
 
-        q = run_baseline(seed, p, b)
-        write_atomic(folder / "baseline.json", json.dumps(q, indent=1, allow_nan=False))
+        q = read_baseline(folder / BASELINE, seed, p, b)  # a finished one, from the same settings
+        if q is None:
+            q = run_baseline(seed, p, b)
+            write_atomic(folder / BASELINE, json.dumps(q, indent=1, allow_nan=False))
     return {"seed": seed, "results": results, "baseline": q}
 
 

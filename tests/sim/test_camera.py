@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from expnet.perception import BlobDetector
+from expnet.robot.perception import BlobDetector
 from expnet.sim.camera import HEIGHT, WIDTH, ProjectionRenderer, camera_frame
 from expnet.sim.world import World
 
@@ -63,7 +63,7 @@ def test_noise_is_seeded_and_real(world):
 
 def mujoco_renderer(world):
     try:
-        from expnet.sim.camera import MujocoRenderer
+        from expnet.sim.camera.mujoco import MujocoRenderer
 
         return MujocoRenderer(world)
     except Exception as err:  # no OpenGL here: say why, do not fail
@@ -73,10 +73,13 @@ def mujoco_renderer(world):
 def test_projection_and_mujoco_renderers_agree_on_the_blob_centroid(world):
     ours = ProjectionRenderer(world, noise=0)
     theirs = mujoco_renderer(world)
-    for forward, left in POSES:
-        a = blob_at(world, ours, forward, left)
-        world.reset()
-        world.place_marker_relative(forward, left)
-        b = BlobDetector().detect(theirs.render())
-        assert a.detected and b.detected, (forward, left)
-        assert math.hypot(a.x - b.x, a.y - b.y) < 3.0, (forward, left, a, b)
+    try:
+        for forward, left in POSES:
+            a = blob_at(world, ours, forward, left)
+            world.reset()
+            world.place_marker_relative(forward, left)
+            b = BlobDetector().detect(theirs.render())
+            assert a.detected and b.detected, (forward, left)
+            assert math.hypot(a.x - b.x, a.y - b.y) < 3.0, (forward, left, a, b)
+    finally:
+        theirs.close()

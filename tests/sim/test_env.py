@@ -50,3 +50,34 @@ def test_render_returns_the_camera_image():
     env = gym.make("expnet/Pioneer-v0", render_mode="rgb_array")
     obs, _ = env.reset(seed=0)
     np.testing.assert_array_equal(env.render(), obs["image"])
+
+
+def test_close_releases_the_renderer():
+    """close() releases what __init__ took: with MuJoCo's renderer, its OpenGL context."""
+    env = gym.make("expnet/Pioneer-v0")
+    closed = []
+    robot = env.unwrapped._robot
+    robot.camera.close = lambda: closed.append(True)
+    env.close()
+    assert closed == [True]
+
+
+def test_the_class_docstring_is_its_manual():
+    from expnet.sim.env import PioneerEnv
+
+    doc = PioneerEnv.__doc__
+    for section in ("Description", "Action Space", "Observation Space", "Rewards", "Starting State",
+                    "Episode End", "Arguments"):  # fmt: skip
+        assert f"## {section}" in doc, section
+
+
+def test_the_arena_start_is_study_3s():
+    """Same draw as study 3: ±0.9 m (not ±1.0), at least 0.6 m from the object."""
+    import math
+
+    env = gym.make("expnet/Pioneer-v0", scene="arena")
+    for seed in range(40):
+        _, info = env.reset(seed=seed)
+        x, y, _ = info["robot_pose"]
+        assert max(abs(x), abs(y)) <= 0.9 + 1e-6 and math.hypot(x, y) >= 0.6 - 1e-6
+    env.close()

@@ -1,6 +1,6 @@
 import numpy as np
 
-from expnet.perception import BlobDetector
+from expnet.robot.perception import BlobDetector
 from expnet.sim.experimenter import GRIPPER_HALF_WIDTH, GRIPPER_REACH, Experimenter
 from expnet.sim.pioneer import SimPioneer
 

@@ -10,7 +10,7 @@ import time
 import numpy as np
 import pytest
 
-from expnet.errors import ExpnetError
+from expnet.core.errors import ExpnetError
 from expnet.studies.checkpoint import CheckpointError, Checkpoints
 from expnet.studies.reproduce import reproduce
 
@@ -41,19 +41,14 @@ def test_resuming_from_any_checkpoint_gives_the_same_results(reference, tmp_path
 
 
 def test_a_finished_run_resumes_to_the_same_files_without_running(reference, tmp_path, monkeypatch):
-    from expnet.studies import controls, study1, study2, study3
+    from expnet.studies import protocol, study3
 
     ref = reference(3)  # before anything is patched
 
     def never(*args, **kwargs):
         raise AssertionError("a finished stage was simulated again")
 
-    for module, name in (
-        (study1, "run_to_goal"),
-        (study2, "run_to_goal"),
-        (controls, "run_to_goal"),
-        (study3, "run_trial"),
-    ):
+    for module, name in ((protocol, "run_to_goal"), (study3, "arena_trial")):
         monkeypatch.setattr(module, name, never)
     out = tmp_path / "done"
     out.mkdir()
@@ -152,3 +147,43 @@ def test_a_truncated_checkpoint_is_refused(reference, tmp_path):
     (tmp_path / "checkpoint.json").write_text(reference(3).checkpoints[3][:-100])
     with pytest.raises(CheckpointError, match="not a readable checkpoint"):
         Checkpoints.load(tmp_path)
+
+
+def test_a_checkpoint_written_by_other_code_is_refused(reference, tmp_path, monkeypatch):
+    """The checkpoint records a fingerprint of the code; under other code it cannot resume bit for bit."""
+    from expnet.io import fingerprint
+    from expnet.studies import checkpoint
+
+    data = json.loads(reference(3).checkpoints[1])
+    assert data["code"] == fingerprint.code_fingerprint() and len(data["code"]) == 16
+    (tmp_path / "checkpoint.json").write_text(json.dumps(data))
+    monkeypatch.setattr(checkpoint, "code_fingerprint", lambda: "0123456789abcdef")  # the code changed
+    with pytest.raises(
+        CheckpointError, match=r"written by other code .* cannot resume it bit for bit"
+    ) as err:
+        reproduce(tmp_path, resume=True)
+    assert "\n" not in str(err.value)
+
+
+def test_the_code_fingerprint_follows_the_source(tmp_path, monkeypatch):
+    """Two trees that differ in one byte of one source file have different fingerprints."""
+    import shutil
+
+    import expnet
+    from expnet.io import fingerprint
+
+    tree = tmp_path / "expnet"
+    shutil.copytree(os.path.dirname(expnet.__file__), tree, ignore=shutil.ignore_patterns("__pycache__"))
+
+    def of(root):
+        monkeypatch.setattr(fingerprint.expnet, "__file__", str(root / "__init__.py"))
+        fingerprint.code_fingerprint.cache_clear()
+        return fingerprint.code_fingerprint()
+
+    try:
+        before = of(tree)
+        assert before == of(tree)
+        (tree / "core" / "params.py").write_text((tree / "core" / "params.py").read_text() + "\n")
+        assert of(tree) != before
+    finally:
+        fingerprint.code_fingerprint.cache_clear()

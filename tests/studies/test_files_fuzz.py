@@ -7,7 +7,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from expnet.errors import ExpnetError
+from expnet.core.errors import ExpnetError
 from expnet.studies.checkpoint import Checkpoints
 from expnet.studies.results import check_results
 from expnet.studies.setup import Budget

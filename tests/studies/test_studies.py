@@ -1,14 +1,14 @@
-"""Each study end to end on a tiny budget: the results schema (DESIGN §7) and sane values."""
+"""Each study end to end on a tiny budget: the results schema (docs/design.md) and sane values."""
 
 import json
 
 import pytest
 
 from expnet import Params, load
+from expnet.studies.protocol import count_onsets
 from expnet.studies.results import ResultsFileError, read_results
 from expnet.studies.setup import Budget
 from expnet.studies.study1 import run_study1
-from expnet.studies.study3 import count_onsets
 
 TINY = Budget(runs=2, random_trials=1, trials=1, duration_s=8.0, run_limit_s=40.0)  # conftest's
 RUN_KEYS = {"run", "time_s", "explore_s", "follow_s", "reached", "experiences", "links"}
@@ -75,6 +75,7 @@ def test_networks_figures_and_report_are_written(tiny):
     report = (out / "report.md").read_text()
     assert "| Study 1: random exploration, mean time to goal | ≈147 s |" in report
     assert "![Figure 5" in report and "`failure_time`" in report
+    assert "Figure 5: the study-1 network after runs 1 and 2]" in report  # the runs this budget drew
     assert read_results(out / "results.json") == results
 
 
@@ -87,7 +88,7 @@ def test_same_seed_same_study():
 
 def test_read_results_refuses_other_files(tmp_path):
     (tmp_path / "r.json").write_text('{"schema": "other"}')
-    with pytest.raises(ResultsFileError, match="not an expnet/results-v1 file"):
+    with pytest.raises(ResultsFileError, match="not an expnet/results-v1 or expnet/study-v1 file"):
         read_results(tmp_path / "r.json")
 
 

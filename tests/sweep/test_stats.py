@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from expnet.errors import ExpnetError
+from expnet.core.errors import ExpnetError
 from expnet.sweep.run import parse_seeds
 from expnet.sweep.stats import bootstrap_ci, headlines, per_run_bands, summarise
 

@@ -84,3 +84,23 @@ def test_bad_sweep_arguments(args, fragment, tmp_path):
     result = CliRunner().invoke(app, ["sweep", "--out", str(tmp_path), *map(str, args)])
     assert result.exit_code != 0
     assert fragment in result.output + str(result.exception)
+
+
+def test_a_resumed_sweep_keeps_a_finished_baseline(tiny_budget, tmp_path, monkeypatch):
+    """The second run of the same seed re-reads its finished results and baseline.json, and never
+    runs the Q-learner again; other settings run it afresh."""
+    from expnet import Params
+    from expnet.studies import baseline
+    from expnet.sweep.run import run_seed
+
+    first = run_seed(3, str(tmp_path), True, Params().to_dict(), tiny_budget.to_dict(), True)
+
+    def must_not_run(*args, **kwargs):
+        raise AssertionError("the Q-learner ran again")
+
+    monkeypatch.setattr(baseline, "run_baseline", must_not_run)
+    again = run_seed(3, str(tmp_path), True, Params().to_dict(), tiny_budget.to_dict(), True)
+    assert again["baseline"] == first["baseline"]
+    other = Params(q_alpha=0.5).to_dict()
+    with pytest.raises(AssertionError, match="ran again"):
+        run_seed(3, str(tmp_path), True, other, tiny_budget.to_dict(), True)

@@ -1,0 +1,391 @@
+"""The Experience Network: experiences and links in arrays, grown frame by frame (Eq. 1–4).
+
+``observe`` is called once per frame with the sensation and the motor measured over the frame that led
+to it. It recognises the current experience (Eq. 1) or adds one, consolidates it (Eq. 2), and when the
+experience changes it forms or consolidates the link that led there (Eq. 3–4).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from expnet.core.goals import Goal, GoalLike, as_goal
+from expnet.core.params import Params
+from expnet.core.similarity import link_similarity
+from expnet.core.spec import MotorSpec, SensorSpec, SpecError, pioneer_specs
+
+
+@dataclass(frozen=True)
+class Experience:
+    """A read-only view of one experience node: e_i = <features, count n>."""
+
+    id: int
+    count: int
+    features: Mapping[str, bool | float]
+
+
+@dataclass(frozen=True)
+class Link:
+    """A read-only view of one link: l_i = <motor m, time t (frames), traversal count n>."""
+
+    id: int
+    source: int
+    target: int
+    motor: tuple[float, ...]
+    time: float
+    count: int
+
+
+class _Column:
+    """A growable array (amortised O(1) append) whose live part is ``self.view``."""
+
+    def __init__(self, shape: tuple[int, ...], dtype: Any) -> None:
+        self._data = np.zeros((16, *shape), dtype=dtype)
+        self.size = 0
+
+    @property
+    def view(self) -> NDArray[Any]:
+        return self._data[: self.size]
+
+    def append(self, row: Any) -> int:
+        if self.size == len(self._data):
+            grown = np.zeros((2 * len(self._data), *self._data.shape[1:]), dtype=self._data.dtype)
+            grown[: self.size] = self._data[: self.size]
+            self._data = grown
+        self._data[self.size] = row
+        self.size += 1
+        return self.size - 1
+
+
+class _Group:
+    """The experiences sharing one combination of flags, with their compared (active) values.
+
+    Recognition only ever compares a sensation with the experiences of its own group (flags must be
+    equal), so each group keeps its active continuous values contiguous for one vectorised Eq. 1.
+    """
+
+    def __init__(self, active: NDArray[np.intp], variances: NDArray[np.float64]) -> None:
+        self.active = active
+        self.weights = 1.0 / variances[active]  # Eq. 1's ν_g = 1/σ²_g
+        self.ids = _Column((), np.int64)
+        self.centres = _Column((active.size,), np.float64)
+
+
+class ExperienceNetwork:
+    """A graph of sensory experiences linked by the motor commands that led between them.
+
+    Args:
+        sensor: the experience elements (flags and continuous, see ``expnet.core.spec``).
+        motor: the link's motor elements.
+        params: thresholds and prior (Table 4). The variances live in the specs.
+
+    Experiences and links are stored in arrays; ``experiences`` and ``links`` give read-only views.
+    Ids are dense: experience ids are 0..N−1 in order of creation, and likewise for links.
+    """
+
+    def __init__(self, sensor: SensorSpec, motor: MotorSpec, params: Params | None = None) -> None:
+        self.sensor = sensor
+        self.motor = motor
+        self.params = params or Params()
+        self._variances = sensor.variances
+        self._motor_variances = motor.variances
+        gate = sensor.gate_index
+        self._gate = gate
+        nf, nc, nm = len(sensor.flags), len(sensor.continuous), len(motor.elements)
+        self._flags = _Column((nf,), np.bool_)
+        self._values = _Column((nc,), np.float64)
+        self._counts = _Column((), np.int64)
+        self._groups: dict[tuple[bool, ...], _Group] = {}
+        self._slot = _Column((), np.int64)  # each experience's row in its group
+        p = self.params
+        # Eq. 1 recognises j when prior · exp(−d²) ≥ E_t, i.e. when d² ≤ ln(prior / E_t).
+        self._max_d2 = (
+            math.log(p.experience_prior / p.experience_threshold) if p.experience_threshold > 0 else math.inf
+        )
+        self._src = _Column((), np.int64)
+        self._dst = _Column((), np.int64)
+        self._motor = _Column((nm,), np.float64)
+        self._time = _Column((), np.float64)
+        self._link_counts = _Column((), np.int64)
+        self._pairs: dict[tuple[int, int], list[int]] = {}
+        self._current: int | None = None
+        self._chained = False
+        self._frames = 0
+        self._motor_sum = np.zeros(nm)
+        self._separated: tuple[Goal, list[bool]] | None = None  # the separate= goal and its mask
+
+    @classmethod
+    def pioneer(cls, params: Params | None = None) -> ExperienceNetwork:
+        """An empty network with the paper's Pioneer specs (Tables 1, 2 and 4)."""
+        sensor, motor = pioneer_specs(params)
+        return cls(sensor, motor, params)
+
+    # --- size and views ---------------------------------------------------------------------------
+
+    @property
+    def n_experiences(self) -> int:
+        return self._counts.size
+
+    @property
+    def n_links(self) -> int:
+        return self._src.size
+
+    @property
+    def current(self) -> int | None:
+        """The id of the current experience, or ``None`` before the first observation."""
+        return self._current
+
+    def features(self, i: int) -> Mapping[str, bool | float]:
+        """The features of experience ``i`` (continuous elements whose gate is off are NaN)."""
+        self._check_experience(i)
+        out: dict[str, bool | float] = {}
+        for k, name in enumerate(self.sensor.flags):
+            out[name] = bool(self._flags.view[i, k])
+        for k, c in enumerate(self.sensor.continuous):
+            out[c.name] = float(self._values.view[i, k])
+        return MappingProxyType(out)
+
+    def experience(self, i: int) -> Experience:
+        self._check_experience(i)
+        return Experience(i, int(self._counts.view[i]), self.features(i))
+
+    def link(self, k: int) -> Link:
+        if not 0 <= k < self.n_links:
+            raise IndexError(f"no link {k}: the network has {self.n_links}")
+        return Link(
+            k,
+            int(self._src.view[k]),
+            int(self._dst.view[k]),
+            tuple(float(m) for m in self._motor.view[k]),
+            float(self._time.view[k]),
+            int(self._link_counts.view[k]),
+        )
+
+    @property
+    def experiences(self) -> Sequence[Experience]:
+        return [self.experience(i) for i in range(self.n_experiences)]
+
+    @property
+    def links(self) -> Sequence[Link]:
+        return [self.link(k) for k in range(self.n_links)]
+
+    def arrays(self) -> dict[str, NDArray[Any]]:
+        """Read-only views of the storage, for vectorised algorithms (planning, drawing, export).
+
+        Keys: ``flags`` (N, F) bool, ``values`` (N, C) float (NaN where gated off), ``counts`` (N,),
+        ``source``, ``target``, ``link_counts`` (L,) int, ``motor`` (L, M), ``time`` (L,) frames.
+        """
+        out = {
+            "flags": self._flags.view,
+            "values": self._values.view,
+            "counts": self._counts.view,
+            "source": self._src.view,
+            "target": self._dst.view,
+            "motor": self._motor.view,
+            "time": self._time.view,
+            "link_counts": self._link_counts.view,
+        }
+        for a in out.values():
+            a.flags.writeable = False
+        return out
+
+    def columns(self) -> dict[str, NDArray[Any]]:
+        """Each element's values over all experiences, by name (read-only; NaN where gated off):
+        the table a goal's vectorised form reads (``expnet.core.goals``)."""
+        a = self.arrays()
+        out = {name: a["flags"][:, k] for k, name in enumerate(self.sensor.flags)}
+        out.update({c.name: a["values"][:, k] for k, c in enumerate(self.sensor.continuous)})
+        return out
+
+    def __repr__(self) -> str:
+        return f"ExperienceNetwork({self.n_experiences} experiences, {self.n_links} links)"
+
+    def __iter__(self) -> Iterator[Experience]:
+        return iter(self.experiences)
+
+    # --- growing the network ----------------------------------------------------------------------
+
+    def observe(
+        self, sensation: Mapping[str, Any], motor: Sequence[float], *, separate: GoalLike | None = None
+    ) -> int:
+        """One frame: recognise or add the experience, consolidate it, form the link that led there.
+
+        Args:
+            sensation: one value per element of the sensor spec, e.g.
+                ``{"detected": True, "x": 120.0, "y": 80.0, "haptic": False}``.
+            motor: the motor over the frame that led to this sensation, e.g. ``(v, w)``.
+            separate: an optional goal kept apart like a flag: a sensation that satisfies it is only
+                recognised as an experience that satisfies it too (and vice versa), so that a goal the
+                robot has sensed always has a goal experience to plan to. ``None``: the paper's Eq. 1.
+
+        Returns:
+            The id of the current experience.
+        """
+        flags, values = self.sensor.encode(sensation)
+        m = self.motor.encode(motor)
+        j = self._recognise(flags, values, separate, sensation)
+        if j is None:
+            j = self._add_experience(flags, values, 1)
+        else:
+            self._consolidate(j, flags, values)
+        if self._chained and self._current is not None:
+            self._frames += 1
+            self._motor_sum += m
+            if j != self._current:
+                self._ground_link(self._current, j, self._motor_sum / self._frames, self._frames)
+                self._enter(j)
+        else:
+            self._enter(j)
+            self._chained = True
+        return j
+
+    def break_chain(self) -> None:
+        """Make the next observation form no link (the object was moved; the robot paused)."""
+        self._chained = False
+
+    def restart_link(self) -> None:
+        """Time the link out of the current experience afresh from this frame.
+
+        The link formed at the next change of experience then holds only the motor and the frames
+        from now on. The agent calls this when its behaviour changes action without a change of
+        experience (the E_timeout), so that a link never averages two different actions.
+        """
+        self._frames = 0
+        self._motor_sum[:] = 0.0
+
+    def add_experience(self, features: Mapping[str, Any], count: int = 1) -> int:
+        """Add an experience directly (for building networks from other data); returns its id."""
+        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+            raise SpecError(f"an experience count must be an integer >= 1, got {count!r}")
+        flags, values = self.sensor.encode(features)
+        return self._add_experience(flags, values, int(count))
+
+    def add_link(self, source: int, target: int, motor: Sequence[float], time: float, count: int = 1) -> int:
+        """Add a link directly, without matching it against existing ones; returns its id."""
+        self._check_experience(source)
+        self._check_experience(target)
+        if source == target:
+            raise SpecError(f"a link cannot join experience {source} to itself")
+        if not (np.isfinite(time) and time > 0):
+            raise SpecError(f"a link time must be a positive number of frames, got {time!r}")
+        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+            raise SpecError(f"a link count must be an integer >= 1, got {count!r}")
+        return self._new_link(source, target, self.motor.encode(motor), float(time), int(count))
+
+    # --- the equations, applied -------------------------------------------------------------------
+
+    def _recognise(
+        self,
+        flags: tuple[bool, ...],
+        values: NDArray[np.float64],
+        separate: GoalLike | None = None,
+        sensation: Mapping[str, Any] | None = None,
+    ) -> int | None:
+        """Eq. 1 over the experiences with the same flags; the best if its score reaches E_t.
+
+        The prior is the same for every candidate, so the best score is the least d² = Σ_g ν_g (s_g − e_g)²
+        and it reaches E_t exactly when d² ≤ ln(prior / E_t).
+        """
+        group = self._groups.get(flags)
+        if group is None:
+            return None
+        if separate is not None:
+            target = as_goal(separate)
+            wanted = target(sensation) if sensation is not None else False
+            allowed = self._goal_mask(target)[group.ids.view] == wanted
+            if not allowed.any():
+                return None
+        else:
+            allowed = None
+        if group.active.size == 0:
+            return int(group.ids.view[0 if allowed is None else int(np.argmax(allowed))])
+        diff = group.centres.view - values[group.active]
+        d2 = (diff * diff) @ group.weights
+        if allowed is not None:
+            d2 = np.where(allowed, d2, np.inf)
+        best = int(d2.argmin())
+        if d2[best] > self._max_d2:
+            return None
+        return int(group.ids.view[best])
+
+    def _goal_mask(self, target: Goal) -> NDArray[np.bool_]:
+        """Which experiences satisfy ``target``: computed once per goal, then kept up to date as
+        experiences are added and consolidated (one predicate call per change, not N per frame)."""
+        if self._separated is None or self._separated[0] is not target:
+            self._separated = (target, list(target.mask(self.columns())))
+        return np.array(self._separated[1], dtype=bool)
+
+    def _goal_changed(self, i: int) -> None:
+        if self._separated is not None:
+            target, mask = self._separated
+            value = target(self.features(i))
+            if i == len(mask):
+                mask.append(value)
+            else:
+                mask[i] = value
+
+    def _add_experience(self, flags: tuple[bool, ...], values: NDArray[np.float64], count: int) -> int:
+        group = self._groups.get(flags)
+        if group is None:
+            on = np.array([g < 0 or flags[g] for g in self._gate], dtype=bool)
+            group = self._groups[flags] = _Group(np.flatnonzero(on), self._variances)
+        i = self._counts.append(count)
+        self._flags.append(flags)
+        self._values.append(values)
+        self._slot.append(group.ids.append(i))
+        group.centres.append(values[group.active])
+        self._goal_changed(i)
+        return i
+
+    def _consolidate(self, j: int, flags: tuple[bool, ...], values: NDArray[np.float64]) -> None:
+        """Eq. 2: n ← n + 1; e_g ← e_g + (s_g − e_g)/n for the active continuous elements."""
+        counts = self._counts.view
+        counts[j] += 1
+        group = self._groups[flags]
+        centre = group.centres.view[self._slot.view[j]]
+        centre += (values[group.active] - centre) / counts[j]
+        self._values.view[j, group.active] = centre
+        self._goal_changed(j)
+
+    def _ground_link(self, i: int, j: int, motor: NDArray[np.float64], frames: int) -> int:
+        """Eq. 3–4: consolidate the most similar i→j link above L_t, else add a new one."""
+        existing = self._pairs.get((i, j))
+        if existing:
+            motors = self._motor.view
+            sim = link_similarity(motors[existing], motor, self._motor_variances)
+            best = int(sim.argmax())
+            if sim[best] >= self.params.link_threshold:
+                k = existing[best]
+                n = self._link_counts.view
+                n[k] += 1
+                motors[k] += (motor - motors[k]) / n[k]
+                self._time.view[k] += (frames - self._time.view[k]) / n[k]
+                return k
+        return self._new_link(i, j, motor, float(frames), 1)
+
+    def _new_link(self, i: int, j: int, motor: NDArray[np.float64], time: float, count: int) -> int:
+        k = self._src.append(i)
+        self._dst.append(j)
+        self._motor.append(motor)
+        self._time.append(time)
+        self._link_counts.append(count)
+        self._pairs.setdefault((i, j), []).append(k)
+        return k
+
+    def _enter(self, j: int) -> None:
+        self._current = j
+        self._frames = 0
+        self._motor_sum[:] = 0.0
+
+    def _check_experience(self, i: int) -> None:
+        if isinstance(i, bool) or not isinstance(i, (int, np.integer)):
+            raise TypeError(f"an experience id must be an integer, got {i!r}")
+        if not 0 <= i < self.n_experiences:
+            raise IndexError(f"no experience {i}: the network has {self.n_experiences}")

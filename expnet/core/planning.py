@@ -1,0 +1,315 @@
+"""Planning over experiences: expected time to goal and P(goal) (Eq. 5–8).
+
+A goal (``expnet.core.goals``) is a predicate over an experience's features. For every experience i with outgoing links L_i, each
+link's motor is a candidate action a. Eq. 6 gives the probability of each outcome link l given a:
+
+    P_l(a) = P(a | l) P(l) / Σ_{k ∈ L_i} P(a | k) P(k),   P(l) = n_l / Σ_{k ∈ L_i} n_k,   P(a | l) = Eq. 3,
+
+Eq. 5 the expected time Q_i(a) = Σ_l P_l(a) (t_l + T_dst(l)), T_i = min_a Q_i(a), and Eq. 7 the best
+action a*_i = argmin_a Q_i(a). Eq. 8: P(goal | i) = Σ_l P_l(a*_i) P(goal | dst(l)). Both are iterated to a
+fixed point. Goal experiences have T = 0 and P = 1. Experiences with no chain of links to a goal have
+T = ∞ and P = 0; inside Q such an outcome costs the failure time F (``Params.failure_time``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from expnet.core.goals import Goal, GoalLike, as_goal
+from expnet.core.params import Params
+from expnet.core.similarity import link_similarity
+
+if TYPE_CHECKING:
+    from expnet.core.network import ExperienceNetwork
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Time to goal, P(goal) and the best action for every experience of one network snapshot.
+
+    Experiences added to the network after the plan was made are unknown to it: their time is ∞,
+    their probability 0 and their best action ``None``.
+    """
+
+    goal: Goal
+    is_goal: NDArray[np.bool_]
+    time: NDArray[np.float64]
+    probability: NDArray[np.float64]
+    best_link: NDArray[np.int64]
+    motors: NDArray[np.float64]
+    sweeps: int
+
+    def _index(self, i: int) -> int | None:
+        if isinstance(i, bool) or not isinstance(i, (int, np.integer)) or i < 0:
+            raise IndexError(f"an experience id must be a non-negative integer, got {i!r}")
+        return int(i) if i < len(self.time) else None
+
+    def time_to_goal(self, i: int) -> float:
+        """T_i in frames (Eq. 5); ``math.inf`` where no chain of links reaches the goal."""
+        k = self._index(i)
+        return math.inf if k is None else float(self.time[k])
+
+    def p_goal(self, i: int) -> float:
+        """P(goal | e_i) (Eq. 8)."""
+        k = self._index(i)
+        return 0.0 if k is None else float(self.probability[k])
+
+    def best_link_id(self, i: int) -> int | None:
+        """The id of the link whose motor is a*_i (Eq. 7), or ``None`` at goals and dead ends."""
+        k = self._index(i)
+        if k is None or self.best_link[k] < 0:
+            return None
+        return int(self.best_link[k])
+
+    def best_action(self, i: int) -> tuple[float, ...] | None:
+        """a*_i's motor, or ``None`` at goals and where the goal is unreachable."""
+        link = self.best_link_id(i)
+        return None if link is None else tuple(float(m) for m in self.motors[link])
+
+
+def hops_to_goal(
+    n: int, source: NDArray[np.int64], target: NDArray[np.int64], goal: NDArray[np.bool_]
+) -> NDArray[np.int64]:
+    """The fewest links from each experience to a goal experience (0 at goals, −1 if none)."""
+    hops = np.where(goal, 0, -1)
+    frontier = goal.copy()
+    level = 0
+    while frontier.any():
+        level += 1
+        found = np.zeros(n, dtype=bool)
+        found[source[frontier[target]]] = True
+        frontier = found & (hops < 0)
+        hops[frontier] = level
+    return hops
+
+
+def outcome_probabilities(
+    source: NDArray[np.int64],
+    motor: NDArray[np.float64],
+    counts: NDArray[np.int64],
+    variances: NDArray[np.float64],
+    n: int,
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
+    """Eq. 6 for every (action link k, outcome link l) pair leaving the same experience.
+
+    Returns ``(k, l, P)``: link ids of the action and the outcome, and P_l(a_k). Pairs are grouped by k,
+    and for each k the P sum to 1. There are Σ_i |L_i|² pairs.
+    """
+    order = np.argsort(source, kind="stable")
+    src = source[order]
+    degree = np.bincount(source, minlength=n)
+    start = np.cumsum(degree) - degree
+    d = degree[src]
+    k_pos = np.repeat(np.arange(len(src)), d)
+    offsets = np.arange(k_pos.size) - np.repeat(np.cumsum(d) - d, d)
+    l_pos = start[src][k_pos] + offsets
+    k, l = order[k_pos], order[l_pos]
+    w = link_similarity(motor[k], motor[l], variances) * counts[l]
+    norm = np.bincount(k, weights=w, minlength=len(source))
+    return k, l, w / norm[k]
+
+
+class _Outcomes:
+    """Eq. 6's (action, outcome) pairs of one network snapshot, and the sums built on them."""
+
+    def __init__(self, network: ExperienceNetwork, reach: NDArray[np.bool_], failure_time: float) -> None:
+        a = network.arrays()
+        self.n = network.n_experiences
+        self.src, self.dst, self.time = a["source"], a["target"], a["time"]
+        self.n_links = len(self.src)
+        k, l, prob = outcome_probabilities(
+            self.src, a["motor"], a["link_counts"], network.motor.variances, self.n
+        )
+        self.k, self.prob = k, prob
+        self.dst_l = self.dst[l]
+        self.reach = reach
+        # the time of each pair's link, plus F where its outcome cannot reach the goal
+        self.pair_cost = a["time"][l] + np.where(reach[self.dst_l], 0.0, failure_time)
+        self.base = np.bincount(k, weights=prob * self.pair_cost, minlength=self.n_links).astype(np.float64)
+
+    def q(self, T: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Eq. 5 inside the min: Q for every action link, given T at the outcomes (∞ ignored)."""
+        Tr = np.where(self.reach, T, 0.0)
+        waiting = np.bincount(self.k, weights=self.prob * Tr[self.dst_l], minlength=self.n_links)
+        return self.base + waiting.astype(np.float64, copy=False)
+
+    def greedy(self, q: NDArray[np.float64], nodes: NDArray[np.bool_]) -> NDArray[np.int64]:
+        """Eq. 7 for every node in ``nodes``: its link with the least Q (the lower id on ties)."""
+        return least_per_source(np.flatnonzero(nodes[self.src]), q, self.src, self.n)
+
+    def evaluate(
+        self, best: NDArray[np.int64], nodes: NDArray[np.bool_], c_pair: NDArray[np.float64]
+    ) -> NDArray[np.float64] | None:
+        """Solve x_i = Σ_l P_l(a*_i) (c_l + x_dst(l)) over ``nodes`` (x = 0 elsewhere) exactly.
+
+        Returns ``None`` when the policy never leaves some set of nodes (the system is singular).
+        """
+        idx = np.flatnonzero(nodes)
+        m = idx.size
+        pos = np.full(self.n, -1, dtype=np.int64)
+        pos[idx] = np.arange(m)
+        on = best[self.src[self.k]] == self.k
+        row = pos[self.src[self.k[on]]]
+        col = pos[self.dst_l[on]]
+        p_on = self.prob[on]
+        c = np.bincount(row, weights=p_on * c_pair[on], minlength=m)
+        inner = col >= 0
+        A = np.eye(m)
+        np.add.at(A, (row[inner], col[inner]), -p_on[inner])
+        try:
+            x = np.linalg.solve(A, c)
+        except np.linalg.LinAlgError:
+            return None
+        if (
+            not np.all(np.isfinite(x))
+            or np.any(x < -1e-9)
+            or np.abs(A @ x - c).max() > 1e-6 * (1.0 + np.abs(c).max())
+        ):
+            return None
+        out = np.zeros(self.n)
+        out[idx] = x
+        return out
+
+
+DENSE_LIMIT = 100
+"""Networks with at most this many plannable experiences are solved exactly by policy iteration."""
+
+
+def plan(network: ExperienceNetwork, target: GoalLike) -> Plan:
+    """Plan to ``target`` over the whole network (Eq. 5–8).
+
+    Notes:
+        Value iteration from T = 0 (Jacobi sweeps over all Σ_i |L_i|² action–outcome pairs). Up to
+        ``DENSE_LIMIT`` plannable experiences it switches to policy iteration: each greedy policy is
+        evaluated exactly by a dense linear solve (O(N³)), until the policy is stable, so T and P are
+        the exact fixed points of Eq. 5 and Eq. 8. Larger networks sweep until no T changes by more
+        than ``params.plan_tolerance`` frames. Memory per sweep is O(Σ_i |L_i|²).
+    """
+    g = as_goal(target)
+    p = network.params
+    n = network.n_experiences
+    is_goal = g.mask(network.columns())
+    a = network.arrays()
+    hops = hops_to_goal(n, a["source"], a["target"], is_goal)
+    reach = hops >= 0
+    plannable = reach & ~is_goal
+    motors = a["motor"].copy()
+    T = np.where(reach, 0.0, math.inf)
+    if not plannable.any():
+        best = np.full(n, -1, dtype=np.int64)
+        return Plan(g, is_goal, T, is_goal.astype(np.float64), best, motors, 0)
+
+    out = _Outcomes(network, reach, p.failure_time)
+    exact = int(plannable.sum()) <= DENSE_LIMIT
+    if exact:
+        best, T, sweeps, exact = _policy_iteration(out, _descending(out, hops), T, plannable, p)
+    else:
+        T, sweeps = _value_iteration(out, T, plannable, p.plan_tolerance, p.plan_max_sweeps)
+        best = out.greedy(out.q(T), plannable)
+
+    # Eq. 8 under a*: P(goal | i) = Σ_l P_l(a*_i) P(goal | dst(l)); P = 1 at goals.
+    to_goal = is_goal[out.dst_l].astype(np.float64)
+    probability = out.evaluate(best, plannable, to_goal) if exact else None
+    if probability is None:
+        probability = _iterate_probability(out, best, plannable, is_goal, p.plan_max_sweeps)
+    probability = np.where(is_goal, 1.0, np.where(plannable, probability, 0.0))
+    T = np.where(plannable, out.q(T)[np.maximum(best, 0)], T)
+    return Plan(g, is_goal, T, np.clip(probability, 0.0, 1.0), best, motors, sweeps)
+
+
+def _value_iteration(
+    out: _Outcomes, T: NDArray[np.float64], plannable: NDArray[np.bool_], tol: float, max_sweeps: int
+) -> tuple[NDArray[np.float64], int]:
+    """Jacobi sweeps of Eq. 5, T_i ← min_a Q_i(a), until no T changes by more than ``tol``."""
+    links = plannable[out.src]
+    nodes = out.src[links]
+    sweeps = 0
+    while sweeps < max_sweeps:
+        sweeps += 1
+        new = np.where(plannable, math.inf, T)
+        np.minimum.at(new, nodes, out.q(T)[links])
+        change = float(np.max(np.abs(new[plannable] - T[plannable])))
+        T = new
+        if change <= tol:
+            break
+    return T, sweeps
+
+
+def _policy_iteration(
+    out: _Outcomes,
+    best: NDArray[np.int64],
+    T: NDArray[np.float64],
+    plannable: NDArray[np.bool_],
+    p: Params,
+) -> tuple[NDArray[np.int64], NDArray[np.float64], int, bool]:
+    """Evaluate the policy exactly, improve it greedily, until stable. Returns (a*, T, steps, exact).
+
+    Starting from a proper policy (one that reaches the goal with probability 1), every improved policy
+    is proper too, so each evaluation is a regular linear system. Should one still fail numerically,
+    value iteration takes over from the last values.
+    """
+    steps = 0
+    while True:
+        steps += 1
+        values = out.evaluate(best, plannable, out.pair_cost)
+        if values is None or steps > p.plan_max_sweeps:
+            T, sweeps = _value_iteration(out, T, plannable, p.plan_tolerance, p.plan_max_sweeps)
+            return out.greedy(out.q(T), plannable), T, steps + sweeps, False
+        T = np.where(plannable, values, T)
+        q = out.q(T)
+        improved = out.greedy(q, plannable)
+        at = np.flatnonzero(plannable)
+        # keep the current action wherever it is as good as the best, so ties cannot cycle
+        keep = q[best[at]] <= q[improved[at]] + 1e-9 * (1.0 + T[at])
+        improved[at] = np.where(keep, best[at], improved[at])
+        if np.array_equal(improved, best):
+            return best, T, steps, True
+        best = improved
+
+
+def _descending(out: _Outcomes, hops: NDArray[np.int64]) -> NDArray[np.int64]:
+    """A proper first policy: from each experience, its quickest link to one a hop nearer the goal.
+
+    The action's own outcome has positive probability (P(a | l) = 1 for l's own motor), so every
+    experience descends with positive probability and the goal is reached with probability 1.
+    """
+    src, dst = out.src, out.dst
+    down = np.flatnonzero((hops[src] > 0) & (hops[dst] == hops[src] - 1))
+    return least_per_source(down, out.time, src, out.n)
+
+
+def least_per_source(
+    links: NDArray[np.int64], key: NDArray[np.float64], source: NDArray[np.int64], n: int
+) -> NDArray[np.int64]:
+    """For each experience, the id of its link among ``links`` with the least ``key`` (lower id on
+    ties), or −1 where it has none."""
+    best = np.full(n, -1, dtype=np.int64)
+    by_node = links[np.lexsort((key[links], source[links]))]
+    first = np.r_[True, source[by_node][1:] != source[by_node][:-1]]
+    best[source[by_node][first]] = by_node[first]
+    return best
+
+
+def _iterate_probability(
+    out: _Outcomes,
+    best: NDArray[np.int64],
+    plannable: NDArray[np.bool_],
+    is_goal: NDArray[np.bool_],
+    max_sweeps: int,
+) -> NDArray[np.float64]:
+    on = best[out.src[out.k]] == out.k
+    node, prob, dst = out.src[out.k[on]], out.prob[on], out.dst_l[on]
+    probability = is_goal.astype(np.float64)
+    for _ in range(max_sweeps):
+        summed = np.bincount(node, weights=prob * probability[dst], minlength=out.n)
+        new: NDArray[np.float64] = np.where(is_goal, 1.0, np.where(plannable, summed, 0.0))
+        done = np.max(np.abs(new - probability)) <= 1e-12
+        probability = new
+        if done:
+            break
+    return probability

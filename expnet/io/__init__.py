@@ -1,0 +1,1 @@
+"""Files: networks as JSON, atomic writes, strict reads, export to graph tools."""

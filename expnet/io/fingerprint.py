@@ -1,0 +1,27 @@
+"""A fingerprint of the code that produced a file: a hash of the package's own source files.
+
+A checkpoint continues bit for bit only under the code that wrote it, and a version number that is
+set by hand does not change with every edit; the fingerprint does.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from functools import cache
+from pathlib import Path
+
+import expnet
+
+SOURCES = ("*.py", "*.xml")  # the code and the MuJoCo scenes: everything that can change a result
+
+
+@cache
+def code_fingerprint() -> str:
+    """The SHA-256 (hex, first 16 digits) of every ``.py`` and ``.xml`` file of the installed package,
+    by path relative to the package and content."""
+    root = Path(expnet.__file__).parent
+    digest = hashlib.sha256()
+    for path in sorted(p for pattern in SOURCES for p in root.rglob(pattern)):
+        digest.update(path.relative_to(root).as_posix().encode() + b"\0")
+        digest.update(path.read_bytes() + b"\0")
+    return digest.hexdigest()[:16]

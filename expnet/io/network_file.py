@@ -1,0 +1,181 @@
+"""Saving and loading networks as versioned JSON (``expnet/network-v1``).
+
+The file format ``expnet/network-v1`` holds the parameters, the specs, every experience and every link.
+Loading validates everything and raises ``NetworkFileError`` naming the first fault; nothing in a file is
+ever executed (no pickle, no eval).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from expnet.core.errors import ExpnetError
+from expnet.core.network import ExperienceNetwork
+from expnet.core.params import Params, ParamsError
+from expnet.core.spec import Continuous, MotorSpec, SensorSpec, SpecError
+from expnet.core.validate import Fields, json_number, strict_json
+from expnet.io.files import write_atomic
+
+SCHEMA = "expnet/network-v1"
+
+
+class NetworkFileError(ExpnetError, ValueError):
+    """A network file is missing, unreadable, truncated or invalid."""
+
+
+def network_to_dict(net: ExperienceNetwork) -> dict[str, Any]:
+    """The network as plain JSON-able data (gated-off continuous values become ``null``)."""
+    a = net.arrays()
+    flags, cont = net.sensor.flags, [c.name for c in net.sensor.continuous]
+    experiences = []
+    for i in range(net.n_experiences):
+        features: dict[str, Any] = {f: bool(a["flags"][i, k]) for k, f in enumerate(flags)}
+        features.update({c: json_number(float(a["values"][i, k])) for k, c in enumerate(cont)})
+        experiences.append({"id": i, "count": int(a["counts"][i]), "features": features})
+    links = [
+        {
+            "id": k,
+            "source": int(a["source"][k]),
+            "target": int(a["target"][k]),
+            "motor": [float(m) for m in a["motor"][k]],
+            "time": float(a["time"][k]),
+            "count": int(a["link_counts"][k]),
+        }
+        for k in range(net.n_links)
+    ]
+    return {
+        "schema": SCHEMA,
+        "params": net.params.to_dict(),
+        "sensor": net.sensor.to_dict(),
+        "motor": net.motor.to_dict(),
+        "experiences": experiences,
+        "links": links,
+    }
+
+
+def save(net: ExperienceNetwork, path: str | Path) -> None:
+    """Save ``net`` to ``path`` as ``expnet/network-v1`` JSON, atomically."""
+    write_atomic(path, json.dumps(network_to_dict(net), indent=1, allow_nan=False))
+
+
+_F = Fields(NetworkFileError)
+_get, _integer, _number, _list = _F.get, _F.integer, _F.number, _F.list
+
+
+def _element(c: Any, at: str, gated: bool) -> Continuous:
+    name = _get(c, "name", at)
+    if not isinstance(name, str):
+        raise NetworkFileError(f"{at}.name: must be a string, got {name!r}")
+    gate = _get(c, "gate", at) if gated else None
+    if gate is not None and not isinstance(gate, str):
+        raise NetworkFileError(f"{at}.gate: must be a flag's name or null, got {gate!r}")
+    try:
+        return Continuous(name, _number(_get(c, "variance", at), f"{at}.variance"), gate)
+    except SpecError as err:
+        raise NetworkFileError(f"{at}: {err}") from None
+
+
+def _specs(data: Any, where: str) -> tuple[SensorSpec, MotorSpec]:
+    """The sensor and motor specs of a network file, validated field by field."""
+    sensor, motor = _get(data, "sensor", where), _get(data, "motor", where)
+    flags = _list(_get(sensor, "flags", f"{where}: sensor"), f"{where}: sensor.flags")
+    if not all(isinstance(f, str) for f in flags):
+        raise NetworkFileError(f"{where}: sensor.flags: must be a list of names, got {flags!r}")
+    at = f"{where}: sensor.continuous"
+    continuous = [
+        _element(c, f"{at}[{k}]", True)
+        for k, c in enumerate(_list(_get(sensor, "continuous", f"{where}: sensor"), at))
+    ]
+    at = f"{where}: motor.elements"
+    elements = [
+        _element(c, f"{at}[{k}]", False)
+        for k, c in enumerate(_list(_get(motor, "elements", f"{where}: motor"), at))
+    ]
+    try:
+        return SensorSpec(tuple(flags), tuple(continuous)), MotorSpec(tuple(elements))
+    except SpecError as err:
+        raise NetworkFileError(f"{where}: {err}") from None
+
+
+def network_from_dict(data: Any, where: str = "network") -> ExperienceNetwork:
+    """Rebuild a network from ``network_to_dict`` output, validating every field."""
+    schema = _get(data, "schema", where)
+    if schema != SCHEMA:
+        raise NetworkFileError(f"{where}: unknown schema {schema!r}, expected {SCHEMA!r}")
+    try:
+        params = Params.from_dict(_get(data, "params", where), where=f"{where}: params")
+    except ParamsError as err:
+        raise NetworkFileError(str(err)) from None
+    sensor, motor = _specs(data, where)
+    net = ExperienceNetwork(sensor, motor, params)
+    for i, e in enumerate(_list(_get(data, "experiences", where), f"{where}: experiences")):
+        at = f"{where}: experiences[{i}]"
+        if _integer(_get(e, "id", at), f"{at}.id", 0) != i:
+            raise NetworkFileError(f"{at}.id: must be {i} (ids are dense and in order), got {e['id']}")
+        count = _integer(_get(e, "count", at), f"{at}.count", 1)
+        features = dict(_get(e, "features", at)) if isinstance(e.get("features"), dict) else None
+        if features is None:
+            raise NetworkFileError(f"{at}.features: must be an object")
+        extra = sorted(set(features) - set(sensor.names))
+        if extra:
+            raise NetworkFileError(f"{at}.features: unknown element {extra[0]!r}")
+        for f in sensor.flags:
+            if not isinstance(features.get(f), bool):
+                raise NetworkFileError(f"{at}.features.{f}: must be true or false, got {features.get(f)!r}")
+        for c in sensor.continuous:  # null means gated off, and only then
+            gate_on = c.gate is None or features.get(c.gate) is True
+            value = features.get(c.name, 0.0)
+            if value is None and gate_on:
+                raise NetworkFileError(f"{at}.features.{c.name}: null while {c.gate!r} is on")
+            if value is not None and not gate_on:
+                raise NetworkFileError(f"{at}.features.{c.name}: must be null while {c.gate!r} is off")
+            if value is None:
+                features[c.name] = math.nan
+        try:
+            net.add_experience(features, count)
+        except SpecError as err:
+            raise NetworkFileError(f"{at}.features: {err}") from None
+    for k, link in enumerate(_list(_get(data, "links", where), f"{where}: links")):
+        at = f"{where}: links[{k}]"
+        if _integer(_get(link, "id", at), f"{at}.id", 0) != k:
+            raise NetworkFileError(f"{at}.id: must be {k} (ids are dense and in order)")
+        src = _integer(_get(link, "source", at), f"{at}.source", 0)
+        dst = _integer(_get(link, "target", at), f"{at}.target", 0)
+        for name, v in (("source", src), ("target", dst)):
+            if v >= net.n_experiences:
+                raise NetworkFileError(f"{at}.{name}: no experience {v} (there are {net.n_experiences})")
+        m = _list(_get(link, "motor", at), f"{at}.motor")
+        if len(m) != len(motor.elements):
+            raise NetworkFileError(f"{at}.motor: must have {len(motor.elements)} numbers, got {len(m)}")
+        values = [_number(v, f"{at}.motor[{j}]") for j, v in enumerate(m)]
+        time = _number(_get(link, "time", at), f"{at}.time")
+        count = _integer(_get(link, "count", at), f"{at}.count", 1)
+        try:
+            net.add_link(src, dst, values, time, count)
+        except SpecError as err:
+            raise NetworkFileError(f"{at}: {err}") from None
+    return net
+
+
+def load(path: str | Path) -> ExperienceNetwork:
+    """Load a network saved by ``save``; raises ``NetworkFileError`` naming the first fault."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise NetworkFileError(f"{path}: no such network file") from None
+    except IsADirectoryError:
+        raise NetworkFileError(f"{path}: is a folder, not a network file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise NetworkFileError(f"{path}: cannot read network file ({err})") from None
+    try:
+        data = strict_json(text)
+    except json.JSONDecodeError as err:
+        hint = " (truncated?)" if err.pos >= len(text.rstrip()) else ""
+        raise NetworkFileError(f"{path}: not valid JSON{hint}: {err.msg} at line {err.lineno}") from None
+    except ValueError as err:
+        raise NetworkFileError(f"{path}: {err}") from None
+    return network_from_dict(data, where=str(path))

@@ -1,0 +1,122 @@
+"""Study 3's wander with laser wall avoidance (§3.3.3): a controller that owns its state.
+
+The wander drives forward at ``forward_speed`` while turning left and right at random intervals.
+While the object is in view it may hand the steering to another controller (the EN, the
+Q-learner); the laser's wall avoidance overrides both near a wall. The paper gives no numbers for
+either behaviour: they are ``Params`` (``wander_*``, ``avoid_*``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from expnet.core.params import Params
+from expnet.robot.control import Command, Controller
+
+if TYPE_CHECKING:
+    from expnet.robot.agent import Perceived
+
+
+def avoid_walls(scan: NDArray[np.float64], angles: NDArray[np.float64], p: Params) -> tuple[float, float]:
+    """(speed factor in [0, 1], turn in deg/s) away from the nearest wall ahead; (1, 0) when clear.
+
+    The nearest range within ±``avoid_sector_deg`` sets the speed: 1 beyond ``avoid_slow_m``, 0 at
+    ``avoid_stop_m``. The turn goes towards the side (left: angle > 0) whose half-sector has more room.
+    """
+    front = np.abs(angles) <= math.radians(p.avoid_sector_deg)
+    nearest = float(scan[front].min())
+    if nearest >= p.avoid_slow_m:
+        return 1.0, 0.0
+    factor = min(1.0, max(0.0, (nearest - p.avoid_stop_m) / (p.avoid_slow_m - p.avoid_stop_m)))
+    left_room = float(scan[front & (angles > 0)].mean())
+    right_room = float(scan[front & (angles < 0)].mean())
+    return factor, p.avoid_turn_deg_s if left_room >= right_room else -p.avoid_turn_deg_s
+
+
+class Wander:
+    """Wander with wall avoidance, steered by ``steer`` while the object is in view.
+
+    Args:
+        rng: draws the wander's changes of direction.
+        params: speeds and the ``wander_*`` and ``avoid_*`` numbers.
+        angles: the laser's ray angles, radians (left positive), matching each frame's scan.
+        steer: the controller that steers while the object is seen, or ``None`` (wander only).
+
+    A turn away from a wall lasts until the way ahead is clear; the wander then drives on for
+    ``avoid_hold_frames`` before ``steer`` may steer again (or it would steer straight back).
+    A turn from ``steer`` or the laser sets the wander's own direction (a smooth hand-over).
+    """
+
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        params: Params,
+        angles: NDArray[np.float64],
+        steer: Controller | None = None,
+    ) -> None:
+        self.rng = rng
+        self.params = params
+        self.angles = angles
+        self.steer = steer
+        self.direction = 0  # the wander's turn: −1 right, 0 straight (before the first draw), 1 left
+        self.avoiding = 0  # the direction of a wall-avoiding turn in progress, or 0
+        self.hold = 0  # frames left in which ``steer`` may not steer (just turned away from a wall)
+        self._left = 0  # frames until the wander's next change of direction
+        self._was_seen = False
+        self._ahead = np.abs(angles) <= math.radians(params.avoid_clear_sector_deg)
+
+    def begin(self) -> None:
+        self._was_seen = False
+
+    def reached(self, seen: Perceived) -> bool:
+        return False  # a trial runs for its duration
+
+    def end(self, reached: bool | None) -> None:
+        pass
+
+    def _influence(self, w: float) -> None:
+        if w != 0.0:
+            self.direction = 1 if w > 0 else -1
+
+    def _wander(self) -> tuple[float, float]:
+        if self._left <= 0:
+            self.direction = -self.direction if self.direction else int(self.rng.choice((-1, 1)))
+            self._left = int(self.rng.integers(self.params.wander_min_frames, self.params.wander_max_frames))
+        self._left -= 1
+        return self.params.forward_speed, self.direction * self.params.wander_turn
+
+    def command(self, seen: Perceived) -> Command:
+        p, scan = self.params, seen.frame.scan
+        detected = bool(seen.sensation["detected"])
+        steered: Command | None = None
+        if self.steer is not None:
+            if detected:
+                steered = self.steer.command(seen)
+            elif self._was_seen:
+                self.steer.end(True)  # study 3's goal: the object out of view
+        self._was_seen = detected
+        factor, away = avoid_walls(scan, self.angles, p)
+        if self.hold > 0:
+            self.hold -= 1
+            steered = None  # drive away from the wall first
+        if steered is not None:
+            (v, w), mode = steered.motor, steered.mode
+            self._influence(w)
+        else:
+            (v, w), mode = self._wander(), "wander"
+        if self.avoiding:
+            if float(scan[self._ahead].min()) >= p.avoid_clear_m:
+                self.avoiding = 0  # facing open floor again
+                self.hold = p.avoid_hold_frames
+        elif away != 0.0:
+            self.avoiding = 1 if away > 0 else -1
+        if self.avoiding:
+            self._influence(self.avoiding)
+            w = self.avoiding * p.avoid_turn_deg_s
+            v = v * factor if v > 0 else v
+            mode = "avoid"
+        return Command((float(v), float(w)), mode)

@@ -1,0 +1,175 @@
+import math
+
+import numpy as np
+import pytest
+
+from expnet import ExperienceNetwork, SpecError
+from expnet.core.spec import Continuous, MotorSpec, SensorSpec
+
+
+def seen(x, y, haptic=False):
+    return {"detected": True, "x": float(x), "y": float(y), "haptic": haptic}
+
+
+UNSEEN = {"detected": False, "x": math.nan, "y": math.nan, "haptic": False}
+STILL = (0.0, 0.0)
+
+
+def test_34_px_away_is_recognised():
+    # 0.9 · exp(−34²/2000) = 0.9 · 0.5610 = 0.5049 ≥ E_t = 0.5
+    net = ExperienceNetwork.pioneer()
+    assert net.observe(seen(100, 100), STILL) == 0
+    assert net.observe(seen(134, 100), STILL) == 0
+    assert net.n_experiences == 1
+
+
+def test_35_px_away_is_a_new_experience():
+    # 0.9 · exp(−35²/2000) = 0.9 · 0.5420 = 0.4878 < E_t
+    net = ExperienceNetwork.pioneer()
+    net.observe(seen(100, 100), STILL)
+    assert net.observe(seen(100, 135), STILL) == 1
+    assert net.n_experiences == 2
+
+
+def test_radius_is_euclidean_over_x_and_y():
+    # 24² + 24² = 1152 → 0.9 · exp(−0.576) = 0.506: recognised; 25² + 25² = 1250 → 0.482: new
+    net = ExperienceNetwork.pioneer()
+    net.observe(seen(100, 100), STILL)
+    assert net.observe(seen(124, 124), STILL) == 0
+    net = ExperienceNetwork.pioneer()
+    net.observe(seen(100, 100), STILL)
+    assert net.observe(seen(125, 125), STILL) == 1
+
+
+def test_flags_separate_experiences():
+    net = ExperienceNetwork.pioneer()
+    a = net.observe(seen(160, 230, haptic=False), STILL)
+    b = net.observe(seen(160, 230, haptic=True), STILL)
+    assert a != b and net.n_experiences == 2
+
+
+def test_all_undetected_frames_are_one_experience_whatever_x_and_y_say():
+    net = ExperienceNetwork.pioneer()
+    ids = {
+        net.observe({"detected": False, "x": x, "y": -x, "haptic": False}, STILL) for x in (0.0, 500.0, 1e6)
+    }
+    ids.add(net.observe(UNSEEN, STILL))
+    assert ids == {0}
+    assert net.experiences[0].count == 4
+    assert math.isnan(net.experiences[0].features["x"])
+
+
+def test_eq2_running_means_and_counts():
+    # n=1: 100; n=2: 100 + (110 − 100)/2 = 105; n=3: 105 + (120 − 105)/3 = 110
+    net = ExperienceNetwork.pioneer()
+    for x in (100, 110, 120):
+        net.observe(seen(x, 50), STILL)
+    e = net.experiences[0]
+    assert e.count == 3
+    assert e.features["x"] == pytest.approx(110.0) and e.features["y"] == pytest.approx(50.0)
+
+
+def test_link_time_is_frames_since_entering_and_motor_is_their_mean():
+    net = ExperienceNetwork.pioneer()
+    net.observe(seen(100, 50), (999.0, 999.0))  # the motor that led *into* A does not count
+    net.observe(seen(100, 55), (100.0, 1.0))
+    net.observe(seen(100, 60), (100.0, 2.0))
+    net.observe(seen(100, 120), (130.0, 3.0))  # 3 frames after entering A: now in B
+    (link,) = net.links
+    assert (link.source, link.target, link.count) == (0, 1, 1)
+    assert link.time == 3.0
+    assert link.motor == pytest.approx((110.0, 2.0))
+
+
+def go(net, a, b, motor, frames):
+    """Sit in experience at ``a`` then take ``frames`` frames at ``motor`` to reach ``b``."""
+    net.break_chain()
+    net.observe(seen(*a), STILL)
+    for _ in range(frames - 1):
+        net.observe(seen(*a), motor)
+    net.observe(seen(*b), motor)
+
+
+def test_eq3_forward_and_backward_are_two_links():
+    net = ExperienceNetwork.pioneer()
+    go(net, (100, 50), (100, 150), (100.0, 0.0), 2)
+    go(net, (100, 50), (100, 150), (-100.0, 0.0), 2)
+    assert net.n_links == 2
+
+
+def test_eq4_100_then_110_consolidate_to_105_with_count_2():
+    net = ExperienceNetwork.pioneer()
+    go(net, (100, 50), (100, 150), (100.0, 0.0), 2)
+    go(net, (100, 50), (100, 150), (110.0, 0.0), 4)
+    (link,) = net.links
+    assert link.count == 2
+    assert link.motor == pytest.approx((105.0, 0.0))
+    assert link.time == pytest.approx(3.0)  # 2 then 4 frames
+
+
+def test_no_self_links():
+    net = ExperienceNetwork.pioneer()
+    for _ in range(100):
+        net.observe(seen(100, 100), (100.0, 0.0))
+    assert net.n_links == 0
+
+
+def test_no_link_across_break_chain():
+    net = ExperienceNetwork.pioneer()
+    net.observe(seen(100, 50), STILL)
+    net.observe(seen(100, 50), (100.0, 0.0))
+    net.break_chain()
+    net.observe(seen(300, 200), (100.0, 0.0))
+    assert net.n_experiences == 2 and net.n_links == 0
+    net.observe(seen(100, 50), (0.0, 5.0))  # the chain resumes from here
+    assert [(lk.source, lk.target, lk.time) for lk in net.links] == [(1, 0, 1.0)]
+
+
+def test_bad_frames_are_refused_with_a_clear_error():
+    net = ExperienceNetwork.pioneer()
+    with pytest.raises(SpecError, match="lacks element 'haptic'"):
+        net.observe({"detected": True, "x": 1.0, "y": 2.0}, STILL)
+    with pytest.raises(SpecError, match="'x' must be finite"):
+        net.observe(seen(math.nan, 2.0), STILL)
+    with pytest.raises(SpecError, match="'detected' must be a bool"):
+        net.observe({"detected": 1, "x": 1.0, "y": 2.0, "haptic": False}, STILL)
+    with pytest.raises(SpecError, match="motor must be 2 numbers"):
+        net.observe(seen(1, 2), (1.0,))
+    with pytest.raises(SpecError, match="motor values must be finite"):
+        net.observe(seen(1, 2), (math.inf, 0.0))
+    assert net.n_experiences == 0  # nothing half-done
+
+
+def test_generic_spec_other_sensors_fit():
+    sensor = SensorSpec(flags=("bumper",), continuous=(Continuous("range", 0.01),))
+    motor = MotorSpec((Continuous("speed", 1.0),))
+    net = ExperienceNetwork(sensor, motor)
+    net.observe({"bumper": False, "range": 1.0}, (0.0,))
+    net.observe({"bumper": False, "range": 1.05}, (0.2,))  # 0.9 · e^(−0.25) = 0.70: same
+    net.observe({"bumper": False, "range": 1.5}, (0.2,))
+    assert net.n_experiences == 2 and net.links[0].motor == pytest.approx((0.2,))
+
+
+def test_arrays_are_read_only_views():
+    net = ExperienceNetwork.pioneer()
+    net.observe(seen(1, 2), STILL)
+    a = net.arrays()
+    with pytest.raises(ValueError):
+        a["counts"][0] = 5
+    np.testing.assert_array_equal(a["values"], [[1.0, 2.0]])
+
+
+def test_growing_past_the_initial_capacity():
+    net = ExperienceNetwork.pioneer()
+    for i in range(100):
+        net.observe(seen(i * 40 % 320, (i * 40 // 320) * 40), (100.0, 0.0))
+    assert net.n_experiences == 100 and net.n_links == 99  # points 40 px apart: all new
+    assert sum(e.count for e in net.experiences) == 100
+
+
+def test_a_huge_integer_in_a_frame_is_refused_not_overflowed():
+    net = ExperienceNetwork.pioneer()
+    with pytest.raises(SpecError, match=r"'x' must be finite, got 100000000000… \(401 characters\)"):
+        net.observe({"detected": True, "x": 10**400, "y": 2.0, "haptic": False}, STILL)
+    with pytest.raises(SpecError, match="motor must be 2 numbers"):
+        net.observe(seen(1, 2), (10**400, 0.0))

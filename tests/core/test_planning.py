@@ -1,0 +1,146 @@
+import math
+
+import numpy as np
+import pytest
+
+import expnet.core.planning as planning
+from expnet import ExperienceNetwork, Params, goal
+
+FWD, BACK, LEFT = (100.0, 0.0), (-100.0, 0.0), (0.0, 5.0)
+HAPTIC = goal(haptic=True)
+
+
+def net_of(n, links, params=None, goal_nodes=()):
+    """n experiences (goal ones haptic) and links given as (src, dst, motor, time, count)."""
+    net = ExperienceNetwork.pioneer(params)
+    for i in range(n):
+        net.add_experience({"detected": True, "x": 10.0 * i, "y": 0.0, "haptic": i in goal_nodes})
+    for s, d, m, t, c in links:
+        net.add_link(s, d, m, t, c)
+    return net
+
+
+def test_chain_has_known_times():
+    net = net_of(3, [(0, 1, FWD, 5, 1), (1, 2, FWD, 7, 1)], goal_nodes={2})
+    plan = planning.plan(net, HAPTIC)
+    assert [plan.time_to_goal(i) for i in range(3)] == [12.0, 7.0, 0.0]
+    assert [plan.p_goal(i) for i in range(3)] == [1.0, 1.0, 1.0]
+    assert plan.best_action(0) == FWD and plan.best_action(2) is None
+
+
+def test_branch_eq6_probabilities_give_the_expected_time():
+    # One action from 0 (both links forward): P = 3/4 to the goal in 4, 1/4 to node 2 in 6, then 10.
+    # Q = 0.75 · (4 + 0) + 0.25 · (6 + 10) = 7
+    net = net_of(3, [(0, 1, FWD, 4, 3), (0, 2, FWD, 6, 1), (2, 1, LEFT, 10, 1)], goal_nodes={1})
+    plan = planning.plan(net, HAPTIC)
+    assert plan.time_to_goal(0) == pytest.approx(7.0)
+    assert plan.time_to_goal(2) == pytest.approx(10.0)
+    assert plan.p_goal(0) == pytest.approx(1.0)
+
+
+def risky_or_safe(failure_time):
+    # 0 --FWD--> goal 1 (t 2) or dead end 2 (t 2), equally often; 0 --LEFT--> 3 (t 20) --> goal (t 20)
+    links = [(0, 1, FWD, 2, 1), (0, 2, FWD, 2, 1), (0, 3, LEFT, 20, 1), (3, 1, FWD, 20, 1)]
+    return planning.plan(net_of(4, links, Params(failure_time=failure_time), goal_nodes={1}), HAPTIC)
+
+
+def test_risky_short_loses_to_safe_long_when_failure_is_costly():
+    # Q(FWD) = 0.5 · 2 + 0.5 · (2 + 600) = 302; Q(LEFT) = 20 + 20 = 40
+    plan = risky_or_safe(600)
+    assert plan.best_action(0) == LEFT
+    assert plan.time_to_goal(0) == pytest.approx(40.0)
+    assert plan.p_goal(0) == pytest.approx(1.0)
+
+
+def test_risky_short_wins_when_failure_is_cheap():
+    # Q(FWD) = 0.5 · 2 + 0.5 · (2 + 10) = 7 < 40; P(goal | 0) = 0.5 (Eq. 8)
+    plan = risky_or_safe(10)
+    assert plan.best_action(0) == FWD
+    assert plan.time_to_goal(0) == pytest.approx(7.0)
+    assert plan.p_goal(0) == pytest.approx(0.5)
+
+
+def test_unreachable_experiences_have_infinite_time_and_zero_probability():
+    plan = risky_or_safe(600)
+    assert plan.time_to_goal(2) == math.inf and plan.p_goal(2) == 0.0 and plan.best_action(2) is None
+
+
+def test_eq8_on_a_small_graph():
+    # 0 --FWD--> goal 1 (count 1) or 2 (count 3); 2 --LEFT--> goal 3 or dead 4, equally.
+    # P(2) = 0.5; P(0) = 0.25 · 1 + 0.75 · 0.5 = 0.625
+    # T(2) = 0.5 · 1 + 0.5 · (1 + 600) = 301; T(0) = 0.25 · 1 + 0.75 · (1 + 301) = 226.75
+    links = [(0, 1, FWD, 1, 1), (0, 2, FWD, 1, 3), (2, 3, LEFT, 1, 1), (2, 4, LEFT, 1, 1)]
+    plan = planning.plan(net_of(5, links, goal_nodes={1, 3}), HAPTIC)
+    assert plan.p_goal(2) == pytest.approx(0.5) and plan.p_goal(0) == pytest.approx(0.625)
+    assert plan.time_to_goal(2) == pytest.approx(301.0)
+    assert plan.time_to_goal(0) == pytest.approx(226.75)
+
+
+def test_eq6_uses_eq3_between_close_motors():
+    # Links 100 → goal and 110 → dead: P(a=100 | l=110) = e^(−100/750) = 0.87517.
+    # P_goal(a=100) = 1 / (1 + 0.87517) = 0.53329, the better of the two actions.
+    links = [(0, 1, (100.0, 0.0), 1, 1), (0, 2, (110.0, 0.0), 1, 1)]
+    plan = planning.plan(net_of(3, links, goal_nodes={1}), HAPTIC)
+    s = math.exp(-100 / 750)
+    assert plan.best_action(0) == (100.0, 0.0)
+    assert plan.p_goal(0) == pytest.approx(1 / (1 + s))
+    assert plan.time_to_goal(0) == pytest.approx(1 + s / (1 + s) * 600)
+
+
+def test_unknown_goal_means_infinite_time_everywhere():
+    plan = planning.plan(net_of(3, [(0, 1, FWD, 1, 1), (1, 2, FWD, 1, 1)]), HAPTIC)
+    assert all(plan.time_to_goal(i) == math.inf and plan.p_goal(i) == 0.0 for i in range(3))
+
+
+def test_experiences_added_after_the_plan_are_unknown_to_it():
+    net = net_of(2, [(0, 1, FWD, 1, 1)], goal_nodes={1})
+    plan = planning.plan(net, HAPTIC)
+    net.add_experience({"detected": False, "x": 0.0, "y": 0.0, "haptic": False})
+    assert plan.time_to_goal(2) == math.inf and plan.best_action(2) is None
+    with pytest.raises(IndexError):
+        plan.p_goal(-1)
+
+
+def random_network(rng, n=25, m=90):
+    net = ExperienceNetwork.pioneer()
+    for i in range(n):
+        net.add_experience({"detected": True, "x": 40.0 * i, "y": 0.0, "haptic": i < 2})
+    actions = Params().actions
+    for _ in range(m):
+        s, d = rng.choice(n, size=2, replace=False)
+        a = actions[rng.integers(4)]
+        motor = (a[0] + rng.normal(0, 10), a[1] + rng.normal(0, 0.5))
+        net.add_link(int(s), int(d), motor, float(rng.integers(1, 30)), int(rng.integers(1, 5)))
+    return net
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_policy_iteration_and_value_iteration_agree(seed, monkeypatch):
+    net = random_network(np.random.default_rng(seed))
+    exact = planning.plan(net, HAPTIC)
+    monkeypatch.setattr(planning, "DENSE_LIMIT", 0)
+    swept = planning.plan(net, HAPTIC)
+    np.testing.assert_allclose(swept.time, exact.time, rtol=1e-5, atol=1e-3)
+    np.testing.assert_allclose(swept.probability, exact.probability, atol=1e-6)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_plan_is_a_fixed_point_of_eq5(seed):
+    net = random_network(np.random.default_rng(seed))
+    plan = planning.plan(net, HAPTIC)
+    a = net.arrays()
+    T = plan.time
+    for i in range(net.n_experiences):
+        out = np.flatnonzero(a["source"] == i)
+        if plan.is_goal[i] or not np.isfinite(T[i]):
+            continue
+        qs = []
+        for k in out:
+            w = (
+                np.exp(-(((a["motor"][out] - a["motor"][k]) ** 2) @ [1 / 750, 1 / 1.5]))
+                * a["link_counts"][out]
+            )
+            P = w / w.sum()
+            cost = np.where(np.isfinite(T[a["target"][out]]), T[a["target"][out]], 600.0)
+            qs.append(P @ (a["time"][out] + cost))
+        assert T[i] == pytest.approx(min(qs), rel=1e-9)

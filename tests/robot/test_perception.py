@@ -1,0 +1,91 @@
+import cv2
+import numpy as np
+import pytest
+
+from expnet.robot.perception import BlobDetector
+from expnet.robot.protocol import FrameError
+
+BLUE = (40, 122, 230)  # hue 214°: (240 + 60 · (40 − 122)/190) = 214.1
+
+
+def floor(h=240, w=320):
+    return np.full((h, w, 3), (120, 118, 112), dtype=np.uint8)
+
+
+def test_rectangle_centroid_and_area():
+    img = floor()
+    img[100:120, 50:80] = BLUE  # 20 × 30 = 600 px, centre (64.5, 109.5) in pixel-centre coordinates
+    blob = BlobDetector().detect(img)
+    assert blob.detected and blob.area == 600
+    assert (blob.x, blob.y) == pytest.approx((64.5, 109.5))
+    assert blob.bbox == (50, 100, 30, 20)
+
+
+def test_the_500_px_minimum():
+    img = floor()
+    img[0:20, 0:25] = BLUE  # exactly 500 px
+    assert BlobDetector().detect(img).area == 500
+    img = floor()
+    img[0:1, 0:499] = BLUE  # 499 px
+    assert not BlobDetector().detect(img).detected
+
+
+def test_largest_blob_wins():
+    img = floor()
+    img[10:40, 10:40] = BLUE  # 900 px
+    img[100:140, 200:240] = BLUE  # 1600 px
+    blob = BlobDetector().detect(img)
+    assert blob.area == 1600 and (blob.x, blob.y) == pytest.approx((219.5, 119.5))
+
+
+def test_blob_inside_a_hole_is_a_separate_component():
+    img = floor()
+    img[50:150, 50:150] = BLUE  # a ring of 10000 − 3600 = 6400 px ...
+    img[70:130, 70:130] = (120, 118, 112)
+    img[90:110, 90:110] = BLUE  # ... around a separate 400 px square
+    blob = BlobDetector().detect(img)
+    assert blob.area == 6400
+
+
+@pytest.mark.parametrize(
+    "rgb", [(230, 40, 40), (40, 230, 60), (40, 200, 230), (130, 40, 230), (100, 100, 110)]
+)
+def test_off_hue_colours_are_ignored(rgb):
+    img = floor()
+    img[50:150, 50:150] = rgb
+    assert not BlobDetector().detect(img).detected
+
+
+def test_hue_tolerance_boundaries():
+    def hue_patch(hue_deg):
+        hsv = np.zeros((40, 40, 3), dtype=np.uint8)
+        hsv[:] = (round(hue_deg / 2), 200, 220)
+        return cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)
+
+    for hue, seen in ((214, True), (208, True), (220, True), (196, False), (236, False)):
+        img = floor()
+        img[0:40, 0:40] = hue_patch(hue)
+        assert BlobDetector().detect(img).detected is seen, hue
+
+
+def test_sensation_has_the_pioneer_elements():
+    img = floor()
+    img[100:130, 100:130] = BLUE
+    s = BlobDetector().sensation(img, haptic=True)
+    assert s["detected"] and s["haptic"] and s["x"] == pytest.approx(114.5)
+    s = BlobDetector().sensation(floor(), haptic=False)
+    assert not s["detected"] and np.isnan(s["x"])
+
+
+@pytest.mark.parametrize(
+    ("image", "fragment"),
+    [
+        (np.zeros((240, 320), np.uint8), "H×W×3"),
+        (np.zeros((240, 320, 4), np.uint8), "H×W×3"),
+        (np.zeros((240, 320, 3), np.float32), "uint8"),
+        ([[1, 2, 3]], "numpy array"),
+    ],
+)
+def test_bad_frames_are_refused(image, fragment):
+    with pytest.raises(FrameError, match=fragment):
+        BlobDetector().detect(image)
