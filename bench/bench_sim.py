@@ -52,11 +52,12 @@ def main() -> None:
         ),
     }
     try:
-        from expnet.sim.camera import MujocoRenderer
+        from expnet.sim.camera.mujoco import MujocoRenderer
 
         gl = MujocoRenderer(robot.world)
         n = max(20, args.steps // 50)
         rows["MuJoCo OpenGL render (for comparison)"] = per_step(lambda k: gl.render(), n)
+        gl.close()
     except Exception as err:  # no OpenGL context on this machine
         print(f"(MuJoCo renderer unavailable: {err})")
     print(f"{'component':<40} {'ms/step':>9} {'steps/s':>9}")

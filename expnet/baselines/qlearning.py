@@ -83,7 +83,6 @@ class QLearner:
         self.q = np.zeros((states or n_states(), len(self.actions)))
         self.timeout_frames, self.hz = timeout_frames, frame_rate_hz
         self.epsilon, self.alpha, self.failure_s = epsilon, alpha, failure_s
-        self.greedy = False  # set to act without exploring (never used by the studies)
         self.reset()
 
     def reset(self) -> None:
@@ -93,7 +92,7 @@ class QLearner:
         self._frames = 0
 
     def choose(self, s: int) -> int:
-        if not self.greedy and self.rng.random() < self.epsilon:
+        if self.rng.random() < self.epsilon:
             return int(self.rng.integers(len(self.actions)))
         best = np.flatnonzero(self.q[s] == self.q[s].max())
         return int(best[0] if len(best) == 1 else self.rng.choice(best))

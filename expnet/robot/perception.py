@@ -8,6 +8,7 @@ works on a real webcam frame (RGB, uint8).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -61,20 +62,42 @@ class BlobDetector:
         )
 
     def mask(self, image: NDArray[np.uint8]) -> NDArray[np.uint8]:
-        """255 where a pixel has the feature's colour, else 0."""
+        """255 where a pixel has the feature's colour, else 0.
+
+        Exactly: hue within ``hue_tolerance`` degrees of ``hue`` (the hue computed from the pixel's
+        RGB, not OpenCV's 8-bit hue, which is rounded to 2° steps), saturation ≥ ``min_saturation``
+        and value ≥ ``min_value`` (OpenCV's 8-bit HSV). OpenCV's hue decides every pixel whose 2° step
+        lies wholly inside or outside the window; only pixels in the steps at its two edges have
+        their hue computed (``hue_degrees``).
+        """
         check_image(image)
         hsv = cv2.cvtColor(image, cv2.COLOR_RGB2HSV)
-        centre = self.hue / 2.0  # OpenCV hue runs 0–179
-        half = self.hue_tolerance / 2.0
-        lo, hi = centre - half, centre + half
-        out = np.asarray(
-            cv2.inRange(hsv, (max(lo, 0.0), self.min_saturation, self.min_value), (min(hi, 179.0), 255, 255)),
-            dtype=np.uint8,
-        )
-        if lo < 0 or hi > 179:  # the hue range wraps around red
-            wrap = (lo + 180.0, 179.0) if lo < 0 else (0.0, hi - 180.0)
-            low, high = (wrap[0], self.min_saturation, self.min_value), (wrap[1], 255, 255)
-            out = np.asarray(cv2.bitwise_or(out, cv2.inRange(hsv, low, high)), dtype=np.uint8)
+        # OpenCV's hue u (0–179) stands for hues within 1° of 2u (plus a little for its float error)
+        low, high = self.hue - self.hue_tolerance, self.hue + self.hue_tolerance
+        slack = 1.05
+        inside = self._hue_units(hsv, math.ceil((low + slack) / 2), math.floor((high - slack) / 2))
+        near = self._hue_units(hsv, math.ceil((low - slack) / 2), math.floor((high + slack) / 2))
+        edge = cv2.findNonZero(cv2.subtract(near, inside))
+        if edge is not None:
+            cols, rows = edge.reshape(-1, 2).T
+            distance = hue_distance(hue_degrees(image[rows, cols]), self.hue)
+            keep = distance <= self.hue_tolerance
+            inside[rows[keep], cols[keep]] = 255
+        return inside
+
+    def _hue_units(self, hsv: NDArray[np.uint8], first: int, last: int) -> NDArray[np.uint8]:
+        """255 where OpenCV's hue lies in first..last (units of 2°, taken round the circle of 180)
+        and saturation and value reach their minimums."""
+        out = np.zeros(hsv.shape[:2], dtype=np.uint8)
+        if last < first:
+            return out
+        if last - first >= 179:
+            first, last = 0, 179
+        lo, hi = first % 180, last % 180
+        spans = [(lo, hi)] if lo <= hi else [(lo, 179), (0, hi)]
+        for a, b in spans:
+            part = cv2.inRange(hsv, (a, self.min_saturation, self.min_value), (b, 255, 255))
+            out = np.asarray(cv2.bitwise_or(out, part), dtype=np.uint8)
         return out
 
     def detect(self, image: NDArray[np.uint8]) -> Blob:
@@ -109,3 +132,25 @@ class BlobDetector:
         """The Pioneer's experience elements (Table 1) from a camera frame and the break-beam."""
         blob = self.detect(image)
         return {"detected": blob.detected, "x": blob.x, "y": blob.y, "haptic": bool(haptic)}
+
+
+def hue_degrees(rgb: NDArray[np.uint8]) -> NDArray[np.float64]:
+    """The HSV hue of RGB pixels (…, 3), degrees in [0, 360); 0 for greys (as OpenCV has it).
+
+    h = 60 · ((g − b)/c mod 6) where r is the largest channel, 60 · ((b − r)/c + 2) where g is,
+    60 · ((r − g)/c + 4) where b is, with c = max − min (OpenCV's order on ties).
+    """
+    r, g, b = (rgb[..., k].astype(np.float64) for k in range(3))
+    top = np.maximum(np.maximum(r, g), b)
+    c = top - np.minimum(np.minimum(r, g), b)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sector = np.where(
+            top == r, ((g - b) / c) % 6.0, np.where(top == g, (b - r) / c + 2.0, (r - g) / c + 4.0)
+        )
+    return np.where(c > 0, 60.0 * sector, 0.0) % 360.0
+
+
+def hue_distance(hues: NDArray[np.float64], hue: float) -> NDArray[np.float64]:
+    """The distance round the colour wheel from each of ``hues`` to ``hue``, degrees in [0, 180]."""
+    d = np.abs(np.asarray(hues, dtype=np.float64) - hue) % 360.0
+    return np.minimum(d, 360.0 - d)

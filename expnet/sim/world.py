@@ -27,7 +27,7 @@ MARKER_HALF_HEIGHT = 0.15  # m, marker.xml
 FRONT = 0.18  # m ahead of the axle: the chassis' front face is at 0.2075, the gripper beyond it
 ACCELERATION = 1.0  # m/s² at the wheel rim: the set-points reach 100 mm/s within one frame
 
-GROUP_ROBOT, GROUP_WALLS, GROUP_OBJECT = 0, 1, 2
+GROUP_WALLS, GROUP_OBJECT = 1, 2  # MJCF geom groups the laser and the break-beam see (the robot is 0)
 
 
 def scene_path(scene: str) -> Path:

@@ -1,8 +1,7 @@
-import cv2
 import numpy as np
 import pytest
 
-from expnet.robot.perception import BlobDetector
+from expnet.robot.perception import BlobDetector, hue_degrees, hue_distance
 from expnet.robot.protocol import FrameError
 
 BLUE = (40, 122, 230)  # hue 214°: (240 + 60 · (40 − 122)/190) = 214.1
@@ -56,16 +55,42 @@ def test_off_hue_colours_are_ignored(rgb):
     assert not BlobDetector().detect(img).detected
 
 
-def test_hue_tolerance_boundaries():
-    def hue_patch(hue_deg):
-        hsv = np.zeros((40, 40, 3), dtype=np.uint8)
-        hsv[:] = (round(hue_deg / 2), 200, 220)
-        return cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)
+def patch_of_hue(hue):
+    """A 40 × 40 patch of max 230 (blue), min 40 (red), whose green gives ``hue`` (180° < hue < 240°)
+    to within 0.16°: hue = 240 − 60 (g − 40)/190. Saturation 210, value 230."""
+    g = round(40 + (240 - hue) * 190 / 60)
+    exact = 240 - 60 * (g - 40) / 190
+    assert abs(exact - hue) < 0.17
+    return np.full((40, 40, 3), (40, g, 230), dtype=np.uint8)
 
-    for hue, seen in ((214, True), (208, True), (220, True), (196, False), (236, False)):
-        img = floor()
-        img[0:40, 0:40] = hue_patch(hue)
-        assert BlobDetector().detect(img).detected is seen, hue
+
+@pytest.mark.parametrize("tolerance", [7.0, 14.0, 20.0])
+def test_the_hue_window_is_exactly_the_tolerance_either_side(tolerance):
+    """Hues within tolerance − 0.5° of 214° are seen, those beyond tolerance + 0.5° are not, on both
+    sides (OpenCV's 8-bit hue alone, in 2° steps, cannot tell them apart)."""
+    detector = BlobDetector(hue_tolerance=tolerance)
+    for sign in (-1, 1):
+        for offset, seen in ((tolerance - 0.5, True), (tolerance + 0.5, False)):
+            img = floor()
+            img[0:40, 0:40] = patch_of_hue(214 + sign * offset)
+            assert detector.detect(img).detected is seen, (tolerance, sign * offset)
+
+
+def test_the_hue_window_wraps_round_red():
+    detector = BlobDetector(hue=2.0, hue_tolerance=10.0)
+    for rgb, seen in (((230, 40, 60), True), ((230, 60, 40), True), ((230, 40, 120), False)):
+        img = floor()  # hues 353.7°, 6.3° and 334.7°: 8.3° and 4.3° from 2° round red, then 27.3°
+        img[0:40, 0:40] = rgb
+        assert detector.detect(img).detected is seen, rgb
+
+
+def test_hue_degrees_by_hand():
+    rgb = np.array(
+        [[255, 0, 0], [0, 255, 0], [0, 0, 255], [40, 122, 230], [255, 0, 128], [90, 90, 90]], np.uint8
+    )
+    expected = [0.0, 120.0, 240.0, 240 + 60 * (40 - 122) / 190, 360 - 60 * 128 / 255, 0.0]
+    np.testing.assert_allclose(hue_degrees(rgb), expected)
+    np.testing.assert_allclose(hue_distance(np.array([350.0, 10.0, 190.0]), 0.0), [10.0, 10.0, 170.0])
 
 
 def test_sensation_has_the_pioneer_elements():
