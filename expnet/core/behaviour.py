@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from expnet.core.errors import ExpnetError
 from expnet.core.goals import GoalLike, as_goal
 from expnet.core.params import Params
-from expnet.core.planning import plan
+from expnet.core.planning import Plan, plan
 from expnet.core.state import FIELDS, StateError, rng_state, set_rng_state
 from expnet.core.validate import shorten
 
@@ -91,6 +91,7 @@ class Behaviour:
         self._frames = 0
         self._decision: Decision | None = None
         self.timed_out = False  # whether this step's decision was forced by E_timeout
+        self._planned: tuple[tuple[int, bytes], Plan] | None = None
 
     def reset(self) -> None:
         """Forget the current decision: the next ``step`` decides afresh (after a pause)."""
@@ -154,10 +155,19 @@ class Behaviour:
         self._frames += 1
         return self._decision
 
+    def _plan(self) -> Plan:
+        """The plan to the goal (Eq. 5–8), made again only when the links or the goal experiences
+        have changed since the last decision (``ExperienceNetwork.link_version``)."""
+        assert self.goal is not None
+        key = (self.network.link_version, self.goal.mask(self.network.columns()).tobytes())
+        if self._planned is None or self._planned[0] != key:
+            self._planned = (key, plan(self.network, self.goal))
+        return self._planned[1]
+
     def _decide(self, experience: int, allow_follow: bool = True) -> Decision:
         u = self.rng.random()
         if self.goal is not None and allow_follow:
-            route = plan(self.network, self.goal)
+            route = self._plan()
             link = route.best_link_id(experience)
             if link is not None and u < route.p_goal(experience):
                 return Decision(tuple(float(m) for m in route.motors[link]), Mode.FOLLOW, link)

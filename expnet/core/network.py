@@ -120,6 +120,7 @@ class ExperienceNetwork:
         self._frames = 0
         self._motor_sum = np.zeros(nm)
         self._separated: tuple[Goal, list[bool]] | None = None  # the separate= goal and its mask
+        self._link_version = 0
 
     @classmethod
     def pioneer(cls, params: Params | None = None) -> ExperienceNetwork:
@@ -136,6 +137,13 @@ class ExperienceNetwork:
     @property
     def n_links(self) -> int:
         return self._src.size
+
+    @property
+    def link_version(self) -> int:
+        """A count of changes to the links (added or consolidated): plans depend on the links and on
+        which experiences are goals, and nothing else, so a plan made at the same ``link_version``
+        and goal mask is still exact."""
+        return self._link_version
 
     @property
     def current(self) -> int | None:
@@ -367,6 +375,7 @@ class ExperienceNetwork:
                 n[k] += 1
                 motors[k] += (motor - motors[k]) / n[k]
                 self._time.view[k] += (frames - self._time.view[k]) / n[k]
+                self._link_version += 1
                 return k
         return self._new_link(i, j, motor, float(frames), 1)
 
@@ -377,6 +386,7 @@ class ExperienceNetwork:
         self._time.append(time)
         self._link_counts.append(count)
         self._pairs.setdefault((i, j), []).append(k)
+        self._link_version += 1
         return k
 
     def _enter(self, j: int) -> None:

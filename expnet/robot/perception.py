@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import cv2
 import numpy as np
@@ -71,62 +72,117 @@ class BlobDetector:
         their hue computed (``hue_degrees``).
         """
         check_image(image)
-        hsv = cv2.cvtColor(image, cv2.COLOR_RGB2HSV)
-        # OpenCV's hue u (0–179) stands for hues within 1° of 2u (plus a little for its float error)
-        low, high = self.hue - self.hue_tolerance, self.hue + self.hue_tolerance
-        slack = 1.05
-        inside = self._hue_units(hsv, math.ceil((low + slack) / 2), math.floor((high - slack) / 2))
-        near = self._hue_units(hsv, math.ceil((low - slack) / 2), math.floor((high + slack) / 2))
-        edge = cv2.findNonZero(cv2.subtract(near, inside))
-        if edge is not None:
-            cols, rows = edge.reshape(-1, 2).T
-            distance = hue_distance(hue_degrees(image[rows, cols]), self.hue)
-            keep = distance <= self.hue_tolerance
-            inside[rows[keep], cols[keep]] = 255
-        return inside
-
-    def _hue_units(self, hsv: NDArray[np.uint8], first: int, last: int) -> NDArray[np.uint8]:
-        """255 where OpenCV's hue lies in first..last (units of 2°, taken round the circle of 180)
-        and saturation and value reach their minimums."""
-        out = np.zeros(hsv.shape[:2], dtype=np.uint8)
-        if last < first:
-            return out
-        if last - first >= 179:
-            first, last = 0, 179
-        lo, hi = first % 180, last % 180
-        spans = [(lo, hi)] if lo <= hi else [(lo, 179), (0, hi)]
-        for a, b in spans:
-            part = cv2.inRange(hsv, (a, self.min_saturation, self.min_value), (b, 255, 255))
-            out = np.asarray(cv2.bitwise_or(out, part), dtype=np.uint8)
+        hsv = np.asarray(cv2.cvtColor(image, cv2.COLOR_RGB2HSV), dtype=np.uint8)
+        out = self._near(hsv)
+        self._exact(out, image, hsv)
         return out
 
+    def _near(self, hsv: NDArray[np.uint8]) -> NDArray[np.uint8]:
+        """255 where OpenCV's hue, saturation and value may be the feature's (a superset of the mask)."""
+        spans = self._windows[0]
+        out: NDArray[np.uint8] = np.zeros(hsv.shape[:2], dtype=np.uint8)
+        for a, b in spans:
+            part = cv2.inRange(hsv, (a, self.min_saturation, self.min_value), (b, 255, 255))
+            out = np.asarray(part if len(spans) == 1 else cv2.bitwise_or(out, part), dtype=np.uint8)
+        return out
+
+    def _exact(self, near: NDArray[np.uint8], image: NDArray[np.uint8], hsv: NDArray[np.uint8]) -> bool:
+        """Clear, in place, the pixels of ``near`` in the window's edge units whose exact hue lies
+        outside it; the three arrays cover the same region. Returns whether any was cleared."""
+        edges = cv2.LUT(np.ascontiguousarray(hsv[..., 0]), self._windows[1])
+        on_edge = cv2.findNonZero(cv2.bitwise_and(edges, near))
+        if on_edge is None:
+            return False
+        cols, rows = on_edge.reshape(-1, 2).T
+        far = hue_distance(hue_degrees(image[rows, cols]), self.hue) > self.hue_tolerance
+        near[rows[far], cols[far]] = 0
+        return bool(far.any())
+
+    @cached_property
+    def _windows(self) -> tuple[list[tuple[int, int]], NDArray[np.uint8]]:
+        """OpenCV's hue units (2° each, 0–179) that may hold a feature pixel, as inclusive spans, and
+        a lookup table marking the units at the window's edges (255), whose pixels are checked
+        exactly. Unit u holds hues within 1° of 2u (a little more for OpenCV's float error)."""
+        low, high, slack = self.hue - self.hue_tolerance, self.hue + self.hue_tolerance, 1.05
+        first, last = math.ceil((low - slack) / 2), math.floor((high + slack) / 2)
+        inner = range(math.ceil((low + slack) / 2), math.floor((high - slack) / 2) + 1)
+        units = range(first, last + 1) if last - first < 179 else range(180)
+        table = np.zeros(256, dtype=np.uint8)
+        for u in units:
+            if u not in inner:
+                table[u % 180] = 255
+        wanted = sorted({u % 180 for u in units})
+        spans: list[tuple[int, int]] = []
+        for u in wanted:  # runs of consecutive units (two when the window wraps round red)
+            if spans and spans[-1][1] == u - 1:
+                spans[-1] = (spans[-1][0], u)
+            else:
+                spans.append((u, u))
+        return spans, table
+
     def detect(self, image: NDArray[np.uint8]) -> Blob:
-        """The largest blob of the feature hue, or ``NO_BLOB`` if none reaches ``min_area``."""
-        mask = self.mask(image)
-        # Fast path, exact: with one 8-connected component, the mask's own moments are the blob's.
-        # (RETR_CCOMP puts every component's outer border at the top level, even inside a hole.)
+        """The largest 8-connected blob of the feature's colour (``mask``), or ``NO_BLOB`` if none
+        reaches ``min_area``. Ties go to the blob met first in raster order.
+
+        Notes:
+            Exact, and cheaper than the mask of the whole image: OpenCV's hue finds the components
+            that may hold feature pixels (``_near``, a superset of the mask). Each blob lies within
+            one of them, inside its bounding box, so only components whose box could hold
+            ``min_area`` pixels are looked at, and the exact hue is computed within their boxes.
+        """
+        check_image(image)
+        hsv = np.asarray(cv2.cvtColor(image, cv2.COLOR_RGB2HSV), dtype=np.uint8)
+        near = self._near(hsv)
+        best, rank = NO_BLOB, (0, 0, 0)
+        for left, top, width, height in self._boxes(near):
+            region = np.s_[top : top + height, left : left + width]
+            mask = near[region].copy()
+            self._exact(mask, image[region], hsv[region])
+            blob, found = self._largest(mask, left, top)
+            if found > rank:
+                best, rank = blob, found
+        return best
+
+    def _boxes(self, mask: NDArray[np.uint8]) -> list[tuple[int, int, int, int]]:
+        """The bounding boxes (left, top, width, height) of the mask's 8-connected components that
+        could hold ``min_area`` pixels: each component's outer border is a top-level contour
+        (``RETR_CCOMP``)."""
         contours, hierarchy = cv2.findContours(mask, cv2.RETR_CCOMP, cv2.CHAIN_APPROX_SIMPLE)
-        if not contours:
-            return NO_BLOB
-        if int((hierarchy[0, :, 3] < 0).sum()) == 1:
-            m = cv2.moments(mask, binaryImage=True)
+        boxes = []
+        for contour, h in zip(contours, hierarchy[0] if contours else (), strict=True):
+            if h[3] < 0:
+                left, top, width, height = cv2.boundingRect(contour)
+                if width * height >= self.min_area:
+                    boxes.append((left, top, width, height))
+        return boxes
+
+    def _largest(self, mask: NDArray[np.uint8], left: int, top: int) -> tuple[Blob, tuple[int, int, int]]:
+        """The largest component of ``mask`` (a region whose top-left pixel is at (left, top) in
+        the image) of at least ``min_area`` pixels, with its rank: (area, −row, −column of its first
+        pixel in raster order); ``NO_BLOB`` and (0, 0, 0) if none."""
+        contours, hierarchy = cv2.findContours(mask, cv2.RETR_CCOMP, cv2.CHAIN_APPROX_SIMPLE)
+        outer = [c for c, h in zip(contours, hierarchy[0] if contours else (), strict=True) if h[3] < 0]
+        best, rank = NO_BLOB, (0, 0, 0)
+        for contour in outer:
+            x0, y0, width, height = cv2.boundingRect(contour)
+            if width * height < self.min_area:
+                continue
+            box = mask[y0 : y0 + height, x0 : x0 + width]
+            if len(outer) > 1:  # keep only this component's pixels
+                _, labels = cv2.connectedComponents(box, connectivity=8)
+                start = contour[0, 0]  # a pixel of this component: its border's first point
+                box = (labels == labels[start[1] - y0, start[0] - x0]).astype(np.uint8)
+            m = cv2.moments(box, binaryImage=True)  # sums of pixel coordinates: exact integers
             area = round(m["m00"])
             if area < self.min_area:
-                return NO_BLOB
-            outer = int(np.flatnonzero(hierarchy[0, :, 3] < 0)[0])
-            left, top, width, height = cv2.boundingRect(contours[outer])
-            return Blob(True, m["m10"] / m["m00"], m["m01"] / m["m00"], area, (left, top, width, height))
-        n, _, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
-        if n <= 1:
-            return NO_BLOB
-        areas = stats[1:, cv2.CC_STAT_AREA]
-        best = int(np.argmax(areas)) + 1
-        area = int(stats[best, cv2.CC_STAT_AREA])
-        if area < self.min_area:
-            return NO_BLOB
-        x, y = centroids[best]
-        left, top, width, height = (int(v) for v in stats[best, :4])
-        return Blob(True, float(x), float(y), area, (left, top, width, height))
+                continue
+            x0, y0 = x0 + left, y0 + top  # in the image
+            # the centroid as sums over the image's own coordinates, as cv2.moments of the image has it
+            x, y = (m["m10"] + x0 * m["m00"]) / m["m00"], (m["m01"] + y0 * m["m00"]) / m["m00"]
+            found = (area, -int(contour[0, 0, 1]) - top, -int(contour[0, 0, 0]) - left)
+            if found > rank:
+                best, rank = Blob(True, x, y, area, (x0, y0, width, height)), found
+        return best, rank
 
     def sensation(self, image: NDArray[np.uint8], haptic: bool) -> dict[str, bool | float]:
         """The Pioneer's experience elements (Table 1) from a camera frame and the break-beam."""

@@ -63,17 +63,22 @@ class Laser:
         self._local = np.stack([np.cos(self.angles), np.sin(self.angles), np.zeros(n)], axis=1)
         self._geoms = np.zeros(n, dtype=np.int32)
         self._dist = np.zeros(n)
+        # a scene with nothing the laser can see (the open floor) needs no rays: every one misses
+        self._anything = bool((self.world.model.geom_group == GROUP_WALLS).any())
 
     def read(self, rng: np.random.Generator | None = None) -> NDArray[np.float64]:
         """Ranges in metres, one per angle (right to left); ``max_range`` where nothing is seen."""
-        d = self.world.data
-        xmat = d.site_xmat[self._site].reshape(3, 3)
-        dirs = self._local @ xmat.T
-        mujoco.mj_multiRay(
-            self.world.model, d, d.site_xpos[self._site], dirs.ravel(), self._mask, 1, -1,
-            self._geoms, self._dist, None, len(self.angles), self.max_range,
-        )  # fmt: skip
-        ranges = np.where(self._dist < 0, self.max_range, self._dist)
+        if self._anything:
+            d = self.world.data
+            xmat = d.site_xmat[self._site].reshape(3, 3)
+            dirs = self._local @ xmat.T
+            mujoco.mj_multiRay(
+                self.world.model, d, d.site_xpos[self._site], dirs.ravel(), self._mask, 1, -1,
+                self._geoms, self._dist, None, len(self.angles), self.max_range,
+            )  # fmt: skip
+            ranges = np.where(self._dist < 0, self.max_range, self._dist)
+        else:
+            ranges = np.full(len(self.angles), self.max_range)
         if rng is not None and self.noise > 0:
             ranges = ranges + rng.normal(0.0, self.noise, ranges.shape)
         return np.clip(ranges, self.min_range, self.max_range)

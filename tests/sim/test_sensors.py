@@ -98,3 +98,24 @@ def test_front_on_contacts_are_told_from_side_scrapes(open_floor):
         open_floor.step()
         hit |= open_floor.marker_contacts_robot(front_only=True)
     assert hit  # driving into it is front-on
+
+
+def test_with_no_walls_in_the_scene_the_laser_casts_no_rays_and_reads_max_range(open_floor, monkeypatch):
+    """The open floor has nothing the laser sees: every range is 4 m, with the same noise draws as
+    if it had cast its rays (the generator stays in step)."""
+    import mujoco
+
+    from expnet.sim.sensors import Laser
+
+    laser = Laser(open_floor)
+
+    def no_rays(*args):
+        raise AssertionError("cast rays at an empty scene")
+
+    monkeypatch.setattr(mujoco, "mj_multiRay", no_rays)
+    assert (laser.read(None) == 4.0).all()
+    a, b = np.random.default_rng(3), np.random.default_rng(3)
+    noisy = laser.read(a)
+    expected = np.clip(4.0 + b.normal(0.0, laser.noise, len(laser.angles)), 0.02, 4.0)
+    np.testing.assert_array_equal(noisy, expected)
+    assert a.random() == b.random()

@@ -4,6 +4,10 @@
 through the pinhole model and fills them with OpenCV: flat Lambert shading, painter's order,
 near-plane clipping, then sensor noise. It needs no OpenGL; a test holds it to MuJoCo's own renderer
 (``expnet.sim.camera.mujoco``) within 3 px of blob centroid.
+
+The per-face geometry of a frame (about a hundred faces: move into camera coordinates, test facing,
+shade, project) is one compiled loop (``project_faces``, numba); Python orders the few visible geoms
+and calls ``cv2.fillConvexPoly`` once per visible face.
 """
 
 from __future__ import annotations
@@ -13,6 +17,7 @@ import math
 import cv2
 import mujoco
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from expnet.core.params import Params
@@ -59,73 +64,149 @@ def _cylinder_faces(radius: float, half: float) -> list[tuple[NDArray[np.float64
     return [(np.array(faces), np.array(normals)), (np.array(caps), np.array([[0, 0, 1.0], [0, 0, -1.0]]))]
 
 
-def _clip_near(poly: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Sutherland–Hodgman clip of a convex polygon (camera coordinates) to z ≥ NEAR."""
-    out = []
-    n = len(poly)
-    for i in range(n):
-        p, q = poly[i], poly[(i + 1) % n]
-        p_in, q_in = p[2] >= NEAR, q[2] >= NEAR
-        if p_in:
-            out.append(p)
-        if p_in != q_in:
-            t = (NEAR - p[2]) / (q[2] - p[2])
-            out.append(p + t * (q - p))
-    return np.array(out) if out else np.empty((0, 3))
+HIDDEN, SHOWN = 0, 1  # a face's status in a frame: culled, or drawn
 
 
-def _in_view(uv: NDArray[np.float64]) -> NDArray[np.bool_]:
-    """For polygons (F, V, 2) in pixels: False where a polygon lies wholly beside the image."""
-    u, v = uv[..., 0], uv[..., 1]
-    outside = (u < -1).all(1) | (u > WIDTH).all(1) | (v < -1).all(1) | (v > HEIGHT).all(1)
-    return np.logical_not(outside)
+@njit(cache=True)
+def project_faces(
+    vertices: NDArray[np.float64],
+    count: NDArray[np.intp],
+    geom: NDArray[np.intp],
+    normals: NDArray[np.float64],
+    rgb: NDArray[np.float64],
+    extent: NDArray[np.float64],
+    seen: NDArray[np.bool_],
+    to_camera: NDArray[np.float64],
+    offset: NDArray[np.float64],
+    light: NDArray[np.float64],
+    f: float,
+    cx: float,
+    cy: float,
+    status: NDArray[np.int8],
+    cam: NDArray[np.float64],
+    polygon: NDArray[np.int32],
+    corners: NDArray[np.intp],
+    shade: NDArray[np.float64],
+    normal: NDArray[np.float64],
+    box: NDArray[np.float64],
+    depth: NDArray[np.float64],
+) -> None:
+    """Each face of a frame, moved into camera coordinates, culled, clipped, shaded and projected.
+
+    Args:
+        vertices: (F, W, 3) each face's ``count`` vertices in its geom's frame.
+        geom, normals, rgb: each face's geom, outward normal (geom frame) and colour (0–255).
+        extent: per geom, the half-extents of its bounding box (NaN for a plane).
+        seen: per geom, whether it may be in view; to_camera, offset: per geom, the rotation and
+            translation from its frame into the camera's; light: per geom, the light's direction in
+            its frame.
+        f, cx, cy: the pinhole's focal length and principal point, px.
+
+    Writes, in place: ``status`` per face (``SHOWN`` when it faces the camera, is not wholly behind
+    the near plane and not wholly beside the image; else ``HIDDEN``); for every face ``cam`` (its
+    vertices in camera coordinates) and ``normal`` (camera coordinates); for shown faces ``shade``
+    (Lambert: 0.55 + 0.45 · max(0, n · light) of its colour), ``polygon`` (clipped to the near
+    plane by Sutherland–Hodgman, projected, in 1/16 px rounded half to even) and ``corners`` (its
+    vertex count); per geom ``box`` (the u and v bounds of its shown faces, px) and ``depth`` (the
+    distance from the camera to its bounding box: the painter's first guess; ∞ for planes).
+    """
+    for g in range(box.shape[0]):
+        box[g, 0], box[g, 1], box[g, 2], box[g, 3] = np.inf, np.inf, -np.inf, -np.inf
+        depth[g] = np.inf
+        if seen[g] and not np.isnan(extent[g, 0]):  # the camera in the geom's frame: −Mᵀ t
+            d2 = 0.0
+            for a in range(3):
+                c = -(to_camera[g, 0, a] * offset[g, 0] + to_camera[g, 1, a] * offset[g, 1]
+                      + to_camera[g, 2, a] * offset[g, 2])  # fmt: skip
+                outside = c - min(max(c, -extent[g, a]), extent[g, a])
+                d2 += outside * outside
+            depth[g] = np.sqrt(d2)
+    clipped = np.empty((vertices.shape[1] + 1, 3))
+    for j in range(geom.shape[0]):
+        g = geom[j]
+        status[j] = HIDDEN
+        if not seen[g]:
+            continue
+        M = to_camera[g]
+        for a in range(3):
+            normal[j, a] = M[a, 0] * normals[j, 0] + M[a, 1] * normals[j, 1] + M[a, 2] * normals[j, 2]
+        n = count[j]
+        zmin, zmax = np.inf, -np.inf
+        for v in range(n):
+            for a in range(3):
+                cam[j, v, a] = (
+                    M[a, 0] * vertices[j, v, 0] + M[a, 1] * vertices[j, v, 1] + M[a, 2] * vertices[j, v, 2]
+                ) + offset[g, a]
+            zmin = min(zmin, cam[j, v, 2])
+            zmax = max(zmax, cam[j, v, 2])
+        towards = normal[j, 0] * cam[j, 0, 0] + normal[j, 1] * cam[j, 0, 1] + normal[j, 2] * cam[j, 0, 2]
+        if towards >= 0.0 or zmax < NEAR:
+            continue
+        m = 0  # the polygon in front of the near plane
+        for v in range(n):
+            p, q = cam[j, v], cam[j, (v + 1) % n]
+            if p[2] >= NEAR:
+                clipped[m] = p
+                m += 1
+            if (p[2] >= NEAR) != (q[2] >= NEAR):
+                t = (NEAR - p[2]) / (q[2] - p[2])
+                for a in range(3):
+                    clipped[m, a] = p[a] + t * (q[a] - p[a])
+                m += 1
+        if m < 3:
+            continue
+        umin, umax, vmin, vmax = np.inf, -np.inf, np.inf, -np.inf
+        for v in range(m):
+            u = min(max(f * clipped[v, 0] / clipped[v, 2] + cx, -1e6), 1e6)  # keep int32 valid
+            w = min(max(f * clipped[v, 1] / clipped[v, 2] + cy, -1e6), 1e6)
+            umin, umax, vmin, vmax = min(umin, u), max(umax, u), min(vmin, w), max(vmax, w)
+            polygon[j, v, 0] = np.int32(np.rint(u * (1 << _SHIFT)))
+            polygon[j, v, 1] = np.int32(np.rint(w * (1 << _SHIFT)))
+        if umax < -1.0 or umin > WIDTH or vmax < -1.0 or vmin > HEIGHT:
+            continue  # wholly beside the image
+        lit = normals[j, 0] * light[g, 0] + normals[j, 1] * light[g, 1] + normals[j, 2] * light[g, 2]
+        lit = min(max(lit, 0.0), 1.0)
+        for a in range(3):
+            shade[j, a] = min(max(rgb[j, a] * (0.55 + 0.45 * lit), 0.0), 255.0)
+        corners[j] = m
+        box[g, 0], box[g, 1] = min(box[g, 0], umin), min(box[g, 1], vmin)
+        box[g, 2], box[g, 3] = max(box[g, 2], umax), max(box[g, 3], vmax)
+        status[j] = SHOWN
 
 
 class _Visible:
-    """One convex geom as the camera sees it: its front faces, projected, and what ordering needs."""
+    """One convex geom as the camera sees it: its shown faces, and what the painter's order needs.
 
-    def __init__(self, depth: float, plane: bool) -> None:
-        self.depth = depth
-        self.plane = plane
-        self.vertices: list[NDArray[np.float64]] = []
-        self.normals: list[NDArray[np.float64]] = []
-        self.points: list[NDArray[np.float64]] = []
-        self.polygons: list[NDArray[np.int32]] = []
-        self.colours: list[list[float]] = []
-        self.box = np.array([math.inf, math.inf, -math.inf, -math.inf])  # screen bounds
+    The plane test reads the frame's buffers of ``ProjectionRenderer`` (camera coordinates), and
+    computes the geom's corners only when two geoms' screen boxes overlap.
+    """
 
-    def add(
-        self,
-        vertices: NDArray[np.float64],
-        normals: NDArray[np.float64],
-        points: NDArray[np.float64],
-        polygons: list[NDArray[np.float64]],
-        colours: list[NDArray[np.float64]],
-    ) -> None:
-        """Add front faces: all vertices (world), face normals and points, projected polygons (uv)."""
-        self.vertices.append(vertices.reshape(-1, 3))
-        self.normals.append(normals)
-        self.points.append(points)
-        for uv, colour in zip(polygons, colours, strict=True):
-            self.box[:2] = np.minimum(self.box[:2], uv.min(axis=0))
-            self.box[2:] = np.maximum(self.box[2:], uv.max(axis=0))
-            self.polygons.append(np.round(uv * (1 << _SHIFT)).astype(np.int32))
-            self.colours.append(colour.tolist())
+    def __init__(self, renderer: ProjectionRenderer, g: int, faces: list[int]) -> None:
+        self.renderer, self.geom, self.faces = renderer, g, faces
+        self.depth = float(renderer._depth[g])
+        self.plane = renderer._plane[g]
+        self.box = renderer._box[g].tolist()  # screen bounds, px
+        self._corners: NDArray[np.float64] | None = None
 
     def overlaps(self, other: _Visible) -> bool:
         a, b = self.box, other.box
         return bool(a[0] <= b[2] and b[0] <= a[2] and a[1] <= b[3] and b[1] <= a[3])
 
+    def corners(self) -> NDArray[np.float64]:
+        """All of the geom's vertices in camera coordinates."""
+        if self._corners is None:
+            r, g = self.renderer, self.geom
+            self._corners = r._corners[g] @ r._to_camera[g].T + r._offset[g]
+        return self._corners
+
     def in_front_of(self, other: _Visible) -> bool:
-        """True when all of self lies on the camera's side of one of other's front-face planes."""
+        """True when all of self lies on the camera's side of one of other's shown faces' planes."""
         if other.plane:
             return True
-        mine = np.concatenate(self.vertices)
-        for normals, points in zip(other.normals, other.points, strict=True):
-            side = np.einsum("fvi,fi->fv", mine[None, :, :] - points[:, None, :], normals)
-            if (side >= -1e-9).all(axis=1).any():
-                return True
-        return False
+        r = self.renderer
+        normals, points = r._normal[other.faces], r._cam[other.faces, 0]
+        side = np.einsum("fvi,fi->fv", self.corners()[None, :, :] - points[:, None, :], normals)
+        return bool((side >= -1e-9).all(axis=1).any())
 
 
 def _painter_order(geoms: list[_Visible]) -> list[_Visible]:
@@ -171,28 +252,49 @@ class ProjectionRenderer:
         self.cam_id = m.camera(camera).id
         self.pinhole = Pinhole.from_model(m, camera)
         self.light = np.array([-0.3, -0.2, 1.0]) / np.linalg.norm([-0.3, -0.2, 1.0])  # towards the sun
-        # (geom id, faces (F, V, 3) in the geom's frame, outward normals (F, 3), RGB 0–255, half-extents
-        # of its bounding box, or None for a plane)
-        self._faces: list[
-            tuple[
-                int, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None
-            ]
-        ] = []
+        faces: list[tuple[int, NDArray[np.float64], NDArray[np.float64]]] = []  # geom, vertices, normal
+        extent = np.full((m.ngeom, 3), np.nan)  # half-extents of each drawn geom; NaN: a plane
         self.floor_rgb = np.array([128.0] * 3)
         for g in range(m.ngeom):
-            kind, size, rgb = m.geom_type[g], m.geom_size[g], m.geom_rgba[g, :3] * 255.0
+            kind, size = m.geom_type[g], m.geom_size[g]
             if kind == mujoco.mjtGeom.mjGEOM_PLANE:
                 half = float(size[0]) or 50.0
-                quad = np.array([[[-half, -half, 0], [half, -half, 0], [half, half, 0], [-half, half, 0]]])
-                self._faces.append((g, quad, np.array([[0.0, 0.0, 1.0]]), rgb, None))
-                self.floor_rgb = rgb
+                quad = np.array([[-half, -half, 0], [half, -half, 0], [half, half, 0], [-half, half, 0]])
+                faces.append((g, quad, np.array([0.0, 0.0, 1.0])))
+                self.floor_rgb = m.geom_rgba[g, :3] * 255.0
             elif kind == mujoco.mjtGeom.mjGEOM_BOX:
-                self._faces.append((g, *_box_faces(size), rgb, size.copy()))
+                faces.extend((g, q, n) for q, n in zip(*_box_faces(size), strict=True))
+                extent[g] = size
             elif kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
-                extent = np.array([size[0], size[0], size[1]])
-                self._faces.extend((g, f, n, rgb, extent) for f, n in _cylinder_faces(*size[:2]))
+                for quads, normals in _cylinder_faces(*size[:2]):
+                    faces.extend((g, q, n) for q, n in zip(quads, normals, strict=True))
+                extent[g] = (size[0], size[0], size[1])
+        width = max(len(v) for _, v, _ in faces)  # a cylinder's cap; other faces repeat a vertex
+        self._extent = extent
+        self._plane = (m.geom_type == mujoco.mjtGeom.mjGEOM_PLANE).tolist()
+        self._geom = np.array([g for g, _, _ in faces], dtype=np.intp)
+        self._face_geom = self._geom.tolist()
+        self._count = np.array([len(v) for _, v, _ in faces], dtype=np.intp)
+        self._vertices = np.array(
+            [np.concatenate([v, v[-1:].repeat(width - len(v), 0)]) for _, v, _ in faces]
+        )
+        self._normals = np.array([n for _, _, n in faces])
+        self._rgb = m.geom_rgba[self._geom, :3] * 255.0
+        self._corners = {g: np.concatenate([v for h, v, _ in faces if h == g]) for g in set(self._face_geom)}
+        F = len(faces)  # the kernel's outputs, reused every frame
+        self._status = np.zeros(F, dtype=np.int8)
+        self._cam = np.zeros((F, width, 3))
+        self._polygon = np.zeros((F, width + 1, 2), dtype=np.int32)
+        self._npoly = np.zeros(F, dtype=np.intp)
+        self._shade = np.zeros((F, 3))
+        self._normal = np.zeros((F, 3))
+        self._box = np.zeros((m.ngeom, 4))
+        self._depth = np.zeros(m.ngeom)
+        self._to_camera = np.zeros((m.ngeom, 3, 3))
+        self._offset = np.zeros((m.ngeom, 3))
         self._radius = np.linalg.norm(m.geom_size, axis=1)
         self._always = m.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
+        self._background = np.full((HEIGHT, WIDTH, 3), np.clip(self.floor_rgb * 0.55, 0, 255), dtype=np.uint8)
         rng = np.random.default_rng(seed)
         pad = 16
         shape = (4, HEIGHT + pad, WIDTH + pad, 3)
@@ -205,50 +307,28 @@ class ProjectionRenderer:
         """The current camera image, 240×320×3 RGB uint8; ``rng`` picks the noise window."""
         d = self.world.data
         origin, R = camera_frame(d, self.cam_id)
-        image = np.empty((HEIGHT, WIDTH, 3), dtype=np.uint8)
-        image[:] = np.clip(self.floor_rgb * 0.55, 0, 255).astype(np.uint8)  # beyond the floor's edge
-        geoms: dict[int, _Visible] = {}
-        seen = self._in_frustum(origin, R)
-        for g, faces, normals, rgb, extent in self._faces:
-            if not seen[g]:
-                continue
-            xm = d.geom_xmat[g].reshape(3, 3)
-            world_faces = faces @ xm.T + d.geom_xpos[g]
-            world_normals = normals @ xm.T
-            facing = np.einsum("fi,fi->f", world_normals, world_faces[:, 0] - origin) < 0.0
-            if not facing.any():
-                continue
-            cam = (world_faces[facing] - origin) @ R.T
-            keep = (cam[..., 2] >= NEAR).any(axis=1)
-            if not keep.any():
-                continue
-            lambert = np.clip(world_normals[facing] @ self.light, 0.0, 1.0)
-            colours = np.clip(rgb * (0.55 + 0.45 * lambert)[:, None], 0, 255)
-            full = (cam[..., 2] >= NEAR).all(axis=1)
-            uv = self.pinhole.project(cam[full])
-            polygons = [p for p, c in zip(uv, _in_view(uv), strict=True) if c]
-            shades = [c for c, inside in zip(colours[full], _in_view(uv), strict=True) if inside]
-            for k in np.flatnonzero(keep & ~full):  # faces crossing the near plane
-                poly = _clip_near(cam[k])
-                if len(poly) >= 3:
-                    clipped = np.clip(self.pinhole.project(poly), -1e6, 1e6)  # keep int32 valid
-                    if _in_view(clipped[None])[0]:
-                        polygons.append(clipped)
-                        shades.append(colours[k])
-            if not polygons:
-                continue
-            if g not in geoms:
-                if extent is None:
-                    depth = math.inf  # planes (the floor) are drawn first, under everything
-                else:  # first guess of the painter's order: the geom's nearest point to the camera
-                    local = (origin - d.geom_xpos[g]) @ xm
-                    depth = float(np.linalg.norm(local - np.clip(local, -extent, extent)))
-                geoms[g] = _Visible(depth, extent is None)
-            geoms[g].add(world_faces, world_normals[facing], world_faces[facing][:, 0], polygons, shades)
-        for visible in _painter_order(list(geoms.values())):
+        image = self._background.copy()  # beyond the floor's edge
+        xmat = d.geom_xmat.reshape(-1, 3, 3)
+        np.matmul(R, xmat, out=self._to_camera)  # each geom's frame → camera axes
+        np.matmul(d.geom_xpos - origin, R.T, out=self._offset)  # each geom's origin, camera coordinates
+        light = np.einsum("gji,j->gi", xmat, self.light)  # the light in each geom's frame
+        p = self.pinhole
+        project_faces(
+            self._vertices, self._count, self._geom, self._normals, self._rgb, self._extent,
+            self._in_frustum(origin, R), self._to_camera, self._offset, light,
+            p.f, p.width / 2.0 - 0.5, p.height / 2.0 - 0.5, self._status, self._cam, self._polygon,
+            self._npoly, self._shade, self._normal, self._box, self._depth,
+        )  # fmt: skip
+        by_geom: dict[int, list[int]] = {}
+        for j in np.flatnonzero(self._status).tolist():
+            by_geom.setdefault(self._face_geom[j], []).append(j)
+        colours, npoly, polygon = self._shade.tolist(), self._npoly, self._polygon
+        for visible in _painter_order([_Visible(self, g, faces) for g, faces in by_geom.items()]):
             # a convex geom's front faces never overlap each other: any order among them is right
-            for pts, colour in zip(visible.polygons, visible.colours, strict=True):
-                cv2.fillConvexPoly(image, pts, colour, lineType=cv2.LINE_8, shift=_SHIFT)
+            for j in visible.faces:
+                cv2.fillConvexPoly(
+                    image, polygon[j, : npoly[j]], colours[j], lineType=cv2.LINE_8, shift=_SHIFT
+                )
         return self._add_noise(image, rng)
 
     def _in_frustum(self, origin: NDArray[np.float64], R: NDArray[np.float64]) -> NDArray[np.bool_]:
