@@ -299,7 +299,8 @@ class ExperienceNetwork:
         """Eq. 1 over the experiences with the same flags; the best if its score reaches E_t.
 
         The prior is the same for every candidate, so the best score is the least d² = Σ_g ν_g (s_g − e_g)²
-        and it reaches E_t exactly when d² ≤ ln(prior / E_t).
+        and it reaches E_t exactly when d² ≤ ln(prior / E_t). With ``recognition_prior =
+        "transition"`` the prior weighs staying against moving (see the code).
         """
         group = self._groups.get(flags)
         if group is None:
@@ -320,7 +321,15 @@ class ExperienceNetwork:
             d2 = np.where(allowed, d2, np.inf)
         best = int(d2.argmin())
         if d2[best] > self._max_d2:
-            return None
+            return None  # E_t: no known experience matches
+        if self.params.recognition_prior == "transition" and self._chained and self._current is not None:
+            # Table 4's prior read as P(e_j,t | e_i,t−1): p to stay in the current experience, 1 − p
+            # to move to another; among the matches the current wins while p·L_cur ≥ (1 − p)·L_best
+            slot = int(self._slot.view[self._current])
+            if slot < group.ids.size and group.ids.view[slot] == self._current and d2[slot] <= self._max_d2:
+                p = self.params.experience_prior
+                if p * math.exp(-d2[slot]) >= (1.0 - p) * math.exp(-d2[best]):
+                    return self._current
         return int(group.ids.view[best])
 
     def _goal_mask(self, target: Goal) -> NDArray[np.bool_]:

@@ -27,7 +27,7 @@ class ParamsError(ExpnetError, ValueError):
     """A parameter file or value is invalid."""
 
 
-CHOICES = {"motor_source": ("commanded", "measured")}
+CHOICES = {"motor_source": ("commanded", "measured"), "recognition_prior": ("uniform", "transition")}
 POSITIVE = {
     "position_variance", "v_variance", "w_variance", "experience_prior", "experience_timeout_s",
     "frame_rate_hz", "forward_speed", "turn_speed", "failure_time", "plan_tolerance", "plan_max_sweeps",
@@ -84,6 +84,11 @@ class Params:
         restart_links: restart a link's timing when E_timeout brings another action. Ours.
         separate_goal: keep the behaviour's goal apart in recognition (small goal boxes). Ours.
         explore_after_stall: explore after a followed action stalls for E_timeout. Ours.
+        recognition_prior: how Eq. 1's prior is read. ``"uniform"``: the same P for every candidate.
+            ``"transition"``: Table 4 writes it P(e_i,t | e_i,t−1): P to stay in the current
+            experience, 1 − P to move to another. E_t still decides whether any experience matches;
+            among the matches the current one wins while P · L_current ≥ (1 − P) · L_best (with
+            P = 0.9, whenever it still matches), so noise at a boundary no longer flickers.
 
     The last four are our choices where the paper is silent or its literal reading fails (README,
     "Where we differ"); ``False`` / ``"measured"`` give the literal reading.
@@ -159,6 +164,7 @@ class Params:
     restart_links: bool = True
     separate_goal: bool = True
     explore_after_stall: bool = True
+    recognition_prior: str = "uniform"
     # perception
     hue_tolerance: float = 14.0
     min_saturation: int = 90

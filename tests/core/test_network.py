@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from expnet import ExperienceNetwork, SpecError
+from expnet import ExperienceNetwork, Params, SpecError
 from expnet.core.spec import Continuous, MotorSpec, SensorSpec
 
 
@@ -173,3 +173,28 @@ def test_a_huge_integer_in_a_frame_is_refused_not_overflowed():
         net.observe({"detected": True, "x": 10**400, "y": 2.0, "haptic": False}, STILL)
     with pytest.raises(SpecError, match="motor must be 2 numbers"):
         net.observe(seen(1, 2), (10**400, 0.0))
+
+
+def seen_at(x):
+    return {"detected": True, "x": float(x), "y": 100.0, "haptic": False}
+
+
+@pytest.mark.parametrize(("prior", "expected"), [("uniform", 0), ("transition", 1)])
+def test_the_transition_prior_keeps_the_current_experience_while_it_matches(prior, expected):
+    """A at x=100, then B at x=150 (d² = 50²/2000 = 1.25 > ln(0.9/0.5) = 0.588: new). At x=120,
+    d²_A = 0.2 and d²_B = 0.45 both match. The uniform prior takes the nearer, A; read as a transition,
+    0.9 · exp(−0.45) = 0.574 for staying in B beats 0.1 · exp(−0.2) = 0.082 for moving to A."""
+    net = ExperienceNetwork.pioneer(Params(recognition_prior=prior))
+    assert net.observe(seen_at(100), (0.0, 0.0)) == 0
+    assert net.observe(seen_at(150), (100.0, 0.0)) == 1
+    assert net.observe(seen_at(120), (100.0, 0.0)) == expected
+
+
+def test_the_transition_prior_lets_go_when_the_current_no_longer_matches_or_the_chain_breaks():
+    net = ExperienceNetwork.pioneer(Params(recognition_prior="transition"))
+    net.observe(seen_at(100), (0.0, 0.0))
+    net.observe(seen_at(150), (100.0, 0.0))
+    assert net.observe(seen_at(110), (100.0, 0.0)) == 0  # d²_B = 40²/2000 = 0.8 > 0.588: B no longer matches
+    net.observe(seen_at(150), (100.0, 0.0))  # back in B (its centre now 150)
+    net.break_chain()  # the object was moved: no transition from B
+    assert net.observe(seen_at(120), (0.0, 0.0)) == 0
