@@ -35,11 +35,13 @@ class Mode(str, Enum):
 
 @dataclass(frozen=True)
 class Decision:
-    """What to do this frame: the motor command, why, and (when following) the link followed."""
+    """What to do this frame: the motor command, why, (when following) the link followed, and
+    P(goal | current) when the plan was consulted."""
 
     motor: tuple[float, ...]
     mode: Mode
     link: int | None = None
+    p_goal: float | None = None
 
 
 def exploration_weights(counts: Sequence[int]) -> NDArray[np.float64]:
@@ -92,6 +94,7 @@ class Behaviour:
         self._decision: Decision | None = None
         self.timed_out = False  # whether this step's decision was forced by E_timeout
         self._planned: tuple[tuple[int, bytes], Plan] | None = None
+        self.decided = False  # whether this step's decision was made afresh
 
     def reset(self) -> None:
         """Forget the current decision: the next ``step`` decides afresh (after a pause)."""
@@ -107,7 +110,9 @@ class Behaviour:
             "experience": self._experience,
             "frames": self._frames,
             "timed_out": self.timed_out,
-            "decision": None if d is None else {"motor": list(d.motor), "mode": d.mode.value, "link": d.link},
+            "decision": None
+            if d is None
+            else {"motor": list(d.motor), "mode": d.mode.value, "link": d.link, "p_goal": d.p_goal},
         }
 
     def set_state(self, state: Any, where: str = "behaviour") -> None:
@@ -128,12 +133,13 @@ class Behaviour:
         decision, d = None, state["decision"]
         if d is not None:
             at = f"{where}.decision"
-            F.keys(d, {"motor", "mode", "link"}, at)
+            F.keys(d, {"motor", "mode", "link", "p_goal"}, at)
             if d["mode"] not in ("explore", "follow"):
                 raise StateError(f"{at}.mode: must be 'explore' or 'follow', got {shorten(d['mode'])}")
             link = None if d["link"] is None else F.integer(d["link"], f"{at}.link", 0, links)
             motor = F.numbers(d["motor"], f"{at}.motor", len(self.actions[0]))
-            decision = Decision(tuple(motor), Mode(d["mode"]), link)
+            p_goal = None if d["p_goal"] is None else F.number(d["p_goal"], f"{at}.p_goal", 0.0)
+            decision = Decision(tuple(motor), Mode(d["mode"]), link, p_goal)
         set_rng_state(self.rng, state["rng"], f"{where}.rng")
         self.started, self._experience, self._frames = started, experience, frames
         self.timed_out, self._decision = timed_out, decision
@@ -142,18 +148,20 @@ class Behaviour:
         """The decision in force for this frame, deciding anew on a change or a timeout."""
         timed_out = self._frames >= self.params.timeout_frames
         self.timed_out = timed_out and experience == self._experience
-        if experience != self._experience or timed_out or self._decision is None:
+        decision = self._decision
+        self.decided = experience != self._experience or timed_out or decision is None
+        if self.decided or decision is None:
             stalled = (
                 self.explore_after_stall
                 and self.timed_out
-                and self._decision is not None
-                and self._decision.mode is Mode.FOLLOW
+                and decision is not None
+                and decision.mode is Mode.FOLLOW
             )
-            self._decision = self._decide(experience, allow_follow=not stalled)
+            decision = self._decision = self._decide(experience, allow_follow=not stalled)
             self._experience = experience
             self._frames = 0
         self._frames += 1
-        return self._decision
+        return decision
 
     def _plan(self) -> Plan:
         """The plan to the goal (Eq. 5–8), made again only when the links or the goal experiences
@@ -166,15 +174,17 @@ class Behaviour:
 
     def _decide(self, experience: int, allow_follow: bool = True) -> Decision:
         u = self.rng.random()
+        p_goal = None
         if self.goal is not None and allow_follow:
             route = self._plan()
             link = route.best_link_id(experience)
-            if link is not None and u < route.p_goal(experience):
-                return Decision(tuple(float(m) for m in route.motors[link]), Mode.FOLLOW, link)
+            p_goal = route.p_goal(experience)
+            if link is not None and u < p_goal:
+                return Decision(tuple(float(m) for m in route.motors[link]), Mode.FOLLOW, link, p_goal)
         if self.exploration == "uniform":
             a = int(self.rng.integers(len(self.actions)))
         else:
             counts = [self.started[experience, b] for b in range(len(self.actions))]
             a = int(self.rng.choice(len(self.actions), p=exploration_weights(counts)))
         self.started[experience, a] += 1
-        return Decision(self.actions[a], Mode.EXPLORE)
+        return Decision(self.actions[a], Mode.EXPLORE, None, p_goal)

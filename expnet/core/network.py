@@ -268,6 +268,18 @@ class ExperienceNetwork:
         self._frames = 0
         self._motor_sum[:] = 0.0
 
+    def ground_stall(self) -> int | None:
+        """Ground an attempt that timed out (Eq. 3–4): the action run since the current experience
+        was entered (or its timing restarted) stayed in it, so it is an outcome of that action: a
+        link from the experience to itself, with the mean motor and the frames it ran. The timing
+        then restarts. Returns the link's id, or ``None`` when nothing ran since the chain broke."""
+        if not self._chained or self._current is None or self._frames == 0:
+            return None
+        i = self._current
+        k = self._ground_link(i, i, self._motor_sum / self._frames, self._frames)
+        self.restart_link()
+        return k
+
     def add_experience(self, features: Mapping[str, Any], count: int = 1) -> int:
         """Add an experience directly (for building networks from other data); returns its id."""
         if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
@@ -276,11 +288,10 @@ class ExperienceNetwork:
         return self._add_experience(flags, values, int(count))
 
     def add_link(self, source: int, target: int, motor: Sequence[float], time: float, count: int = 1) -> int:
-        """Add a link directly, without matching it against existing ones; returns its id."""
+        """Add a link directly, without matching it against existing ones; returns its id. A link
+        from an experience to itself is an attempt that stayed there (``ground_stall``)."""
         self._check_experience(source)
         self._check_experience(target)
-        if source == target:
-            raise SpecError(f"a link cannot join experience {source} to itself")
         if not (np.isfinite(time) and time > 0):
             raise SpecError(f"a link time must be a positive number of frames, got {time!r}")
         if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:

@@ -35,6 +35,7 @@ POSITIVE = {
     "collision_merge_s", "wander_min_frames", "avoid_sector_deg", "avoid_stop_m", "avoid_turn_deg_s",
     "avoid_clear_sector_deg", "avoid_clear_m", "q_cell_px",
 }  # fmt: skip
+NON_NEGATIVE = {"unseen_outcomes"}
 RANGES = {
     "experience_prior": (0.0, 1.0),
     "experience_threshold": (0.0, 1.0),
@@ -89,6 +90,12 @@ class Params:
             experience, 1 − P to move to another. E_t still decides whether any experience matches;
             among the matches the current one wins while P · L_current ≥ (1 − P) · L_best (with
             P = 0.9, whenever it still matches), so noise at a boundary no longer flickers.
+        unseen_outcomes: a weight, in traversals, that Eq. 6 keeps for outcomes of an action not
+            seen yet; such an outcome reaches no goal and costs ``failure_time``. 0: the paper's
+            Eq. 6, whose P(goal) counts no failure (it is 1 wherever every loop reaches the goal).
+        stall_outcomes: an E_timeout without a change of experience is an outcome of the action
+            that ran: a link from the experience to itself, its time the frames it ran (Eq. 3–4
+            ground it like any other), so that an action that stalls costs what it costs.
 
     The last four are our choices where the paper is silent or its literal reading fails (README,
     "Where we differ"); ``False`` / ``"measured"`` give the literal reading.
@@ -165,6 +172,8 @@ class Params:
     separate_goal: bool = True
     explore_after_stall: bool = True
     recognition_prior: str = "uniform"
+    unseen_outcomes: float = 0.0
+    stall_outcomes: bool = False
     # perception
     hue_tolerance: float = 14.0
     min_saturation: int = 90
@@ -223,6 +232,8 @@ class Params:
             value = getattr(self, f.name)
             if f.name in POSITIVE and value <= 0:
                 raise ParamsError(f"parameter {f.name!r} must be > 0, got {value!r}")
+            if f.name in NON_NEGATIVE and value < 0:
+                raise ParamsError(f"parameter {f.name!r} must be >= 0, got {value!r}")
             if f.name in RANGES:
                 lo, hi = RANGES[f.name]
                 if not lo <= value <= hi:

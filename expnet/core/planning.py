@@ -94,11 +94,13 @@ def outcome_probabilities(
     counts: NDArray[np.int64],
     variances: NDArray[np.float64],
     n: int,
+    unseen: float = 0.0,
 ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
     """Eq. 6 for every (action link k, outcome link l) pair leaving the same experience.
 
     Returns ``(k, l, P)``: link ids of the action and the outcome, and P_l(a_k). Pairs are grouped by k,
-    and for each k the P sum to 1. There are Σ_i |L_i|² pairs.
+    and for each k the P sum to 1, or to Σw / (Σw + ``unseen``) when a weight ``unseen`` (in
+    traversals) is kept for outcomes not seen yet. There are Σ_i |L_i|² pairs.
     """
     order = np.argsort(source, kind="stable")
     src = source[order]
@@ -110,27 +112,33 @@ def outcome_probabilities(
     l_pos = start[src][k_pos] + offsets
     k, l = order[k_pos], order[l_pos]
     w = link_similarity(motor[k], motor[l], variances) * counts[l]
-    norm = np.bincount(k, weights=w, minlength=len(source))
+    norm = np.bincount(k, weights=w, minlength=len(source)) + unseen
     return k, l, w / norm[k]
 
 
 class _Outcomes:
     """Eq. 6's (action, outcome) pairs of one network snapshot, and the sums built on them."""
 
-    def __init__(self, network: ExperienceNetwork, reach: NDArray[np.bool_], failure_time: float) -> None:
+    def __init__(
+        self, network: ExperienceNetwork, reach: NDArray[np.bool_], failure_time: float, unseen: float = 0.0
+    ) -> None:
         a = network.arrays()
         self.n = network.n_experiences
         self.src, self.dst, self.time = a["source"], a["target"], a["time"]
         self.n_links = len(self.src)
         k, l, prob = outcome_probabilities(
-            self.src, a["motor"], a["link_counts"], network.motor.variances, self.n
+            self.src, a["motor"], a["link_counts"], network.motor.variances, self.n, unseen
         )
         self.k, self.prob = k, prob
         self.dst_l = self.dst[l]
         self.reach = reach
         # the time of each pair's link, plus F where its outcome cannot reach the goal
         self.pair_cost = a["time"][l] + np.where(reach[self.dst_l], 0.0, failure_time)
-        self.base = np.bincount(k, weights=prob * self.pair_cost, minlength=self.n_links).astype(np.float64)
+        # an outcome not seen yet (the share Σ P leaves) reaches no goal: it costs F
+        seen = np.bincount(k, weights=prob, minlength=self.n_links)
+        self.unseen_cost = np.where(seen > 0, 1.0 - seen, 0.0) * failure_time if unseen > 0 else None
+        base = np.bincount(k, weights=prob * self.pair_cost, minlength=self.n_links).astype(np.float64)
+        self.base = base if self.unseen_cost is None else base + self.unseen_cost
 
     def q(self, T: NDArray[np.float64]) -> NDArray[np.float64]:
         """Eq. 5 inside the min: Q for every action link, given T at the outcomes (∞ ignored)."""
@@ -143,9 +151,14 @@ class _Outcomes:
         return least_per_source(np.flatnonzero(nodes[self.src]), q, self.src, self.n)
 
     def evaluate(
-        self, best: NDArray[np.int64], nodes: NDArray[np.bool_], c_pair: NDArray[np.float64]
+        self,
+        best: NDArray[np.int64],
+        nodes: NDArray[np.bool_],
+        c_pair: NDArray[np.float64],
+        c_action: NDArray[np.float64] | None = None,
     ) -> NDArray[np.float64] | None:
-        """Solve x_i = Σ_l P_l(a*_i) (c_l + x_dst(l)) over ``nodes`` (x = 0 elsewhere) exactly.
+        """Solve x_i = c_action(a*_i) + Σ_l P_l(a*_i) (c_l + x_dst(l)) over ``nodes`` (x = 0 elsewhere)
+        exactly.
 
         Returns ``None`` when the policy never leaves some set of nodes (the system is singular).
         """
@@ -157,7 +170,9 @@ class _Outcomes:
         row = pos[self.src[self.k[on]]]
         col = pos[self.dst_l[on]]
         p_on = self.prob[on]
-        c = np.bincount(row, weights=p_on * c_pair[on], minlength=m)
+        c = np.bincount(row, weights=p_on * c_pair[on], minlength=m).astype(np.float64)
+        if c_action is not None:
+            c = c + c_action[best[idx]]
         inner = col >= 0
         A = np.eye(m)
         np.add.at(A, (row[inner], col[inner]), -p_on[inner])
@@ -204,7 +219,7 @@ def plan(network: ExperienceNetwork, target: GoalLike) -> Plan:
         best = np.full(n, -1, dtype=np.int64)
         return Plan(g, is_goal, T, is_goal.astype(np.float64), best, motors, 0)
 
-    out = _Outcomes(network, reach, p.failure_time)
+    out = _Outcomes(network, reach, p.failure_time, p.unseen_outcomes)
     exact = int(plannable.sum()) <= DENSE_LIMIT
     if exact:
         best, T, sweeps, exact = _policy_iteration(out, _descending(out, hops), T, plannable, p)
@@ -256,7 +271,7 @@ def _policy_iteration(
     steps = 0
     while True:
         steps += 1
-        values = out.evaluate(best, plannable, out.pair_cost)
+        values = out.evaluate(best, plannable, out.pair_cost, out.unseen_cost)
         if values is None or steps > p.plan_max_sweeps:
             T, sweeps = _value_iteration(out, T, plannable, p.plan_tolerance, p.plan_max_sweeps)
             return out.greedy(out.q(T), plannable), T, steps + sweeps, False

@@ -47,8 +47,8 @@ def draw_network(ax: Axes, net: ExperienceNetwork, goal: GoalLike, title: str = 
     width = 0.4 + 2.6 * np.sqrt(counts / counts.max()) if len(counts) else counts
     for k in range(net.n_links):
         s, t = a["source"][k], a["target"][k]
-        if not detected[s]:
-            continue  # links from the undetected experience have no position to start from
+        if not detected[s] or s == t:
+            continue  # links from the undetected experience have no position; stalls go nowhere
         x0, y0 = xy[s]
         if detected[t]:
             x1, y1 = xy[t]

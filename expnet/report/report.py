@@ -117,11 +117,58 @@ def write_report(
         f"(`motor_source = {results['params'].get('motor_source')!r}`), a link holds one action",
         f"(`restart_links = {results['params'].get('restart_links')}`), small goals are kept apart in recognition",
         f"(`separate_goal = {results['params'].get('separate_goal')}`), and a stalled follow is followed by exploring",
-        f"(`explore_after_stall = {results['params'].get('explore_after_stall')}`).",
+        f"(`explore_after_stall = {results['params'].get('explore_after_stall')}`). Remedies under test",
+        '(docs/design.md, "Diagnostics"): '
+        f"`recognition_prior = {results['params'].get('recognition_prior')!r}`, "
+        f"`unseen_outcomes = {results['params'].get('unseen_outcomes')}`, "
+        f"`stall_outcomes = {results['params'].get('stall_outcomes')}`.",
     ]
+    lines += health_lines(results)
     lines += ["", "## Figures", ""]
     for caption, name in figures.items():
         lines += [f"### {caption}", "", f"![{caption}]({name})", ""]
     lines += ["## Parameters", "", "| parameter | value |", "|---|---|"]
     lines += [f"| `{k}` | {v} |" for k, v in results["params"].items()]
     write_atomic(path, "\n".join(lines) + "\n")
+
+
+def _share(x: float | None) -> str:
+    return "–" if x is None else f"{100 * x:.0f}%"
+
+
+def health_lines(results: dict[str, Any]) -> list[str]:
+    """The network-health table of report.md: one row per study (part) that has diagnostics."""
+    parts = [
+        ("Study 1", results.get("study1", {}).get("diagnostics")),
+        ("Study 2, pre-grounded", results.get("study2", {}).get("pregrounded", {}).get("diagnostics")),
+        ("Study 2, fresh", results.get("study2", {}).get("fresh", {}).get("diagnostics")),
+        ("Study 3, EN trials", results.get("study3", {}).get("en", {}).get("diagnostics")),
+    ]
+    rows = []
+    for name, d in parts:
+        if not d:
+            continue
+        hist = d["p_goal_at_decisions"]
+        high = sum(hist[9:]) / sum(hist) if sum(hist) else None
+        edge = _share(d["nearest_edge_share"]) if "nearest_edge_share" in d else ""
+        rows.append(
+            f"| {name} | {_share(d['short_link_share'])} | {_share(d['returns_share'])} "
+            f"({d['returns_to_previous']} of {d['experience_changes']}) | {d['following_over_15s']} | "
+            f"{_share(high)} of {sum(hist)} | {edge} |"
+        )
+    if not rows:
+        return []
+    return [
+        "",
+        "## Network health",
+        "",
+        'Symptoms of a network that dithers instead of acting (docs/design.md, "Diagnostics"): the share',
+        "of link traversals on links of 2 frames or fewer (flicker at experience boundaries), the share",
+        "of experience changes that go straight back to the one before, following episodes over 15 s,",
+        "how many decisions saw P(goal) ≥ 0.9, and in study 3 how often the best action at an edge",
+        "experience leaves the view through the image's nearest edge.",
+        "",
+        "| part | links ≤ 2 frames | changes straight back | following > 15 s | decisions at P(goal) ≥ 0.9 | best action through the nearest edge |",
+        "|---|---|---|---|---|---|",
+        *rows,
+    ]

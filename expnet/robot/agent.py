@@ -18,6 +18,7 @@ from expnet.core.network import ExperienceNetwork
 from expnet.core.params import Params
 from expnet.core.state import FIELDS
 from expnet.core.validate import json_number
+from expnet.robot.health import LONG_FOLLOW_S, Health
 from expnet.robot.perception import BlobDetector
 from expnet.robot.protocol import Frame, FrameError, Robot, check_frame
 
@@ -71,6 +72,7 @@ class Agent:
         self._odometry: tuple[float, float] = (0.0, 0.0)  # the last plausible encoder reading
         self.dropped_frames = 0  # camera frames dropped (and held) so far
         self.encoder_glitches = 0  # encoder readings refused (and held) so far
+        self.health = Health(round(LONG_FOLLOW_S * p.frame_rate_hz))
 
     def get_state(self) -> dict[str, Any]:
         """The behaviour's state, the command in force and the held readings (the robot and the
@@ -84,11 +86,21 @@ class Agent:
             "odometry": list(self._odometry),
             "dropped_frames": self.dropped_frames,
             "encoder_glitches": self.encoder_glitches,
+            "health": self.health.get_state(),
         }
 
     def set_state(self, state: Any, where: str = "agent") -> None:
         F = FIELDS
-        keys = {"behaviour", "command", "view", "held", "odometry", "dropped_frames", "encoder_glitches"}
+        keys = {
+            "behaviour",
+            "command",
+            "view",
+            "held",
+            "odometry",
+            "dropped_frames",
+            "encoder_glitches",
+            "health",
+        }
         F.keys(state, keys, where)
         v, w = F.numbers(state["command"], f"{where}.command", 2)
         view = None
@@ -103,6 +115,7 @@ class Agent:
         dropped = F.integer(state["dropped_frames"], f"{where}.dropped_frames")
         glitches = F.integer(state["encoder_glitches"], f"{where}.encoder_glitches")
         self.behaviour.set_state(state["behaviour"], f"{where}.behaviour")
+        self.health.set_state(state["health"], f"{where}.health")
         self._command, self._view, self._held, self._odometry = (v, w), view, held, (ov, ow)
         self.dropped_frames, self.encoder_glitches = dropped, glitches
 
@@ -140,13 +153,17 @@ class Agent:
         motor = self._command if self.motor_source == "commanded" else self._odometry
         separate = self.behaviour.goal if self.separate_goal else None
         experience = self.network.observe(sensation, motor, separate=separate)
+        self.health.observed(experience)
         return Perceived(frame, sensation, experience)
 
     def decide(self, experience: int) -> Decision:
         """The behaviour's decision for this frame (§3.2.3), without acting on it."""
         decision = self.behaviour.step(experience)
-        if self.restart_links and self.behaviour.timed_out and tuple(decision.motor) != self._command:
+        if self.behaviour.timed_out and self.params.stall_outcomes:
+            self.network.ground_stall()  # the action ran E_timeout and stayed: an outcome of its own
+        elif self.restart_links and self.behaviour.timed_out and tuple(decision.motor) != self._command:
             self.network.restart_link()  # a new action: the same one kept on is still one action
+        self.health.decided(decision, self.behaviour.decided)
         return decision
 
     def drive(self, v: float, w: float) -> None:
@@ -159,6 +176,7 @@ class Agent:
         """The world was changed under the robot (object moved, robot paused): no link across it."""
         self.network.break_chain()
         self.behaviour.reset()
+        self.health.interrupted()
         self._command = (0.0, 0.0)
         self._view, self._held, self._odometry = None, 0, (0.0, 0.0)
 

@@ -111,9 +111,38 @@ def check_random_trial(entry: Any, where: str) -> dict[str, Any]:
     return entry
 
 
+DIAGNOSTICS = {"short_link_share", "experience_changes", "returns_to_previous", "returns_share",
+               "following_over_15s", "p_goal_at_decisions"}  # fmt: skip
+
+
+def check_diagnostics(value: Any, where: str, edge: bool = False) -> dict[str, Any]:
+    """A diagnostics block: shares in [0, 1] (or null), counts, the P(goal) histogram of 10 bins."""
+    F.keys(value, DIAGNOSTICS | ({"nearest_edge_share"} if edge else set()), where)
+    for key in ("experience_changes", "returns_to_previous", "following_over_15s"):
+        F.integer(value[key], f"{where}.{key}")
+    for k, v in enumerate(F.list(value["p_goal_at_decisions"], f"{where}.p_goal_at_decisions", 10)):
+        F.integer(v, f"{where}.p_goal_at_decisions[{k}]")
+    changes, returns = value["experience_changes"], value["returns_to_previous"]
+    if returns > changes:
+        raise ResultsFileError(f"{where}.returns_to_previous: more than the experience changes")
+    shares = ["short_link_share", "returns_share"] + (["nearest_edge_share"] if edge else [])
+    for key in shares:  # null only where undefined: no changes, no edge experience with an action
+        if value[key] is None and key != "short_link_share" and (key != "returns_share" or not changes):
+            continue
+        if F.number(value[key], f"{where}.{key}", 0.0) > 1.0 + 1e-9:
+            raise ResultsFileError(f"{where}.{key}: a share must lie in [0, 1], got {value[key]!r}")
+    if changes:
+        _agrees(returns / changes, value["returns_share"], f"{where}.returns_share", "returns / changes")
+    elif value["returns_share"] is not None:
+        raise ResultsFileError(f"{where}.returns_share: must be null with no experience changes")
+    return value
+
+
 def check_trial(entry: Any, where: str) -> dict[str, Any]:
     """One study-3 trial: time with the object in view (s) and front-on collisions."""
-    F.keys(entry, TRIAL_KEYS, where)
+    F.keys(entry, TRIAL_KEYS, where, optional={"diagnostics"})
+    if "diagnostics" in entry:
+        check_diagnostics(entry["diagnostics"], f"{where}.diagnostics")
     F.number(entry["time_in_view_s"], f"{where}.time_in_view_s", 0.0)
     F.integer(entry["collisions"], f"{where}.collisions", 0)
     return entry
@@ -128,7 +157,8 @@ def _items(value: Any, where: str, check: Any) -> list[dict[str, Any]]:
 
 def check_study1(value: Any, at: str) -> list[dict[str, Any]]:
     """Study 1's section (with its random control); returns its runs."""
-    s1 = F.keys(value, {"runs", "grounded_time_s", "random"}, at)
+    s1 = F.keys(value, {"runs", "grounded_time_s", "random", "diagnostics"}, at)
+    check_diagnostics(s1["diagnostics"], f"{at}.diagnostics")
     runs = check_runs(s1["runs"], f"{at}.runs")
     grounded = F.number(s1["grounded_time_s"], f"{at}.grounded_time_s", 0.0)
     _agrees(_mean([r["time_s"] for r in runs[-5:]]), grounded, f"{at}.grounded_time_s", "the last 5 runs")
@@ -143,14 +173,17 @@ def check_study2(value: Any, at: str) -> tuple[list[dict[str, Any]], dict[str, A
     """Study 2's section; returns the pre-grounded runs and the pre-grounded part."""
     s2 = F.keys(value, {"goal_box", "pregrounded", "fresh"}, at)
     F.numbers(s2["goal_box"], f"{at}.goal_box", 3)
-    keys = {"runs", "experiences_before", "experiences_after", "links_before", "links_after"}
+    keys = {"runs", "experiences_before", "experiences_after", "links_before", "links_after", "diagnostics"}
     pre = F.keys(s2["pregrounded"], keys, f"{at}.pregrounded")
     runs = check_runs(pre["runs"], f"{at}.pregrounded.runs")
-    for key in sorted(keys - {"runs"}):
+    check_diagnostics(pre["diagnostics"], f"{at}.pregrounded.diagnostics")
+    for key in sorted(keys - {"runs", "diagnostics"}):
         F.integer(pre[key], f"{at}.pregrounded.{key}")
     for key in ("experiences", "links"):
         _agrees(runs[-1][key], pre[f"{key}_after"], f"{at}.pregrounded.{key}_after", "its last run")
-    fresh = check_runs(F.keys(s2["fresh"], {"runs"}, f"{at}.fresh")["runs"], f"{at}.fresh.runs")
+    fresh_part = F.keys(s2["fresh"], {"runs", "diagnostics"}, f"{at}.fresh")
+    fresh = check_runs(fresh_part["runs"], f"{at}.fresh.runs")
+    check_diagnostics(fresh_part["diagnostics"], f"{at}.fresh.diagnostics")
     if len(fresh) != len(runs):
         raise ResultsFileError(f"{at}: {len(runs)} pre-grounded runs but {len(fresh)} fresh runs")
     return runs, pre
@@ -162,9 +195,10 @@ def check_study3(value: Any, at: str) -> None:
     duration = F.number(s3["duration_s"], f"{at}.duration_s", 0.0)
     sides = {}
     for side in ("en", "wander"):
-        sides[side] = _items(
-            F.keys(s3[side], {"trials"}, f"{at}.{side}")["trials"], f"{at}.{side}.trials", check_trial
-        )
+        part = F.keys(s3[side], {"trials"} | ({"diagnostics"} if side == "en" else set()), f"{at}.{side}")
+        sides[side] = _items(part["trials"], f"{at}.{side}.trials", check_trial)
+        if side == "en":
+            check_diagnostics(part["diagnostics"], f"{at}.en.diagnostics", edge=True)
         for k, t in enumerate(sides[side]):
             if t["time_in_view_s"] > duration + 1e-6:
                 raise ResultsFileError(f"{at}.{side}.trials[{k}].time_in_view_s: longer than the trial")

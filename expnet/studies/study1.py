@@ -14,6 +14,7 @@ from expnet.core.params import Params
 from expnet.core.state import FIELDS, StateError
 from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.robot.control import EnController
+from expnet.studies.diagnostics import diagnostics
 from expnet.studies.protocol import RunRecord, run_dict, runs_to_goal
 from expnet.studies.results import check_run
 from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, network_of
@@ -67,5 +68,9 @@ def run_study1(
         extra=lambda: {"snapshots": [[r, d] for r, d in snapshots.items()]},
     )  # fmt: skip
     last = runs[-5:]
-    section = {"runs": runs, "grounded_time_s": sum(r["time_s"] for r in last) / len(last)}
+    section = {
+        "runs": runs,
+        "grounded_time_s": sum(r["time_s"] for r in last) / len(last),
+        "diagnostics": diagnostics(agent.health, net),
+    }
     return section, net, snapshots

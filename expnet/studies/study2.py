@@ -11,6 +11,7 @@ from expnet.core.params import Params
 from expnet.core.state import FIELDS
 from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.robot.control import EnController
+from expnet.studies.diagnostics import diagnostics
 from expnet.studies.protocol import RunRecord, run_dict, runs_to_goal
 from expnet.studies.results import check_run
 from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, network_of
@@ -28,7 +29,7 @@ def _runs(
     progress: Progress | None,
     state: State | None,
     checkpoint: SaveState | None,
-) -> tuple[list[dict[str, Any]], ExperienceNetwork]:
+) -> tuple[list[dict[str, Any]], ExperienceNetwork, dict[str, Any]]:
     target = goal_box(*box)
     setup = Setup(seed, name, params)
     net = network_of(state, net)
@@ -41,7 +42,7 @@ def _runs(
         setup, agent, EnController(agent, target), target, budget, entry, check=check_run, state=state,
         checkpoint=checkpoint, progress=progress,
     )  # fmt: skip
-    return runs, net
+    return runs, net, diagnostics(agent.health, net)
 
 
 def run_study2(
@@ -73,11 +74,11 @@ def run_study2(
 
     before = (pregrounded.n_experiences, pregrounded.n_links)
     net = network_from_dict(network_to_dict(pregrounded))
-    grounded_runs, net = _runs(
+    grounded_runs, net, grounded_health = _runs(
         seed, "study2-pregrounded", net, params, budget, box, progress,
         saved.get("pregrounded"), save_part("pregrounded"),
     )  # fmt: skip
-    fresh_runs, _ = _runs(
+    fresh_runs, _, fresh_health = _runs(
         seed, "study2-fresh", ExperienceNetwork.pioneer(params), params, budget, box, progress,
         saved.get("fresh"), save_part("fresh"),
     )  # fmt: skip
@@ -89,7 +90,8 @@ def run_study2(
             "experiences_after": net.n_experiences,
             "links_before": before[1],
             "links_after": net.n_links,
+            "diagnostics": grounded_health,
         },
-        "fresh": {"runs": fresh_runs},
+        "fresh": {"runs": fresh_runs, "diagnostics": fresh_health},
     }
     return section, net

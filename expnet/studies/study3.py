@@ -14,6 +14,7 @@ from expnet.core.state import FIELDS, StateError
 from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.robot.control import EnController
 from expnet.robot.wander import Wander
+from expnet.studies.diagnostics import diagnostics, nearest_edge_share
 from expnet.studies.protocol import arena_trial
 from expnet.studies.results import check_trial
 from expnet.studies.setup import Budget, Progress, SaveState, Setup, State
@@ -32,7 +33,10 @@ def run_trial(
         agent = setup.agent(network, GOAL)
         steer = EnController(agent, GOAL)
     wander = Wander(wander_rng, params, setup.robot.laser.angles, steer)
-    return arena_trial(agent, wander, setup.robot.world, duration_s)
+    trial = arena_trial(agent, wander, setup.robot.world, duration_s)
+    if network is not None:
+        trial["diagnostics"] = diagnostics(agent.health, agent.network)
+    return trial
 
 
 def run_study3(
@@ -73,6 +77,23 @@ def run_study3(
                 progress(1)
     return {
         "duration_s": budget.duration_s,
-        "en": {"trials": done["en"]},
+        "en": {"trials": done["en"], "diagnostics": combined(done["en"], network)},
         "wander": {"trials": done["wander"]},
+    }
+
+
+def combined(trials: list[dict[str, Any]], network: ExperienceNetwork) -> dict[str, Any]:
+    """The EN trials' diagnostics together (counts summed, the short-link share averaged), and how
+    often the best action at an edge of study 3's starting network leaves through the nearest edge."""
+    each = [t["diagnostics"] for t in trials]
+    changes = sum(d["experience_changes"] for d in each)
+    returns = sum(d["returns_to_previous"] for d in each)
+    return {
+        "short_link_share": sum(d["short_link_share"] for d in each) / len(each),
+        "experience_changes": changes,
+        "returns_to_previous": returns,
+        "returns_share": returns / changes if changes else None,
+        "following_over_15s": sum(d["following_over_15s"] for d in each),
+        "p_goal_at_decisions": [sum(c) for c in zip(*(d["p_goal_at_decisions"] for d in each), strict=True)],
+        "nearest_edge_share": nearest_edge_share(network, GOAL),
     }

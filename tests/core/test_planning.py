@@ -144,3 +144,54 @@ def test_plan_is_a_fixed_point_of_eq5(seed):
             cost = np.where(np.isfinite(T[a["target"][out]]), T[a["target"][out]], 600.0)
             qs.append(P @ (a["time"][out] + cost))
         assert T[i] == pytest.approx(min(qs), rel=1e-9)
+
+
+def two_step(links, params):
+    """Experience 0 (seen) and 1 (the haptic goal), with the given links (src, dst, time, count), all
+    driving forward."""
+    net = ExperienceNetwork.pioneer(params)
+    net.add_experience({"detected": True, "x": 160.0, "y": 100.0, "haptic": False})
+    net.add_experience({"detected": True, "x": 160.0, "y": 230.0, "haptic": True})
+    for src, dst, time, count in links:
+        net.add_link(src, dst, FWD, time, count)
+    return planning.plan(net, HAPTIC)
+
+
+@pytest.mark.parametrize(
+    ("count", "unseen", "T", "P"),
+    [
+        (1, 0.0, 10.0, 1.0),  # the paper's Eq. 6: the one outcome seen is certain
+        (1, 1.0, 0.5 * 10 + 0.5 * 600, 0.5),  # one traversal against one unseen: F for the unseen half
+        (3, 1.0, 0.75 * 10 + 0.25 * 600, 0.75),
+    ],
+)
+def test_a_share_for_unseen_outcomes_lowers_p_goal_and_costs_the_failure_time(count, unseen, T, P):
+    plan = two_step([(0, 1, 10.0, count)], Params(unseen_outcomes=unseen, failure_time=600.0))
+    assert plan.time_to_goal(0) == pytest.approx(T) and plan.p_goal(0) == pytest.approx(P)
+
+
+@pytest.mark.parametrize(("unseen", "T", "P"), [(0.0, 60.0, 1.0), (1.0, 330.0, 0.5)])
+def test_a_stall_outcome_costs_its_frames_and_loops_back(unseen, T, P):
+    """Forward from 0 stayed put for 50 frames once and reached the goal in 10 once: each 1/2
+    (1/3 with one unseen). T = ½(50 + T) + ½·10 → 60; with the unseen: T = ⅓(50 + T) + ⅓·10 + ⅓·600
+    → 330, P = ⅓ P + ⅓ → ½."""
+    plan = two_step([(0, 0, 50.0, 1), (0, 1, 10.0, 1)], Params(unseen_outcomes=unseen, failure_time=600.0))
+    assert plan.time_to_goal(0) == pytest.approx(T) and plan.p_goal(0) == pytest.approx(P)
+    assert plan.best_action(0) == FWD
+
+
+def test_ground_stall_links_the_experience_to_itself_with_the_frames_it_ran():
+    net = ExperienceNetwork.pioneer()
+    for _ in range(10):
+        net.observe({"detected": True, "x": 50.0, "y": 50.0, "haptic": False}, (0.0, 5.0))
+    assert net.ground_stall() == 0
+    (link,) = net.links
+    assert (link.source, link.target, link.time, link.motor) == (
+        0,
+        0,
+        9.0,
+        (0.0, 5.0),
+    )  # 9 frames after entering
+    net.break_chain()
+    net.observe({"detected": True, "x": 50.0, "y": 50.0, "haptic": False}, (0.0, 0.0))
+    assert net.ground_stall() is None  # nothing ran since the chain broke

@@ -79,7 +79,10 @@ def test_damaged_results_are_refused(results, data, value, delete):
     old = damage(doc, path, value, delete)
     if not refused(lambda: check_results(doc)):
         assert not delete, f"deleting {path} was accepted"
-        assert same_kind(old, value) or (old is None) == (value is None), f"{path}: {old!r} → {value!r}"
+        nullable = path[-1] == "nearest_edge_share"  # null where no edge experience has an action
+        assert same_kind(old, value) or (old is None) == (value is None) or (nullable and value is None), (
+            f"{path}: {old!r} → {value!r}"
+        )
 
 
 @pytest.fixture(scope="module")
