@@ -149,6 +149,11 @@ def health_lines(results: dict[str, Any]) -> list[str]:
         if not d:
             continue
         hist = d["p_goal_at_decisions"]
+        if name.startswith("Study 3"):
+            trials = results["study3"]["en"]["trials"]
+            shown = sum(t["time_in_view_s"] for t in trials)
+            steered = sum(t["steered_in_view_s"] for t in trials) / shown if shown else None
+            name += f" (the EN steers {_share(steered)} of the time in view)"
         high = sum(hist[9:]) / sum(hist) if sum(hist) else None
         edge = _share(d["nearest_edge_share"]) if "nearest_edge_share" in d else ""
         rows.append(

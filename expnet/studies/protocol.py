@@ -21,6 +21,8 @@ from expnet.robot.control import Controller
 from expnet.sim.world import World
 from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, repeat_runs
 
+STEERING = ("explore", "follow")  # commands chosen by the steering controller, not the wander or avoidance
+
 
 @dataclass(frozen=True)
 class RunRecord:
@@ -124,20 +126,28 @@ def count_onsets(flags: list[bool], gap: int) -> int:
     return onsets
 
 
-def trial_dict(in_view: int, contacts: list[bool], params: Params) -> dict[str, Any]:
-    """A trial entry of results.json from its frames in view and per-frame front-on contacts."""
+def trial_dict(in_view: int, steered: int, contacts: list[bool], params: Params) -> dict[str, Any]:
+    """A trial entry of results.json from its frames in view, those of them the steering controller
+    drove (not the wander or the wall avoidance), and per-frame front-on contacts."""
     gap = frames_for(params.collision_merge_s, params)
-    return {"time_in_view_s": in_view / params.frame_rate_hz, "collisions": count_onsets(contacts, gap)}
+    return {
+        "time_in_view_s": in_view / params.frame_rate_hz,
+        "steered_in_view_s": steered / params.frame_rate_hz,
+        "collisions": count_onsets(contacts, gap),
+    }
 
 
 def arena_trial(agent: Agent, controller: Controller, world: World, duration_s: float) -> dict[str, Any]:
     """One study-3 trial: ``controller`` drives for ``duration_s``; returns its results entry."""
     params = agent.params
     controller.begin()
-    in_view, contacts = 0, []
+    in_view, steered, contacts = 0, 0, []
     for _ in range(frames_for(duration_s, params)):
         seen = agent.perceive()
-        in_view += bool(seen.sensation["detected"])
-        agent.drive(*controller.command(seen).motor)
+        detected = bool(seen.sensation["detected"])
+        command = controller.command(seen)
+        in_view += detected
+        steered += detected and command.mode in STEERING
+        agent.drive(*command.motor)
         contacts.append(world.marker_contacts_robot(front_only=True))
-    return trial_dict(in_view, contacts, params)
+    return trial_dict(in_view, steered, contacts, params)

@@ -21,7 +21,7 @@ SCHEMA = "expnet/results-v1"
 STUDY_SCHEMA = "expnet/study-v1"  # one study on its own (``expnet study N``)
 RUN_KEYS = {"run", "time_s", "explore_s", "follow_s", "reached", "experiences", "links"}
 RANDOM_KEYS = {"time_s", "reached"}
-TRIAL_KEYS = {"time_in_view_s", "collisions"}
+TRIAL_KEYS = {"time_in_view_s", "steered_in_view_s", "collisions"}
 
 
 class ResultsFileError(ExpnetError, ValueError):
@@ -143,7 +143,9 @@ def check_trial(entry: Any, where: str) -> dict[str, Any]:
     F.keys(entry, TRIAL_KEYS, where, optional={"diagnostics"})
     if "diagnostics" in entry:
         check_diagnostics(entry["diagnostics"], f"{where}.diagnostics")
-    F.number(entry["time_in_view_s"], f"{where}.time_in_view_s", 0.0)
+    in_view = F.number(entry["time_in_view_s"], f"{where}.time_in_view_s", 0.0)
+    if F.number(entry["steered_in_view_s"], f"{where}.steered_in_view_s", 0.0) > in_view + 1e-6:
+        raise ResultsFileError(f"{where}.steered_in_view_s: longer than the time in view")
     F.integer(entry["collisions"], f"{where}.collisions", 0)
     return entry
 

@@ -51,6 +51,8 @@ def test_results_follow_the_schema(tiny):
     for side in ("en", "wander"):
         (trial,) = s3[side]["trials"]
         assert 0 <= trial["time_in_view_s"] <= 8.0 and trial["collisions"] >= 0
+        assert 0 <= trial["steered_in_view_s"] <= trial["time_in_view_s"]
+    assert s3["wander"]["trials"][0]["steered_in_view_s"] == 0.0  # nothing steers the wander alone
 
 
 def test_networks_figures_and_report_are_written(tiny):
