@@ -119,7 +119,7 @@ class ExperienceNetwork:
         self._chained = False
         self._frames = 0
         self._motor_sum = np.zeros(nm)
-        self._separated: tuple[Goal, list[bool]] | None = None  # the separate= goal and its mask
+        self._separated: tuple[Goal, _Column] | None = None  # the separate= goal and its mask
         self._link_version = 0
 
     @classmethod
@@ -347,17 +347,20 @@ class ExperienceNetwork:
         """Which experiences satisfy ``target``: computed once per goal, then kept up to date as
         experiences are added and consolidated (one predicate call per change, not N per frame)."""
         if self._separated is None or self._separated[0] is not target:
-            self._separated = (target, list(target.mask(self.columns())))
-        return np.array(self._separated[1], dtype=bool)
+            mask = _Column((), np.bool_)
+            for value in target.mask(self.columns()).tolist():
+                mask.append(value)
+            self._separated = (target, mask)
+        return self._separated[1].view
 
     def _goal_changed(self, i: int) -> None:
         if self._separated is not None:
             target, mask = self._separated
             value = target(self.features(i))
-            if i == len(mask):
+            if i == mask.size:
                 mask.append(value)
             else:
-                mask[i] = value
+                mask.view[i] = value
 
     def _add_experience(self, flags: tuple[bool, ...], values: NDArray[np.float64], count: int) -> int:
         group = self._groups.get(flags)

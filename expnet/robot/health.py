@@ -82,13 +82,6 @@ class Health:
         self.changes, self.returns, self.long_follows, self._following = counts
         self.p_goal, self._last, self._before = hist, last, before
 
-    def add(self, other: Health) -> None:
-        """Add another agent's counts (study 3's trials)."""
-        self.changes += other.changes
-        self.returns += other.returns
-        self.long_follows += other.long_follows + (other._following > other.long_follow_frames)
-        self.p_goal = [a + b for a, b in zip(self.p_goal, other.p_goal, strict=True)]
-
     def to_dict(self) -> dict[str, Any]:
         """The counts as results.json has them (``returns_share``: of the changes; null if none)."""
         return {
