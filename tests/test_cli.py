@@ -92,6 +92,19 @@ def one_line_error(args, fragment):
         (("study", 1, "--duration", -5), "--duration"),
         (("sweep", "--seeds", "5-2"), "runs backwards"),
         (("frobnicate",), "No such command"),
+        (("run", "--robot", "turtle"), "--robot 'turtle': expected 'sim' or 'ros2'"),
+        (("run", "--goal", "box:1,2"), "expected box:X,Y,HALF"),
+        (("run", "--goal", "purple"), "expected 'haptic', 'undetected' or 'box:X,Y,HALF'"),
+        (("run", "--max-speed", "fast"), "--max-speed 'fast': expected V,W"),
+        (("run", "--max-speed", "100,-5"), "both speeds must be finite and > 0"),
+        (("run", "--network", "/nonexistent/net.json"), "no such network file"),
+        (("run", "--save-network", "/nonexistent/dir/n.json"), "folder /nonexistent/dir does not exist"),
+        (("run", "--scene", "moon"), "--scene 'moon'"),
+        (("run", "--robot", "ros2", "--robot-config", "/nonexistent/robot.toml"), "no such file"),
+        (("sim-robot", "--scene", "moon"), "--scene 'moon'"),
+        (("study", 2, "--network", "/nonexistent/n.json", "--goal", "haptic"), "expected box:X,Y,HALF"),
+        (("study", 1, "--goal", "box:1,2,3"), "--goal is study 2's"),
+        (("study", 2, "--goal", "box:1,2,0"), "HALF > 0"),
     ],
 )
 def test_bad_arguments_give_one_line_and_exit_2(args, fragment):
@@ -115,3 +128,18 @@ def test_show_refuses_a_bad_goal(tmp_path, network_file):
         ("show", network_file, "--out", tmp_path / "a.png", "--goal", "box:1,2"), "expected box:X,Y,HALF"
     )
     one_line_error(("show", network_file, "--out", tmp_path / "a.jpg"), "must be a .png")
+
+
+def test_robot_config_faults_are_one_line(tmp_path):
+    bad = tmp_path / "robot.toml"
+    for text, fragment in (
+        ("[topics]\nimage = {name = 'cam', type = 'sensor_msgs/msg/PointCloud2'}", "topics.image.type"),
+        ("[topics]\nsonar = 'sonar'", "unknown topic role 'sonar'"),
+        ("stale_s = -1", "stale_s must be a number > 0"),
+        ("colour = 'blue'", "unknown key 'colour'"),
+        ("endpoints = 'tcp/127.0.0.1:1'", "endpoints must be a list"),
+        ("limits = [1200]", "limits must be [mm/s, deg/s]"),
+        ("[topics", "robot config"),
+    ):
+        bad.write_text(text)
+        one_line_error(("run", "--robot", "ros2", "--robot-config", bad), fragment)

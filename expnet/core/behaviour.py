@@ -163,7 +163,7 @@ class Behaviour:
         self._frames += 1
         return decision
 
-    def _plan(self) -> Plan:
+    def plan(self) -> Plan:
         """The plan to the goal (Eq. 5–8), made again only when the links or the goal experiences
         have changed since the last decision (``ExperienceNetwork.link_version``)."""
         assert self.goal is not None
@@ -176,7 +176,7 @@ class Behaviour:
         u = self.rng.random()
         p_goal = None
         if self.goal is not None and allow_follow:
-            route = self._plan()
+            route = self.plan()
             link = route.best_link_id(experience)
             p_goal = route.p_goal(experience)
             if link is not None and u < p_goal:

@@ -107,6 +107,19 @@ def goal_box(x: float, y: float, half: float, *, flag: str = "detected") -> Goal
     return Goal(predicate, f"box x={x:g}±{half:g}, y={y:g}±{half:g}", mask, (flag, "x", "y"))
 
 
+def parse_box(text: str) -> tuple[float, float, float]:
+    """``box:X,Y,HALF`` as (x, y, half); ``GoalError`` for anything else."""
+    try:
+        if not text.startswith("box:"):
+            raise ValueError
+        x, y, half = (float(v) for v in text[4:].split(","))
+    except ValueError:
+        raise GoalError(f"goal {text!r}: expected box:X,Y,HALF, e.g. box:50,80,15") from None
+    if not all(math.isfinite(v) for v in (x, y, half)) or half <= 0:
+        raise GoalError(f"goal {text!r}: X, Y must be finite and HALF > 0")
+    return x, y, half
+
+
 def parse_goal(text: str) -> Goal:
     """A goal from the command line's syntax: ``haptic``, ``undetected`` or ``box:X,Y,HALF``."""
     if text == "haptic":
@@ -114,11 +127,7 @@ def parse_goal(text: str) -> Goal:
     if text in ("undetected", "unseen"):
         return goal(detected=False)
     if text.startswith("box:"):
-        try:
-            x, y, half = (float(v) for v in text[4:].split(","))
-        except ValueError:
-            raise GoalError(f"goal {text!r}: expected box:X,Y,HALF, e.g. box:50,80,15") from None
-        return goal_box(x, y, half)
+        return goal_box(*parse_box(text))
     raise GoalError(f"goal {text!r}: expected 'haptic', 'undetected' or 'box:X,Y,HALF'")
 
 

@@ -84,7 +84,8 @@ class Params:
         motor_source: what links ground: ``"commanded"`` (v, w) or ``"measured"`` (encoders). Ours.
         restart_links: restart a link's timing when E_timeout brings another action. Ours.
         separate_goal: keep the behaviour's goal apart in recognition (small goal boxes). Ours.
-        explore_after_stall: explore after a followed action stalls for E_timeout. Ours.
+        explore_after_stall: explore after a followed action stalls for E_timeout. Ours; off by
+            default since 0.3: the stall and unseen outcomes below make it unnecessary (README).
         recognition_prior: how Eq. 1's prior is read. ``"uniform"``: the same P for every candidate.
             ``"transition"``: Table 4 writes it P(e_i,t | e_i,t−1): P to stay in the current
             experience, 1 − P to move to another. E_t still decides whether any experience matches;
@@ -97,8 +98,9 @@ class Params:
             that ran: a link from the experience to itself, its time the frames it ran (Eq. 3–4
             ground it like any other), so that an action that stalls costs what it costs.
 
-    The last four are our choices where the paper is silent or its literal reading fails (README,
-    "Where we differ"); ``False`` / ``"measured"`` give the literal reading.
+    These are our choices where the paper is silent or its literal reading fails (README, "Where we
+    differ"); ``examples/literal.toml`` gives the literal reading. The recognition prior's default,
+    ``"transition"``, is Table 4's own P(e_i,t | e_i,t−1).
 
     **Perception** (the colour blob, §3.2.1):
 
@@ -170,10 +172,10 @@ class Params:
     motor_source: str = "commanded"
     restart_links: bool = True
     separate_goal: bool = True
-    explore_after_stall: bool = True
-    recognition_prior: str = "uniform"
-    unseen_outcomes: float = 0.0
-    stall_outcomes: bool = False
+    explore_after_stall: bool = False
+    recognition_prior: str = "transition"
+    unseen_outcomes: float = 1.0
+    stall_outcomes: bool = True
     # perception
     hue_tolerance: float = 14.0
     min_saturation: int = 90

@@ -119,8 +119,9 @@ class Agent:
         self._command, self._view, self._held, self._odometry = (v, w), view, held, (ov, ow)
         self.dropped_frames, self.encoder_glitches = dropped, glitches
 
-    def perceive(self) -> Perceived:
-        """Sense one frame, turn it into a sensation and ground it (Eq. 1–4).
+    def perceive(self, frame: Frame | None = None) -> Perceived:
+        """Sense one frame (or take ``frame``, already sensed), turn it into a sensation and ground
+        it (Eq. 1–4).
 
         A frame with parts of the wrong type, shape or dtype, or NaN laser ranges, is refused
         (``FrameError``). Two transient faults are handled instead:
@@ -133,7 +134,7 @@ class Agent:
 
         ``dropped_frames`` and ``encoder_glitches`` count them.
         """
-        frame = self.robot.sense()
+        frame = self.robot.sense() if frame is None else frame
         check_frame(frame)
         if frame.image is not None:
             blob = self.detector.detect(frame.image)

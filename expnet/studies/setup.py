@@ -21,6 +21,7 @@ from expnet.core.errors import ExpnetError
 from expnet.core.goals import Goal
 from expnet.core.network import ExperienceNetwork
 from expnet.core.params import Params
+from expnet.core.seeds import generators
 from expnet.core.state import FIELDS, StateError
 from expnet.core.validate import is_finite, shorten
 from expnet.io.network_file import network_from_dict, network_to_dict
@@ -67,12 +68,6 @@ class Budget:
     @classmethod
     def quick(cls) -> Budget:
         return cls(runs=4, random_trials=1, trials=1, duration_s=30.0, run_limit_s=120.0)
-
-
-def generators(seed: int, name: str, n: int) -> list[np.random.Generator]:
-    """``n`` independent generators for one named part of a seeded experiment."""
-    entropy = [seed, *name.encode()]
-    return [np.random.default_rng(s) for s in np.random.SeedSequence(entropy).spawn(n)]
 
 
 class Setup:

@@ -45,6 +45,37 @@ def headlines(results: dict[str, Any]) -> dict[str, float]:
         "study3_in_view_ratio": _ratio(mean(en), mean(wander)),
         "study3_en_collisions": float(sum(t["collisions"] for t in s3["en"]["trials"])),
         "study3_wander_collisions": float(sum(t["collisions"] for t in s3["wander"]["trials"])),
+        **paired(results),
+    }
+
+
+GROUNDED_AFTER = 5  # study 1's runs after this many count as grounded
+LONG_FOLLOW_S = 120.0
+
+
+def paired(results: dict[str, Any]) -> dict[str, float]:
+    """Per seed, the comparisons the paper's claims rest on, and the networks' health.
+
+    The study-2 ratio is pre-grounded time per run over that seed's study-1 grounded time; the
+    differences pair a seed's two conditions; a long follow is a grounded run (study 1 after run 5,
+    study 2 pre-grounded) that followed for over 120 s. The shares come from the diagnostics of
+    results.json (NaN where an older file has none).
+    """
+    s1, s2, s3 = results["study1"], results["study2"], results["study3"]
+    pre = _mean_time(s2["pregrounded"]["runs"])
+    grounded_runs = s1["runs"][GROUNDED_AFTER:] + s2["pregrounded"]["runs"]
+    d1, d3 = s1.get("diagnostics") or {}, s3["en"].get("diagnostics") or {}
+    edge = d3.get("nearest_edge_share")
+    return {
+        "study2_pre_over_study1": _ratio(pre, s1["grounded_time_s"]),
+        "study2_fresh_minus_pre_s": _mean_time(s2["fresh"]["runs"][:10]) - pre,
+        "study3_collisions_en_minus_wander": float(
+            sum(t["collisions"] for t in s3["en"]["trials"])
+            - sum(t["collisions"] for t in s3["wander"]["trials"])
+        ),
+        "grounded_runs_following_over_120s": float(sum(r["follow_s"] > LONG_FOLLOW_S for r in grounded_runs)),
+        "study1_short_link_share": float(d1.get("short_link_share", math.nan)),
+        "study3_nearest_edge_share": math.nan if edge is None else float(edge),
     }
 
 

@@ -10,7 +10,8 @@ HAPTIC = goal(haptic=True)
 
 def half_chance_network():
     # From 0, links 100 → goal 1 and 110 → dead 2: P(goal | 0) = 1 / (1 + e^(−100/750)) = 0.53329
-    net = ExperienceNetwork.pioneer()
+    # (Eq. 6 as printed: no weight for unseen outcomes)
+    net = ExperienceNetwork.pioneer(Params(unseen_outcomes=0.0))
     for i in range(3):
         net.add_experience({"detected": True, "x": 50.0 * i, "y": 0.0, "haptic": i == 1})
     net.add_link(0, 1, (100.0, 0.0), 1, 1)

@@ -14,8 +14,10 @@ def test_defaults_are_table_4_and_our_speeds():
         "commanded",
         True,
         True,
-        True,
+        False,
     )
+    # issue 12's remedies, on since 0.3: Table 4's transition prior, unseen and stalled outcomes
+    assert (p.recognition_prior, p.unseen_outcomes, p.stall_outcomes) == ("transition", 1.0, True)
 
 
 def test_params_are_frozen():

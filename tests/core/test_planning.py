@@ -10,9 +10,12 @@ FWD, BACK, LEFT = (100.0, 0.0), (-100.0, 0.0), (0.0, 5.0)
 HAPTIC = goal(haptic=True)
 
 
+PAPER = Params(unseen_outcomes=0.0)  # Eq. 6 as printed: the hand-computed cases below are of it
+
+
 def net_of(n, links, params=None, goal_nodes=()):
     """n experiences (goal ones haptic) and links given as (src, dst, motor, time, count)."""
-    net = ExperienceNetwork.pioneer(params)
+    net = ExperienceNetwork.pioneer(params or PAPER)
     for i in range(n):
         net.add_experience({"detected": True, "x": 10.0 * i, "y": 0.0, "haptic": i in goal_nodes})
     for s, d, m, t, c in links:
@@ -41,7 +44,9 @@ def test_branch_eq6_probabilities_give_the_expected_time():
 def risky_or_safe(failure_time):
     # 0 --FWD--> goal 1 (t 2) or dead end 2 (t 2), equally often; 0 --LEFT--> 3 (t 20) --> goal (t 20)
     links = [(0, 1, FWD, 2, 1), (0, 2, FWD, 2, 1), (0, 3, LEFT, 20, 1), (3, 1, FWD, 20, 1)]
-    return planning.plan(net_of(4, links, Params(failure_time=failure_time), goal_nodes={1}), HAPTIC)
+    return planning.plan(
+        net_of(4, links, Params(failure_time=failure_time, unseen_outcomes=0.0), goal_nodes={1}), HAPTIC
+    )
 
 
 def test_risky_short_loses_to_safe_long_when_failure_is_costly():
@@ -102,7 +107,7 @@ def test_experiences_added_after_the_plan_are_unknown_to_it():
 
 
 def random_network(rng, n=25, m=90):
-    net = ExperienceNetwork.pioneer()
+    net = ExperienceNetwork.pioneer(PAPER)
     for i in range(n):
         net.add_experience({"detected": True, "x": 40.0 * i, "y": 0.0, "haptic": i < 2})
     actions = Params().actions
@@ -181,7 +186,7 @@ def test_a_stall_outcome_costs_its_frames_and_loops_back(unseen, T, P):
 
 
 def test_ground_stall_links_the_experience_to_itself_with_the_frames_it_ran():
-    net = ExperienceNetwork.pioneer()
+    net = ExperienceNetwork.pioneer(PAPER)
     for _ in range(10):
         net.observe({"detected": True, "x": 50.0, "y": 50.0, "haptic": False}, (0.0, 5.0))
     assert net.ground_stall() == 0
