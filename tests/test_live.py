@@ -45,7 +45,8 @@ class Recording:
         self.robot.pause()
 
 
-def agent_on(robot, params=Params(), seed=0):
+def agent_on(robot, params=None, seed=0):
+    params = params or Params()
     net = ExperienceNetwork.pioneer(params)
     behaviour = Behaviour(net, HAPTIC, generators(seed, "live", 4)[3], params)
     return Agent(robot, net, behaviour, BlobDetector.from_params(params))
