@@ -268,6 +268,11 @@ def study(
     from expnet.studies.results import assemble_study, write_results
     from expnet.studies.setup import Budget
 
+    if number != 2 and goal != "box:50,80,15":
+        raise ExpnetError(
+            f"--goal is study 2's; study {number}'s goal is fixed ({'haptic' if number == 1 else 'undetected'})"
+        )
+    goal_box = parse_box(goal)
     p = _params(params)
     start = load(network) if network is not None else None
     grounded = start if start is not None else ExperienceNetwork.pioneer(p)
@@ -275,11 +280,6 @@ def study(
         raise ExpnetError(
             f"study {number} starts from a grounded network: give --network FILE (e.g. from study 1)"
         )
-    if number != 2 and goal != "box:50,80,15":
-        raise ExpnetError(
-            f"--goal is study 2's; study {number}'s goal is fixed ({'haptic' if number == 1 else 'undetected'})"
-        )
-    goal_box = parse_box(goal)
     out = _out_dir(out)
     budget = Budget(
         runs=runs, random_trials=trials, trials=trials, duration_s=duration, run_limit_s=time_limit
