@@ -112,16 +112,10 @@ def write_report(
     lines += [
         "",
         "One seed, like the paper's one robot, is not evidence: rerun with other `--seed`s to see the spread.",
-        "Where this run departs from the paper's literal text (each a parameter below; see the README,",
-        '"Where we differ"): 100 mm/s forward speed, links ground the commanded motor',
-        f"(`motor_source = {results['params'].get('motor_source')!r}`), a link holds one action",
-        f"(`restart_links = {results['params'].get('restart_links')}`), small goals are kept apart in recognition",
-        f"(`separate_goal = {results['params'].get('separate_goal')}`), and a stalled follow is followed by exploring",
-        f"(`explore_after_stall = {results['params'].get('explore_after_stall')}`). Remedies under test",
-        '(docs/design.md, "Diagnostics"): '
-        f"`recognition_prior = {results['params'].get('recognition_prior')!r}`, "
-        f"`unseen_outcomes = {results['params'].get('unseen_outcomes')}`, "
-        f"`stall_outcomes = {results['params'].get('stall_outcomes')}`.",
+        "Where this run departs from the paper's literal text, or reads it where it is silent (each a",
+        'parameter, listed in full below; README, "Where we differ"):',
+        "",
+        *(f"- {what}: `{name} = {results['params'].get(name)!r}`" for name, what in CHOICES),
     ]
     lines += health_lines(results)
     lines += ["", "## Figures", ""]
@@ -134,6 +128,18 @@ def write_report(
 
 def _share(x: float | None) -> str:
     return "–" if x is None else f"{100 * x:.0f}%"
+
+
+CHOICES = (  # (parameter, what it decides): our choices, in README's order
+    ("forward_speed", "Table 3's translational speed, mm/s (the paper prints 10)"),
+    ("motor_source", "what links ground"),
+    ("restart_links", "a link holds one action"),
+    ("separate_goal", "small goals kept apart in recognition"),
+    ("recognition_prior", "how Eq. 1's prior is read"),
+    ("unseen_outcomes", "Eq. 6's weight for outcomes not seen yet"),
+    ("stall_outcomes", "an E_timeout without a change is an outcome"),
+    ("explore_after_stall", "a stalled follow is followed by exploring"),
+)
 
 
 def health_lines(results: dict[str, Any]) -> list[str]:

@@ -7,7 +7,7 @@ import pytest
 
 from expnet.core.errors import ExpnetError
 from expnet.sweep.run import parse_seeds
-from expnet.sweep.stats import bootstrap_ci, headlines, per_run_bands, summarise
+from expnet.sweep.stats import bootstrap_ci, headlines, paired, per_run_bands, summarise
 
 
 def test_constant_data_has_a_zero_width_interval():
@@ -63,3 +63,34 @@ def test_seed_lists():
     for bad in ("3-1", "a", "1-", ""):
         with pytest.raises(ExpnetError, match="--seeds"):
             parse_seeds(bad)
+
+
+def test_paired_comparisons_and_health_by_hand():
+    run = lambda t, follow=0.0: {"time_s": t, "follow_s": follow, "reached": True}  # noqa: E731
+    results = {
+        "study1": {
+            "grounded_time_s": 20.0,
+            "runs": [run(100.0, 130.0)] * 5 + [run(20.0), run(20.0, 121.0)],  # run 7 follows too long
+            "diagnostics": {"short_link_share": 0.05},
+        },
+        "study2": {
+            "pregrounded": {"runs": [run(30.0), run(50.0, 200.0)]},  # mean 40, one long follow
+            "fresh": {"runs": [run(70.0)] * 10 + [run(1.0)]},  # first ten: 70
+        },
+        "study3": {
+            "en": {
+                "trials": [{"collisions": 3}, {"collisions": 4}],
+                "diagnostics": {"nearest_edge_share": 0.25},
+            },
+            "wander": {"trials": [{"collisions": 5}, {"collisions": 6}]},
+        },
+    }
+    p = paired(results)
+    assert p["study2_pre_over_study1"] == 2.0  # 40 / 20
+    assert p["study2_fresh_minus_pre_s"] == 30.0  # 70 − 40
+    assert p["study3_collisions_en_minus_wander"] == -4.0  # 7 − 11
+    assert p["grounded_runs_following_over_120s"] == 2.0  # runs 1–5 are not grounded yet
+    assert (p["study1_short_link_share"], p["study3_nearest_edge_share"]) == (0.05, 0.25)
+    del results["study1"]["diagnostics"], results["study3"]["en"]["diagnostics"]
+    p = paired(results)
+    assert math.isnan(p["study1_short_link_share"]) and math.isnan(p["study3_nearest_edge_share"])
