@@ -1,5 +1,6 @@
 """Frames per second of the simulated Pioneer: each part of a frame, the full step, the Gymnasium
-environment, and the closed loop with the EN; and the floor: what the same frame costs in its
+environment, and the closed loop with the EN (and, with rerun-sdk installed, the same loop
+recording every frame); and the floor: what the same frame costs in its
 OpenCV and MuJoCo calls alone, without the Python around them.
 
 Run: python bench/bench_sim.py [--steps 3000]
@@ -12,8 +13,10 @@ MuJoCo's own OpenGL renderer is timed too when an OpenGL context can be made (``
 from __future__ import annotations
 
 import argparse
+import tempfile
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import cv2
@@ -137,9 +140,11 @@ def gym_env(steps: int) -> float:
     return seconds
 
 
-def closed_loop(frames: int) -> tuple[float, int, dict[str, float]]:
+def closed_loop(frames: int, record: Path | None = None) -> tuple[float, int, dict[str, float]]:
     """Study 1's loop with the EN (perceive, observe, decide, act) for about ``frames`` active
-    frames: seconds per frame, runs, and the EN's own share (``observe``, the behaviour's step)."""
+    frames: seconds per frame, runs, and the EN's own share (``observe``, the behaviour's step).
+    With ``record``, every frame is also recorded to that Rerun file (the same frames: recording
+    changes nothing)."""
     params = Params()
     setup = Setup(0, "bench", params)
     net = ExperienceNetwork.pioneer(params)
@@ -161,11 +166,22 @@ def closed_loop(frames: int) -> tuple[float, int, dict[str, float]]:
 
     net.observe = timed("observe", net.observe)  # type: ignore[method-assign]
     agent.behaviour.step = timed("behaviour", agent.behaviour.step)  # type: ignore[method-assign]
+    observer = None
+    if record is not None:
+        from expnet.viz.record import RerunRecording
+
+        observer = RerunRecording(record, "bench")
     done, runs = 0, 0
     start = time.perf_counter()
     while done < frames:
-        done += run_to_goal(agent, en, place, 6000).frames
+        if observer is not None:
+            observer.start(f"run {runs}", agent, setup.robot.world)
+        done += run_to_goal(agent, en, place, 6000, observer).frames
+        if observer is not None:
+            observer.end()
         runs += 1
+    if observer is not None:
+        observer.close()
     seconds = time.perf_counter() - start
     return seconds / done, runs, {k: v / done for k, v in spent.items()}
 
@@ -188,6 +204,17 @@ def main() -> None:
     print(f"{label:<58} {loop * 1e3:>9.3f} {1.0 / loop:>9.0f}")
     for name, seconds in en.items():
         print(f"{'  of which the EN: ' + name:<58} {seconds * 1e3:>9.3f} {seconds / loop:>8.0%}")
+    try:
+        import rerun  # noqa: F401
+    except ImportError:
+        print("(no rerun-sdk: the recording's cost is not measured)")
+    else:
+        with tempfile.TemporaryDirectory() as tmp:
+            recorded, _, _ = closed_loop(args.steps, Path(tmp) / "bench.rrd")
+        print(
+            f"{'the same loop, recording every frame to Rerun':<58} {recorded * 1e3:>9.3f} {1.0 / recorded:>9.0f}"
+        )
+        print(f"{'  recording on / off':<58} {recorded / loop:>9.2f}")
     print("\nthe floor: the same frame in OpenCV and MuJoCo calls alone")
     for name, seconds in low.items():
         print(f"{name:<58} {seconds * 1e3:>9.3f}")

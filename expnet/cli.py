@@ -100,6 +100,65 @@ def _out_dir(out: Path) -> Path:
     return out
 
 
+def _record_path(record: Path | None) -> Path | None:
+    if record is None:
+        return None
+    if record.suffix != ".rrd":
+        raise ExpnetError(f"--record {record}: must be a .rrd file")
+    if not record.parent.is_dir():
+        raise ExpnetError(f"--record {record}: folder {record.parent} does not exist")
+    _need_viz("--record", "rerun")
+    return record
+
+
+def _need_viz(option: str, module: str) -> None:
+    import importlib.util
+
+    if importlib.util.find_spec(module) is None:
+        raise ExpnetError(f"{option} needs the viz extra: pip install 'expnet[viz]'")
+
+
+def _video_path(video: Path | None) -> Path | None:
+    if video is None:
+        return None
+    if video.suffix != ".mp4":
+        raise ExpnetError(f"--video {video}: must be a .mp4 file")
+    if not video.parent.is_dir():
+        raise ExpnetError(f"--video {video}: folder {video.parent} does not exist")
+    _need_viz("--video", "imageio_ffmpeg")
+    return video
+
+
+def _study_watch(out: Path, record: Path | None, clips: bool, last_run: int) -> Any:
+    """``reproduce``'s observers: a recording per study and the clips (skipped, with a note, when the
+    viz extra is not installed)."""
+    import importlib.util
+
+    record = _record_path(record)
+    if clips and importlib.util.find_spec("imageio_ffmpeg") is None:
+        console.print("no clips: install the viz extra (pip install 'expnet[viz]') for report.md's clips")
+        clips = False
+    if record is None and not clips:
+        return None
+    from expnet.viz.watch import StudyWatch
+
+    return StudyWatch(out, record, clips=clips, last_run=last_run)
+
+
+def _observers(record: Path | None, video: Path | None, speed: float, name: str) -> list[Any]:
+    """The observers of ``--record`` and ``--video`` for one run or study."""
+    observers: list[Any] = []
+    if record is not None:
+        from expnet.viz.record import RerunRecording
+
+        observers.append(RerunRecording(record, recording_id=name))
+    if video is not None:
+        from expnet.viz.video import VideoClip
+
+        observers.append(VideoClip(video, speed=speed))
+    return observers
+
+
 def _params(path: Path | None) -> Params:
 
     return Params() if path is None else Params.from_toml(path)
@@ -124,6 +183,13 @@ def reproduce(
             help="Continue the run saved in this folder's checkpoint.json (after a crash or a kill)."
         ),
     ] = None,
+    record: Annotated[
+        Path | None,
+        typer.Option(help="Record every frame to Rerun: FILE-study1.rrd, FILE-study2.rrd, FILE-study3.rrd."),
+    ] = None,
+    clips: Annotated[
+        bool, typer.Option("--clips/--no-clips", help="Write a short MP4 clip per study for report.md.")
+    ] = True,
 ) -> None:
     """Run the paper's studies 1–3 and controls; write results.json, the figures and report.md.
 
@@ -156,9 +222,17 @@ def reproduce(
         seed = 0 if seed is None else seed
         p = _params(params)
         budget = Budget.quick() if quick else Budget()
+    record = _record_path(record)  # refused before anything is touched
+    if resume is None:
+        from expnet.viz.watch import clear
+
+        clear(out)  # an earlier run's clips and stories are not this run's
+    watch = _study_watch(out, record, clips, budget.runs)
     bars, advance = _progress(stages(budget))
     with bars:
-        results = run(out, seed=seed, quick=quick, params=p, progress=advance, resume=resume is not None)
+        results = run(
+            out, seed=seed, quick=quick, params=p, progress=advance, resume=resume is not None, watch=watch
+        )
     from expnet.report.report import comparison_rows
 
     table = Table(
@@ -256,6 +330,9 @@ def study(
         str, typer.Option(help="Study 2's goal, as in run and show: box:X,Y,HALF in pixels.")
     ] = "box:50,80,15",
     params: Annotated[Path | None, typer.Option(help="TOML file of parameters.")] = None,
+    record: Annotated[Path | None, typer.Option(help="Record the EN's runs to this Rerun .rrd file.")] = None,
+    video: Annotated[Path | None, typer.Option(help="Write the EN's runs as an MP4 video.")] = None,
+    speed: Annotated[float, typer.Option(min=0.1, help="--video: playback speed (× robot time).")] = 1.0,
 ) -> None:
     """Run one study on its own."""
     from expnet.core.goals import parse_box
@@ -273,6 +350,7 @@ def study(
             f"--goal is study 2's; study {number}'s goal is fixed ({'haptic' if number == 1 else 'undetected'})"
         )
     goal_box = parse_box(goal)
+    record, video = _record_path(record), _video_path(video)
     p = _params(params)
     start = load(network) if network is not None else None
     grounded = start if start is not None else ExperienceNetwork.pioneer(p)
@@ -287,18 +365,22 @@ def study(
     total = {1: runs + trials, 2: 2 * runs, 3: 2 * trials}[number]
     bars, advance = _progress([(f"study {number}", total)])
     tick = lambda n: advance(f"study {number}", n)  # noqa: E731
-    with bars:
+    from expnet.viz.watch import watching
+
+    with bars, watching(_observers(record, video, speed, f"study{number}")) as observer:
         if number == 1:
             from expnet.studies.controls import run_random_control
             from expnet.studies.study1 import run_study1
 
-            section, net, _ = run_study1(seed, p, budget, network=start, progress=tick)
+            section, net, _ = run_study1(seed, p, budget, network=start, progress=tick, observer=observer)
             section["random"] = run_random_control(seed, p, budget, progress=tick)
             figures.time_per_run(section["runs"], "Study 1: goal haptic", out / "fig6_study1.png")
         elif number == 2:
             from expnet.studies.study2 import run_study2
 
-            section, net = run_study2(seed, p, budget, grounded, box=goal_box, progress=tick)
+            section, net = run_study2(
+                seed, p, budget, grounded, box=goal_box, progress=tick, observer=observer
+            )
             figures.time_per_run(
                 section["pregrounded"]["runs"],
                 "Study 2, pre-grounded EN",
@@ -308,7 +390,8 @@ def study(
         else:
             from expnet.studies.study3 import run_study3
 
-            section, net = run_study3(seed, p, budget, grounded, progress=tick), grounded
+            section = run_study3(seed, p, budget, grounded, progress=tick, observer=observer)
+            net = grounded
     write_results(assemble_study(seed, p, number, section), out / "results.json")
     if save_network is not None and net is not None:
         save(net, save_network)
@@ -368,6 +451,9 @@ def run(
     ready_timeout: Annotated[
         float, typer.Option(min=0.1, help="--robot ros2: seconds to wait for the robot's topics.")
     ] = 10.0,
+    record: Annotated[Path | None, typer.Option(help="Record every frame to this Rerun .rrd file.")] = None,
+    video: Annotated[Path | None, typer.Option(help="Write the run as an MP4 video.")] = None,
+    speed: Annotated[float, typer.Option(min=0.1, help="--video: playback speed (× robot time).")] = 1.0,
 ) -> None:
     """Run the EN live on a robot towards a goal, grounding as it goes."""
     from expnet.core.behaviour import Behaviour
@@ -381,6 +467,7 @@ def run(
 
     target = parse_goal(goal)
     cap = _speed_pair(max_speed)
+    record, video = _record_path(record), _video_path(video)
     if robot not in ("sim", "ros2"):
         raise ExpnetError(f"--robot {robot!r}: expected 'sim' or 'ros2'")
     if save_network is not None and not save_network.parent.is_dir():
@@ -401,8 +488,15 @@ def run(
         behaviour = Behaviour(net, target, generators(seed, "live", 4)[3], p)
         agent = Agent(body, net, behaviour, BlobDetector.from_params(p))
         show = _status_line() if sys.stderr.isatty() else None
-        outcome = run_live(agent, target, max_frames=max(1, round(duration * p.frame_rate_hz)), reaches=reaches,
-                           save_to=None if save_network is None else str(save_network), status=show)  # fmt: skip
+        from expnet.viz.watch import watching
+
+        world = getattr(body, "world", None)  # the simulator's, for the top-down view
+        with watching(_observers(record, video, speed, "run")) as observer:
+            outcome = run_live(
+                agent, target, max_frames=max(1, round(duration * p.frame_rate_hz)), reaches=reaches,
+                save_to=None if save_network is None else str(save_network), status=show,
+                observer=observer, world=world,
+            )  # fmt: skip
     finally:
         body.close()
     if sys.stderr.isatty():
@@ -421,9 +515,8 @@ class _Capped:
     def __init__(self, robot: Any, cap: tuple[float, float]) -> None:
         self.robot, self.cap = robot, cap
 
-    @property
-    def placements(self) -> int:
-        return int(getattr(self.robot, "placements", 0))
+    def __getattr__(self, name: str) -> Any:  # placements, world, laser: the robot's own
+        return getattr(self.robot, name)
 
     def sense(self) -> Any:
         return self.robot.sense()

@@ -20,6 +20,8 @@ from expnet.core.goals import Goal
 from expnet.core.network import ExperienceNetwork
 from expnet.io.network_file import save
 from expnet.robot.agent import Agent
+from expnet.robot.control import Command
+from expnet.robot.observer import Observer
 
 
 @dataclass
@@ -57,12 +59,16 @@ def run_live(
     save_every_s: float = 30.0,
     status: Callable[[Status], None] | None = None,
     clock: Callable[[], float] = time.monotonic,
+    observer: Observer | None = None,
+    world: object | None = None,
 ) -> Outcome:
     """Drive ``agent`` towards ``goal``; see the module's docstring."""
     network, hz = agent.network, agent.params.frame_rate_hz
     start = last_save = clock()
     frames = reached = 0
     placed = getattr(agent.robot, "placements", 0)
+    if observer is not None:
+        observer.start("run", agent, world)
     try:
         while frames < max_frames and reached < reaches:
             frame = agent.robot.sense()
@@ -75,6 +81,10 @@ def run_live(
                 if reached >= reaches:
                     break
             decision = agent.decide(seen.experience)
+            if observer is not None:
+                observer.frame(
+                    seen, Command((float(decision.motor[0]), float(decision.motor[1])), decision.mode.value)
+                )
             agent.drive(float(decision.motor[0]), float(decision.motor[1]))
             frames += 1
             if status is not None:
@@ -87,6 +97,8 @@ def run_live(
                 last_save = clock()
     finally:
         agent.robot.pause()  # zero velocity, whatever ended the loop
+        if observer is not None:
+            observer.end()
         if save_to is not None:
             save(network, save_to)
     return Outcome(frames, reached, network)

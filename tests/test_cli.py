@@ -105,6 +105,10 @@ def one_line_error(args, fragment):
         (("study", 2, "--network", "/nonexistent/n.json", "--goal", "haptic"), "expected box:X,Y,HALF"),
         (("study", 1, "--goal", "box:1,2,3"), "--goal is study 2's"),
         (("study", 2, "--goal", "box:1,2,0"), "HALF > 0"),
+        (("run", "--record", "run.txt"), "--record run.txt: must be a .rrd file"),
+        (("run", "--video", "run.avi"), "--video run.avi: must be a .mp4 file"),
+        (("reproduce", "--record", "/nonexistent/dir/x.rrd"), "folder /nonexistent/dir does not exist"),
+        (("study", 1, "--video", "/nonexistent/dir/x.mp4"), "folder /nonexistent/dir does not exist"),
     ],
 )
 def test_bad_arguments_give_one_line_and_exit_2(args, fragment):

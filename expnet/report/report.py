@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from statistics import mean
 from typing import Any
@@ -118,6 +119,7 @@ def write_report(
         *(f"- {what}: `{name} = {results['params'].get(name)!r}`" for name, what in CHOICES),
     ]
     lines += health_lines(results)
+    lines += story_lines(results, Path(path).parent)
     lines += ["", "## Figures", ""]
     for caption, name in figures.items():
         lines += [f"### {caption}", "", f"![{caption}]({name})", ""]
@@ -183,3 +185,72 @@ def health_lines(results: dict[str, Any]) -> list[str]:
         "|---|---|---|---|---|---|",
         *rows,
     ]
+
+
+CLIP_CAPTIONS = (
+    ("clip_study1.mp4", "study 1, the last (grounded) run"),
+    ("clip_study2.mp4", "study 2, the first pre-grounded run"),
+    ("clip_study3.mp4", "study 3, the first EN trial"),
+)
+LONGEST = 5
+
+
+def _stories(folder: Path) -> dict[str, Any]:
+    """The runs' stories ``expnet reproduce --record`` wrote beside the report (``recordings.json``)."""
+    try:
+        data = json.loads((folder / "recordings.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+def story_lines(results: dict[str, Any], folder: Path) -> list[str]:
+    """Clips, and the five longest runs of each study: their split, and with a recording, the
+    experiences they spent their time in and where they are in it."""
+    lines = ["", "## Watch the runs", ""]
+    clips = [(name, caption) for name, caption in CLIP_CAPTIONS if (folder / name).exists()]
+    if clips:
+        lines += ["Clips (camera and blob | the floor from above | the network, P(goal) red to green, the "
+                  "current experience ringed), at twice robot time, each at most its first 30 s: "
+                  + ", ".join(f"[{caption}]({name})" for name, caption in clips) + "."]  # fmt: skip
+    stories = _stories(folder)
+    if not stories:
+        lines += ["", "Run with `--record FILE.rrd` to record every frame (open it with `rerun FILE-study1.rrd`); "
+                  "the table below then says which experiences each long run cycled through."]  # fmt: skip
+    parts = [
+        ("study1", "Study 1", [(f"study1 run {r['run']}", r) for r in results["study1"]["runs"]]),
+        ("study2", "Study 2, pre-grounded",
+         [(f"study2-pregrounded run {r['run']}", r) for r in results["study2"]["pregrounded"]["runs"]]),
+        ("study2", "Study 2, fresh", [(f"study2-fresh run {r['run']}", r) for r in results["study2"]["fresh"]["runs"]]),
+    ]  # fmt: skip
+    lines += ["", "| part | run | time | exploring / following | in the recording |", "|---|---|---|---|---|"]
+    for study, label, runs in parts:
+        told = {s["name"]: s for s in stories.get(study, {}).get("runs", [])}
+        file = stories.get(study, {}).get("file", "")
+        for name, r in sorted(runs, key=lambda nr: -nr[1]["time_s"])[:LONGEST]:
+            story = told.get(name)
+            seen = "" if story is None else _told(story, file)
+            split = f"{r['explore_s']:.1f} s / {r['follow_s']:.1f} s"
+            lines.append(
+                f"| {label} | {r['run']} | {r['time_s']:.1f} s{'' if r['reached'] else ' (cut off)'} | {split} | {seen} |"
+            )
+    told3 = {s["name"]: s for s in stories.get("study3", {}).get("runs", [])}
+    file3 = stories.get("study3", {}).get("file", "")
+    trials = [(f"study3-en-{k}", t) for k, t in enumerate(results["study3"]["en"]["trials"])]
+    for name, t in sorted(trials, key=lambda nt: -nt[1]["time_in_view_s"])[:LONGEST]:
+        story = told3.get(name)
+        seen = "" if story is None else _told(story, file3)
+        lines.append(f"| Study 3, EN | {name[-1]} | {t['time_in_view_s']:.1f} s in view | "
+                     f"{t['steered_in_view_s']:.1f} s steered by the EN | {seen} |")  # fmt: skip
+    return lines
+
+
+def _told(story: dict[str, Any], file: str) -> str:
+    frames = max(1, story["frames"])
+    where = ", ".join(
+        f"#{e['id']} "
+        + (f"({e['x']:.0f}, {e['y']:.0f})" if e["detected"] else "(not detected)")
+        + f" {e['frames'] / frames:.0%}"
+        for e in story["experiences"]
+    )
+    return f"frames {story['first_frame']}–{story['last_frame']} of `{file}`; most time in {where}"

@@ -19,7 +19,7 @@ from expnet.core.params import Params
 from expnet.core.state import FIELDS
 from expnet.core.validate import json_number
 from expnet.robot.health import LONG_FOLLOW_S, Health
-from expnet.robot.perception import BlobDetector
+from expnet.robot.perception import Blob, BlobDetector
 from expnet.robot.protocol import Frame, FrameError, Robot, check_frame
 
 
@@ -72,6 +72,7 @@ class Agent:
         self._odometry: tuple[float, float] = (0.0, 0.0)  # the last plausible encoder reading
         self.dropped_frames = 0  # camera frames dropped (and held) so far
         self.encoder_glitches = 0  # encoder readings refused (and held) so far
+        self.blob: Blob | None = None  # the last frame's blob (for observers), None before the first
         self.health = Health(round(LONG_FOLLOW_S * p.frame_rate_hz))
 
     def get_state(self) -> dict[str, Any]:
@@ -137,7 +138,7 @@ class Agent:
         frame = self.robot.sense() if frame is None else frame
         check_frame(frame)
         if frame.image is not None:
-            blob = self.detector.detect(frame.image)
+            blob = self.blob = self.detector.detect(frame.image)
             self._view, self._held = (blob.detected, blob.x, blob.y), 0
         else:
             if self._held >= self.params.max_held_frames:

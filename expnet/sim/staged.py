@@ -17,6 +17,8 @@ from expnet.robot.perception import BlobDetector
 from expnet.robot.protocol import Frame
 from expnet.sim.experimenter import Experimenter, arena_start
 from expnet.sim.pioneer import SimPioneer
+from expnet.sim.sensors import Laser
+from expnet.sim.world import World
 
 SCENES = ("open_floor", "arena")
 
@@ -57,6 +59,14 @@ class StagedPioneer:
 
     def pause(self) -> None:
         self.robot.pause()
+
+    @property
+    def world(self) -> World:
+        return self.robot.world
+
+    @property
+    def laser(self) -> Laser:
+        return self.robot.laser
 
     def pose(self) -> tuple[float, float, float]:
         return self.robot.world.robot_pose()

@@ -7,6 +7,7 @@ from typing import Any
 from expnet.core.network import ExperienceNetwork
 from expnet.core.params import Params
 from expnet.robot.control import EnController
+from expnet.robot.observer import Observer
 from expnet.studies.protocol import RunRecord, runs_to_goal
 from expnet.studies.results import check_random_trial
 from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, network_of
@@ -21,10 +22,11 @@ def run_random_control(
     progress: Progress | None = None,
     state: State | None = None,
     checkpoint: SaveState | None = None,
+    observer: Observer | None = None,
 ) -> dict[str, Any]:
     """Random exploration only: a uniformly drawn Table 3 action at every change of experience and
     every timeout, never following; ``budget.random_trials`` runs to the haptic goal."""
-    setup = Setup(seed, "random", params)
+    setup = Setup(seed, "random", params, observer=observer)
     net = network_of(state, ExperienceNetwork.pioneer(params))  # only to know when to re-draw
     agent = setup.agent(net, None, exploration="uniform")
 

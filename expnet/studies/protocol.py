@@ -18,6 +18,7 @@ from expnet.core.goals import Goal
 from expnet.core.params import Params
 from expnet.robot.agent import Agent
 from expnet.robot.control import Controller
+from expnet.robot.observer import Observer
 from expnet.sim.world import World
 from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, repeat_runs
 
@@ -40,7 +41,11 @@ def frames_for(seconds: float, params: Params) -> int:
 
 
 def run_to_goal(
-    agent: Agent, controller: Controller, place_object: Callable[[], object], max_frames: int
+    agent: Agent,
+    controller: Controller,
+    place_object: Callable[[], object],
+    max_frames: int,
+    observer: Observer | None = None,
 ) -> RunRecord:
     """One run: place the object, then drive until ``controller.reached``; whenever the object leaves
     the view, the episode fails, the robot pauses and the object is placed again.
@@ -64,6 +69,8 @@ def run_to_goal(
             controller.begin()
             continue
         command = controller.command(seen)
+        if observer is not None:
+            observer.frame(seen, command)
         agent.drive(*command.motor)
         frames += 1
         explore += command.mode == "explore"
@@ -106,7 +113,14 @@ def runs_to_goal(
     limit = frames_for(budget.run_limit_s, setup.params)
 
     def run_one(run: int) -> dict[str, Any]:
-        return entry(run, run_to_goal(agent, controller, place, limit))
+        observer = setup.observer
+        if observer is None:
+            return entry(run, run_to_goal(agent, controller, place, limit))
+        observer.start(f"{setup.name} run {run}", agent, setup.robot.world)
+        try:
+            return entry(run, run_to_goal(agent, controller, place, limit, observer))
+        finally:
+            observer.end()
 
     return repeat_runs(
         budget.runs if n is None else n, run_one, setup, agent, state=state, check=check,
@@ -137,8 +151,27 @@ def trial_dict(in_view: int, steered: int, contacts: list[bool], params: Params)
     }
 
 
-def arena_trial(agent: Agent, controller: Controller, world: World, duration_s: float) -> dict[str, Any]:
+def arena_trial(
+    agent: Agent,
+    controller: Controller,
+    world: World,
+    duration_s: float,
+    observer: Observer | None = None,
+    name: str = "trial",
+) -> dict[str, Any]:
     """One study-3 trial: ``controller`` drives for ``duration_s``; returns its results entry."""
+    if observer is None:
+        return _arena_trial(agent, controller, world, duration_s, None)
+    observer.start(name, agent, world)
+    try:
+        return _arena_trial(agent, controller, world, duration_s, observer)
+    finally:
+        observer.end()
+
+
+def _arena_trial(
+    agent: Agent, controller: Controller, world: World, duration_s: float, observer: Observer | None
+) -> dict[str, Any]:
     params = agent.params
     controller.begin()
     in_view, steered, contacts = 0, 0, []
@@ -146,6 +179,8 @@ def arena_trial(agent: Agent, controller: Controller, world: World, duration_s: 
         seen = agent.perceive()
         detected = bool(seen.sensation["detected"])
         command = controller.command(seen)
+        if observer is not None:
+            observer.frame(seen, command)
         in_view += detected
         steered += detected and command.mode in STEERING
         agent.drive(*command.motor)

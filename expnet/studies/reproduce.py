@@ -9,12 +9,14 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from contextlib import AbstractContextManager
 from functools import partial
 from pathlib import Path
 from typing import Any, TypeVar
 
 from expnet.core.params import Params
 from expnet.io.network_file import network_from_dict, save
+from expnet.robot.observer import Observer
 from expnet.studies.checkpoint import Checkpoints
 from expnet.studies.controls import run_random_control
 from expnet.studies.results import assemble, write_results
@@ -47,11 +49,14 @@ def reproduce(
     progress: Callable[[str, int], None] | None = None,
     resume: bool = False,
     figures: bool = True,
+    watch: Callable[[str], AbstractContextManager[Observer | None]] | None = None,
 ) -> dict[str, Any]:
     """Run everything and write it under ``out``; returns the results document.
 
     ``budget`` overrides the runs and durations that ``quick`` selects (for tests and sweeps).
     ``figures=False`` writes no figures and no report (a sweep draws its own over all seeds).
+    ``watch(study)`` gives the observer of the EN's runs in ``"study1"``, ``"study2"`` and
+    ``"study3"`` (a recording), entered before the study and left after it.
     ``out/checkpoint.json`` is rewritten after every run; with ``resume``, the run saved there
     continues (its seed, mode, parameters and budget are the checkpoint's; the arguments are unused)
     and ends with the same results as if it had never stopped.
@@ -70,17 +75,23 @@ def reproduce(
     def tick(stage: str) -> Callable[[int], None]:
         return lambda n: progress(stage, n) if progress else None
 
-    def stage(name: str, run: Callable[..., T]) -> T:
-        return ck.stage(name, lambda state, save: run(progress=tick(name), state=state, checkpoint=save))
+    def stage(name: str, run: Callable[..., T], study: str | None = None) -> T:
+        if watch is None or study is None:
+            return ck.stage(name, lambda state, save: run(progress=tick(name), state=state, checkpoint=save))
+        with watch(study) as observer:
+            return ck.stage(
+                name,
+                lambda state, save: run(progress=tick(name), state=state, checkpoint=save, observer=observer),
+            )
 
-    study1, net1, snapshots = stage("study 1", partial(run_study1, seed, params, budget))
+    study1, net1, snapshots = stage("study 1", partial(run_study1, seed, params, budget), "study1")
     for run, data in snapshots.items():
         save(network_from_dict(data), out / "networks" / f"study1_run{run:02d}.json")
     save(net1, out / "networks" / "study1.json")
     study1["random"] = stage("random control", partial(run_random_control, seed, params, budget))
-    study2, net2 = stage("study 2", partial(run_study2, seed, params, budget, net1))
+    study2, net2 = stage("study 2", partial(run_study2, seed, params, budget, net1), "study2")
     save(net2, out / "networks" / "study2.json")
-    study3 = stage("study 3", partial(run_study3, seed, params, budget, net2))
+    study3 = stage("study 3", partial(run_study3, seed, params, budget, net2), "study3")
     results = assemble(seed, quick, params, study1=study1, study2=study2, study3=study3)
     write_results(results, out / "results.json")
     if figures:

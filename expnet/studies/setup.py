@@ -26,6 +26,7 @@ from expnet.core.state import FIELDS, StateError
 from expnet.core.validate import is_finite, shorten
 from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.robot.agent import Agent
+from expnet.robot.observer import Observer
 from expnet.robot.perception import Blob, BlobDetector
 from expnet.sim.experimenter import Experimenter, arena_start
 from expnet.sim.pioneer import SimPioneer
@@ -76,9 +77,16 @@ class Setup:
     ``place(goal)`` pauses the robot and puts the object somewhere in view that is not already a goal.
     """
 
-    def __init__(self, seed: int, name: str, params: Params, scene: str = "open_floor") -> None:
+    def __init__(
+        self,
+        seed: int,
+        name: str,
+        params: Params,
+        scene: str = "open_floor",
+        observer: Observer | None = None,
+    ) -> None:
         sensor_rng, experimenter_rng, self.behaviour_rng = generators(seed, name, 3)
-        self.params = params
+        self.name, self.params, self.observer = name, params, observer
         self.robot = SimPioneer(scene, rng=sensor_rng, params=params)
         self.detector = BlobDetector.from_params(params)
         self.experimenter = Experimenter(
@@ -86,10 +94,12 @@ class Setup:
         )
 
     @classmethod
-    def arena(cls, seed: int, name: str, params: Params) -> tuple[Setup, np.random.Generator]:
+    def arena(
+        cls, seed: int, name: str, params: Params, observer: Observer | None = None
+    ) -> tuple[Setup, np.random.Generator]:
         """Study 3's arena: the robot at a seeded start pose (``arena_start``), the object at the
         centre; returns the setup and the generator of its wander."""
-        setup = cls(seed, name, params, scene="arena")
+        setup = cls(seed, name, params, scene="arena", observer=observer)
         pose_rng, wander_rng = generators(seed, name + "-pose", 2)
         setup.robot.reset(robot=arena_start(pose_rng, params), marker=(0.0, 0.0))
         return setup, wander_rng

@@ -14,6 +14,7 @@ from expnet.core.params import Params
 from expnet.core.state import FIELDS, StateError
 from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.robot.control import EnController
+from expnet.robot.observer import Observer
 from expnet.studies.diagnostics import diagnostics
 from expnet.studies.protocol import RunRecord, run_dict, runs_to_goal
 from expnet.studies.results import check_run
@@ -32,13 +33,14 @@ def run_study1(
     progress: Progress | None = None,
     state: State | None = None,
     checkpoint: SaveState | None = None,
+    observer: Observer | None = None,
 ) -> tuple[dict[str, Any], ExperienceNetwork, dict[int, dict[str, Any]]]:
     """Study 1. Returns (its results.json section without the random control, the network,
     network snapshots by run number).
 
     ``state`` resumes from a checkpoint; ``checkpoint(state)`` is called after every run.
     """
-    setup = Setup(seed, "study1", params)
+    setup = Setup(seed, "study1", params, observer=observer)
     net = network_of(state, network if network is not None else ExperienceNetwork.pioneer(params))
     agent = setup.agent(net, GOAL)
     snapshots: dict[int, dict[str, Any]] = {}

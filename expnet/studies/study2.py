@@ -11,6 +11,7 @@ from expnet.core.params import Params
 from expnet.core.state import FIELDS
 from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.robot.control import EnController
+from expnet.robot.observer import Observer
 from expnet.studies.diagnostics import diagnostics
 from expnet.studies.protocol import RunRecord, run_dict, runs_to_goal
 from expnet.studies.results import check_run
@@ -29,9 +30,10 @@ def _runs(
     progress: Progress | None,
     state: State | None,
     checkpoint: SaveState | None,
+    observer: Observer | None,
 ) -> tuple[list[dict[str, Any]], ExperienceNetwork, dict[str, Any]]:
     target = goal_box(*box)
-    setup = Setup(seed, name, params)
+    setup = Setup(seed, name, params, observer=observer)
     net = network_of(state, net)
     agent = setup.agent(net, target)
 
@@ -55,6 +57,7 @@ def run_study2(
     progress: Progress | None = None,
     state: State | None = None,
     checkpoint: SaveState | None = None,
+    observer: Observer | None = None,
 ) -> tuple[dict[str, Any], ExperienceNetwork]:
     """Study 2. ``pregrounded`` (study 1's network) is copied, not changed. Returns (the results.json
     section, the pre-grounded network after study 2).
@@ -76,11 +79,11 @@ def run_study2(
     net = network_from_dict(network_to_dict(pregrounded))
     grounded_runs, net, grounded_health = _runs(
         seed, "study2-pregrounded", net, params, budget, box, progress,
-        saved.get("pregrounded"), save_part("pregrounded"),
+        saved.get("pregrounded"), save_part("pregrounded"), observer,
     )  # fmt: skip
     fresh_runs, _, fresh_health = _runs(
         seed, "study2-fresh", ExperienceNetwork.pioneer(params), params, budget, box, progress,
-        saved.get("fresh"), save_part("fresh"),
+        saved.get("fresh"), save_part("fresh"), observer,
     )  # fmt: skip
     section = {
         "goal_box": list(box),

@@ -13,6 +13,7 @@ from expnet.core.params import Params
 from expnet.core.state import FIELDS, StateError
 from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.robot.control import EnController
+from expnet.robot.observer import Observer
 from expnet.robot.wander import Wander
 from expnet.studies.diagnostics import diagnostics, nearest_edge_share
 from expnet.studies.protocol import arena_trial
@@ -23,7 +24,12 @@ GOAL = goal(detected=False)
 
 
 def run_trial(
-    seed: int, name: str, params: Params, duration_s: float, network: ExperienceNetwork | None
+    seed: int,
+    name: str,
+    params: Params,
+    duration_s: float,
+    network: ExperienceNetwork | None,
+    observer: Observer | None = None,
 ) -> dict[str, Any]:
     """One trial in the arena: the wander steered by the EN (when ``network`` is given), or alone."""
     setup, wander_rng = Setup.arena(seed, name, params)
@@ -33,7 +39,7 @@ def run_trial(
         agent = setup.agent(network, GOAL)
         steer = EnController(agent, GOAL)
     wander = Wander(wander_rng, params, setup.robot.laser.angles, steer)
-    trial = arena_trial(agent, wander, setup.robot.world, duration_s)
+    trial = arena_trial(agent, wander, setup.robot.world, duration_s, observer, name)
     if network is not None:
         trial["diagnostics"] = diagnostics(agent.health, agent.network)
     return trial
@@ -48,6 +54,7 @@ def run_study3(
     progress: Progress | None = None,
     state: State | None = None,
     checkpoint: SaveState | None = None,
+    observer: Observer | None = None,
 ) -> dict[str, Any]:
     """Study 3: ``budget.trials`` trials of ``budget.duration_s`` each, EN and wander only.
 
@@ -70,7 +77,8 @@ def run_study3(
             if len(done[side]) > trial:
                 continue
             net = network_from_dict(network_to_dict(network)) if side == "en" else None
-            done[side].append(run_trial(seed, f"study3-{side}-{trial}", params, budget.duration_s, net))
+            name = f"study3-{side}-{trial}"
+            done[side].append(run_trial(seed, name, params, budget.duration_s, net, observer))
             if checkpoint:
                 checkpoint({k: list(v) for k, v in done.items()})
             if progress:
