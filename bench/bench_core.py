@@ -1,6 +1,9 @@
 """Per-frame ``observe`` and ``plan`` on networks of 50, 1,000 and 100,000 experiences.
 
-Run: python bench/bench_core.py [--sizes 50 1000 100000]
+Run: python bench/bench_core.py [--sizes 50 1000 100000] [--plan-up-to 100000]
+
+Recognition goes through the grid index in a flag group of ``INDEX_FROM`` (2,048) experiences or
+more, and scans smaller groups (``expnet/core/network.py``).
 
 Networks are laid out like the Pioneer's: detected experiences on a grid in image space (one
 recognition radius apart), each with about four outgoing links (Table 3's actions) to neighbours, and a
@@ -50,8 +53,11 @@ def per_call(fn, min_time: float = 0.5) -> float:
     return elapsed / calls
 
 
-def measure(n: int, rng: np.random.Generator) -> tuple[int, int, float, float, float, int]:
-    """(experiences, links, observe-same µs, observe-move µs, plan ms, plan steps) for one size."""
+def measure(
+    n: int, rng: np.random.Generator, plan_too: bool = True
+) -> tuple[int, int, float, float, float, int]:
+    """(experiences, links, observe-same µs, observe-move µs, plan ms, plan steps) for one size
+    (plan NaN and steps 0 when ``plan_too`` is false)."""
     net = grid_network(n, rng)
     target = goal(haptic=True)
     f, g = net.features(n // 2), net.features(n // 2 + 1)
@@ -60,6 +66,8 @@ def measure(n: int, rng: np.random.Generator) -> tuple[int, int, float, float, f
     same = per_call(lambda: net.observe(here, (0.0, 5.0)))
     # alternate between two neighbours: every frame changes experience and grounds a link
     moving = per_call(lambda: net.observe(there if net.current == n // 2 else here, (0.0, 5.0)))
+    if not plan_too:
+        return n, net.n_links, same * 1e6, moving * 1e6, float("nan"), 0
     t0 = time.perf_counter()
     plan = expnet.plan(net, target)
     first = time.perf_counter() - t0
@@ -70,12 +78,15 @@ def measure(n: int, rng: np.random.Generator) -> tuple[int, int, float, float, f
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[50, 1000, 100_000])
+    ap.add_argument(
+        "--plan-up-to", type=int, default=100_000, help="plan only networks this large or smaller"
+    )
     args = ap.parse_args()
     rng = np.random.default_rng(0)
     head = ("experiences", "links", "observe same µs", "observe move µs", "plan ms", "plan steps")
     print(" ".join(f"{h:>15}" for h in head))
     for n in args.sizes:
-        row = measure(n, rng)
+        row = measure(n, rng, plan_too=n <= args.plan_up_to)
         print(" ".join(f"{v:>15.1f}" if isinstance(v, float) else f"{v:>15}" for v in row), flush=True)
 
 

@@ -64,18 +64,83 @@ class _Column:
         return self.size - 1
 
 
+INDEX_FROM = 2048  # a group this large is searched through its grid instead of scanned (see _Group)
+
+
 class _Group:
     """The experiences sharing one combination of flags, with their compared (active) values.
 
     Recognition only ever compares a sensation with the experiences of its own group (flags must be
     equal), so each group keeps its active continuous values contiguous for one vectorised Eq. 1.
+
+    A large group also keeps a grid index: the active values scaled by √ν_g, cut into cells one
+    recognition radius (√d²_max) wide. An experience that can match a sensation (d² ≤ d²_max) lies
+    within one radius of it in every scaled element, so in the sensation's cell or a neighbouring
+    one: searching those 3^D cells finds what scanning the whole group finds (ties go to the lower
+    slot, as ``argmin`` breaks them). The candidates' d² come from the same product on fewer rows;
+    BLAS may round a row's last bit differently with the row count, so two experiences within one
+    ulp of each other could in principle be ordered differently. Below ``INDEX_FROM`` experiences
+    in a group (every Pioneer study), the group is scanned as before, and results are unchanged.
     """
 
-    def __init__(self, active: NDArray[np.intp], variances: NDArray[np.float64]) -> None:
+    def __init__(self, active: NDArray[np.intp], variances: NDArray[np.float64], radius: float) -> None:
         self.active = active
         self.weights = 1.0 / variances[active]  # Eq. 1's ν_g = 1/σ²_g
         self.ids = _Column((), np.int64)
         self.centres = _Column((active.size,), np.float64)
+        self.indexed = active.size > 0 and math.isfinite(radius) and radius > 0
+        self._scale = np.sqrt(self.weights) / radius if self.indexed else self.weights
+        self._cells: dict[tuple[int, ...], list[int]] = {}
+        self._keys: list[tuple[int, ...]] = []
+        self._around = (
+            np.array(np.meshgrid(*([[-1, 0, 1]] * active.size), indexing="ij")).reshape(active.size, -1).T
+            if self.indexed
+            else np.zeros((0, 0), dtype=np.int64)
+        )
+
+    def key(self, values: NDArray[np.float64]) -> tuple[int, ...]:
+        return tuple(np.floor(values * self._scale).astype(np.int64).tolist())
+
+    def add(self, values: NDArray[np.float64]) -> int:
+        """Append an experience's active values; returns its slot."""
+        slot = self.centres.append(values)
+        if self.indexed:
+            key = self.key(values)
+            self._keys.append(key)
+            self._cells.setdefault(key, []).append(slot)
+        return slot
+
+    def moved(self, slot: int) -> None:
+        """The centre of ``slot`` changed (Eq. 2): move it to its new cell if it left its old one."""
+        if not self.indexed:
+            return
+        key = self.key(self.centres.view[slot])
+        old = self._keys[slot]
+        if key != old:
+            cell = self._cells[old]
+            cell.remove(slot)
+            if not cell:
+                del self._cells[old]
+            self._keys[slot] = key
+            self._cells.setdefault(key, []).append(slot)
+
+    def candidates(self, values: NDArray[np.float64]) -> NDArray[np.int64] | None:
+        """The slots that can match ``values`` (ascending), or ``None``: compare them all."""
+        if not self.indexed or self.ids.size < INDEX_FROM:
+            return None
+        base = np.floor(values * self._scale).astype(np.int64)
+        found: list[int] = []
+        for offset in (base + self._around).tolist():
+            found.extend(self._cells.get(tuple(offset), ()))
+        return np.sort(np.asarray(found, dtype=np.int64))
+
+    def squared_distances(
+        self, values: NDArray[np.float64], slots: NDArray[np.int64] | None
+    ) -> NDArray[np.float64]:
+        """Eq. 1's d² = Σ_g ν_g (s_g − e_g)² to every slot (``None``) or to ``slots``."""
+        diff = (self.centres.view if slots is None else self.centres.view[slots]) - values
+        d2: NDArray[np.float64] = (diff * diff) @ self.weights
+        return d2
 
 
 class ExperienceNetwork:
@@ -326,22 +391,29 @@ class ExperienceNetwork:
             allowed = None
         if group.active.size == 0:
             return int(group.ids.view[0 if allowed is None else int(np.argmax(allowed))])
-        diff = group.centres.view - values[group.active]
-        d2 = (diff * diff) @ group.weights
+        compared = values[group.active]
+        slots = group.candidates(compared)
+        d2 = group.squared_distances(compared, slots)
         if allowed is not None:
-            d2 = np.where(allowed, d2, np.inf)
+            d2 = np.where(allowed if slots is None else allowed[slots], d2, np.inf)
+        if d2.size == 0:
+            return None  # nothing within one radius
         best = int(d2.argmin())
         if d2[best] > self._max_d2:
             return None  # E_t: no known experience matches
+        best_slot = best if slots is None else int(slots[best])
         if self.params.recognition_prior == "transition" and self._chained and self._current is not None:
             # Table 4's prior read as P(e_j,t | e_i,t−1): p to stay in the current experience, 1 − p
             # to move to another; among the matches the current wins while p·L_cur ≥ (1 − p)·L_best
             slot = int(self._slot.view[self._current])
-            if slot < group.ids.size and group.ids.view[slot] == self._current and d2[slot] <= self._max_d2:
-                p = self.params.experience_prior
-                if p * math.exp(-d2[slot]) >= (1.0 - p) * math.exp(-d2[best]):
-                    return self._current
-        return int(group.ids.view[best])
+            if slot < group.ids.size and group.ids.view[slot] == self._current:
+                # the current's d² as compared above; not a candidate means beyond the radius
+                at = slot if slots is None else int(np.searchsorted(slots, slot))
+                if at < d2.size and (slots is None or slots[at] == slot) and d2[at] <= self._max_d2:
+                    p = self.params.experience_prior
+                    if p * math.exp(-d2[at]) >= (1.0 - p) * math.exp(-d2[best]):
+                        return self._current
+        return int(group.ids.view[best_slot])
 
     def _goal_mask(self, target: Goal) -> NDArray[np.bool_]:
         """Which experiences satisfy ``target``: computed once per goal, then kept up to date as
@@ -366,12 +438,12 @@ class ExperienceNetwork:
         group = self._groups.get(flags)
         if group is None:
             on = np.array([g < 0 or flags[g] for g in self._gate], dtype=bool)
-            group = self._groups[flags] = _Group(np.flatnonzero(on), self._variances)
+            group = self._groups[flags] = _Group(np.flatnonzero(on), self._variances, math.sqrt(self._max_d2))
         i = self._counts.append(count)
         self._flags.append(flags)
         self._values.append(values)
         self._slot.append(group.ids.append(i))
-        group.centres.append(values[group.active])
+        group.add(values[group.active])
         self._goal_changed(i)
         return i
 
@@ -380,9 +452,11 @@ class ExperienceNetwork:
         counts = self._counts.view
         counts[j] += 1
         group = self._groups[flags]
-        centre = group.centres.view[self._slot.view[j]]
+        slot = int(self._slot.view[j])
+        centre = group.centres.view[slot]
         centre += (values[group.active] - centre) / counts[j]
         self._values.view[j, group.active] = centre
+        group.moved(slot)
         self._goal_changed(j)
 
     def _ground_link(self, i: int, j: int, motor: NDArray[np.float64], frames: int) -> int:
