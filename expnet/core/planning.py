@@ -139,6 +139,7 @@ class _Outcomes:
         self.unseen_cost = np.where(seen > 0, 1.0 - seen, 0.0) * failure_time if unseen > 0 else None
         base = np.bincount(k, weights=prob * self.pair_cost, minlength=self.n_links).astype(np.float64)
         self.base = base if self.unseen_cost is None else base + self.unseen_cost
+        self._by_source: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.bool_]] | None = None
 
     def q(self, T: NDArray[np.float64]) -> NDArray[np.float64]:
         """Eq. 5 inside the min: Q for every action link, given T at the outcomes (∞ ignored)."""
@@ -147,8 +148,32 @@ class _Outcomes:
         return self.base + waiting.astype(np.float64, copy=False)
 
     def greedy(self, q: NDArray[np.float64], nodes: NDArray[np.bool_]) -> NDArray[np.int64]:
-        """Eq. 7 for every node in ``nodes``: its link with the least Q (the lower id on ties)."""
-        return least_per_source(np.flatnonzero(nodes[self.src]), q, self.src, self.n)
+        """Eq. 7 for every node in ``nodes``: its link with the least Q (the lower id on ties).
+
+        The links sorted by source (ids ascending within each) are kept, so each call is a segment
+        minimum and a search for its first occurrence, not a sort.
+        """
+        if self._by_source is None:
+            order = np.argsort(self.src, kind="stable")
+            self._by_source = (
+                order,
+                self.src[order],
+                np.r_[True, self.src[order][1:] != self.src[order][:-1]],
+            )
+        order, sources, first = self._by_source
+        best = np.full(self.n, -1, dtype=np.int64)
+        if order.size == 0:
+            return best
+        qs = q[order]
+        starts = np.flatnonzero(first)
+        lowest = np.minimum.reduceat(qs, starts)
+        segment = np.cumsum(first) - 1
+        at = np.flatnonzero(qs == lowest[segment])
+        winners = at[np.r_[True, segment[at][1:] != segment[at][:-1]]]
+        chosen = sources[winners]
+        keep = nodes[chosen]
+        best[chosen[keep]] = order[winners[keep]]
+        return best
 
     def evaluate(
         self,
@@ -174,17 +199,17 @@ class _Outcomes:
         if c_action is not None:
             c = c + c_action[best[idx]]
         inner = col >= 0
-        A = np.eye(m)
-        np.add.at(A, (row[inner], col[inner]), -p_on[inner])
-        try:
-            x = np.linalg.solve(A, c)
-        except np.linalg.LinAlgError:
-            return None
-        if (
-            not np.all(np.isfinite(x))
-            or np.any(x < -1e-9)
-            or np.abs(A @ x - c).max() > 1e-6 * (1.0 + np.abs(c).max())
-        ):
+        if m <= DENSE_LIMIT:
+            A = np.eye(m)
+            np.add.at(A, (row[inner], col[inner]), -p_on[inner])
+            try:
+                x = np.linalg.solve(A, c)
+            except np.linalg.LinAlgError:
+                return None
+            residual = np.abs(A @ x - c)
+        else:
+            x, residual = _sparse_solve(m, row[inner], col[inner], p_on[inner], c)
+        if not np.all(np.isfinite(x)) or np.any(x < -1e-9) or residual.max() > 1e-6 * (1.0 + np.abs(c).max()):
             return None
         out = np.zeros(self.n)
         out[idx] = x
@@ -192,18 +217,73 @@ class _Outcomes:
 
 
 DENSE_LIMIT = 100
-"""Networks with at most this many plannable experiences are solved exactly by policy iteration."""
+"""Policy evaluation solves a dense system up to this many plannable experiences, a sparse one
+(SciPy's SuperLU) beyond."""
+SPARSE = True
+"""Solve large networks by policy iteration with sparse evaluation (needs SciPy); ``False``, or no
+SciPy: value iteration, as before 0.3."""
+
+
+def _sparse_available() -> bool:
+    try:
+        import scipy.sparse.linalg  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _sparse_solve(
+    m: int, row: NDArray[np.int64], col: NDArray[np.int64], p: NDArray[np.float64], c: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """x with (I − P) x = c for the m×m sparse P given by (row, col, p); and the residual.
+
+    BiCGSTAB preconditioned by an incomplete LU of the matrix (drop tolerance 10⁻⁵), to a relative
+    residual of 10⁻¹²; should it not converge, SuperLU's direct solve. On a 20,000-experience grid
+    of ``bench/bench_core.py`` one preconditioned solve took 0.037 s against 0.28 s for the direct
+    one, to the same residual (one run). (An earlier policy's incomplete LU, tried as the next
+    one's preconditioner, made BiCGSTAB run to its iteration limit: each policy gets its own.)
+    """
+    import warnings
+
+    import scipy.sparse as sparse
+    from scipy.sparse.linalg import (
+        LinearOperator,
+        MatrixRankWarning,
+        bicgstab,
+        spilu,
+        spsolve,
+    )
+
+    A = (sparse.identity(m, format="csr") - sparse.csr_matrix((p, (row, col)), shape=(m, m))).tocsc()
+    scale = 1.0 + float(np.abs(c).max())
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", MatrixRankWarning)
+        try:
+            ilu = spilu(A, drop_tol=1e-5)
+            M = LinearOperator(A.shape, ilu.solve)
+            x, info = bicgstab(A, c, rtol=1e-12, atol=1e-12 * scale, M=M, maxiter=100)
+            residual = np.abs(A @ x - c)
+            if info == 0 and np.all(np.isfinite(x)) and residual.max() <= 1e-9 * scale:
+                return np.asarray(x, dtype=np.float64), residual
+        except (MatrixRankWarning, RuntimeError, ValueError):
+            pass
+        try:
+            x = np.asarray(spsolve(A, c), dtype=np.float64)
+        except (MatrixRankWarning, RuntimeError, ValueError):
+            return np.full(m, np.nan), np.full(m, np.inf)
+    return x, np.abs(A @ x - c)
 
 
 def plan(network: ExperienceNetwork, target: GoalLike) -> Plan:
     """Plan to ``target`` over the whole network (Eq. 5–8).
 
     Notes:
-        Value iteration from T = 0 (Jacobi sweeps over all Σ_i |L_i|² action–outcome pairs). Up to
-        ``DENSE_LIMIT`` plannable experiences it switches to policy iteration: each greedy policy is
-        evaluated exactly by a dense linear solve (O(N³)), until the policy is stable, so T and P are
-        the exact fixed points of Eq. 5 and Eq. 8. Larger networks sweep until no T changes by more
-        than ``params.plan_tolerance`` frames. Memory per sweep is O(Σ_i |L_i|²).
+        Policy iteration: each greedy policy is evaluated exactly by a linear solve, dense up to
+        ``DENSE_LIMIT`` plannable experiences and sparse (SciPy) beyond, until the policy is stable,
+        so T and P are the exact fixed points of Eq. 5 and Eq. 8. Without SciPy (or with ``SPARSE``
+        off) networks beyond ``DENSE_LIMIT`` use value iteration from T = 0 instead: Jacobi sweeps
+        over all Σ_i |L_i|² action–outcome pairs until no T changes by more than
+        ``params.plan_tolerance`` frames. Memory is O(Σ_i |L_i|²).
     """
     g = as_goal(target)
     p = network.params
@@ -220,7 +300,7 @@ def plan(network: ExperienceNetwork, target: GoalLike) -> Plan:
         return Plan(g, is_goal, T, is_goal.astype(np.float64), best, motors, 0)
 
     out = _Outcomes(network, reach, p.failure_time, p.unseen_outcomes)
-    exact = int(plannable.sum()) <= DENSE_LIMIT
+    exact = int(plannable.sum()) <= DENSE_LIMIT or (SPARSE and _sparse_available())
     if exact:
         best, T, sweeps, exact = _policy_iteration(out, _descending(out, hops), T, plannable, p)
     else:

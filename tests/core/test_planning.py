@@ -120,13 +120,28 @@ def random_network(rng, n=25, m=90):
 
 
 @pytest.mark.parametrize("seed", range(8))
-def test_policy_iteration_and_value_iteration_agree(seed, monkeypatch):
+def test_dense_sparse_and_value_iteration_agree(seed, monkeypatch):
     net = random_network(np.random.default_rng(seed))
-    exact = planning.plan(net, HAPTIC)
+    exact = planning.plan(net, HAPTIC)  # dense policy iteration (≤ DENSE_LIMIT experiences)
     monkeypatch.setattr(planning, "DENSE_LIMIT", 0)
-    swept = planning.plan(net, HAPTIC)
+    sparse = planning.plan(net, HAPTIC)  # policy iteration, SciPy's sparse solves
+    np.testing.assert_allclose(sparse.time, exact.time, rtol=1e-9, atol=1e-6)
+    np.testing.assert_allclose(sparse.probability, exact.probability, atol=1e-9)
+    assert np.array_equal(sparse.best_link, exact.best_link)
+    monkeypatch.setattr(planning, "SPARSE", False)
+    swept = planning.plan(net, HAPTIC)  # value iteration, as without SciPy
     np.testing.assert_allclose(swept.time, exact.time, rtol=1e-5, atol=1e-3)
     np.testing.assert_allclose(swept.probability, exact.probability, atol=1e-6)
+
+
+def test_greedy_takes_the_least_q_and_the_lower_id_on_ties():
+    # links 0..4: node 0 has links 0, 2, 4 (Q 5, 3, 3), node 1 has 1, 3 (Q 2, 1); node 2 none
+    net = net_of(3, [(0, 1, FWD, 1, 1), (1, 0, FWD, 1, 1), (0, 2, BACK, 1, 1), (1, 2, BACK, 1, 1),
+                     (0, 2, LEFT, 1, 1)], goal_nodes={2})  # fmt: skip
+    out = planning._Outcomes(net, np.ones(3, bool), 600.0)
+    q = np.array([5.0, 2.0, 3.0, 1.0, 3.0])
+    assert out.greedy(q, np.array([True, True, False])).tolist() == [2, 3, -1]
+    assert out.greedy(q, np.array([False, True, False])).tolist() == [-1, 3, -1]
 
 
 @pytest.mark.parametrize("seed", range(8))
