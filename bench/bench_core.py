@@ -1,6 +1,6 @@
 """Per-frame ``observe`` and ``plan`` on networks of 50, 1,000 and 100,000 experiences.
 
-Run: python bench/bench_core.py [--sizes 50 1000 100000] [--plan-up-to 100000]
+Run: python bench/bench_core.py [--sizes 50 1000 100000] [--plan-up-to 100000] [--files]
 
 Recognition goes through the grid index in a flag group of ``INDEX_FROM`` (2,048) experiences or
 more, and scans smaller groups (``expnet/core/network.py``).
@@ -75,12 +75,33 @@ def measure(
     return n, net.n_links, same * 1e6, moving * 1e6, planning * 1e3, plan.sweeps
 
 
+def files(n: int, rng: np.random.Generator) -> tuple[float, float, float]:
+    """(save s, load s, bytes in memory per experience with its links) for the .npz format."""
+    import tempfile
+    from pathlib import Path
+
+    from expnet.io.network_file import load, save
+
+    net = grid_network(n, rng)
+    held = sum(a.nbytes for a in net.arrays().values())
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "net.npz"
+        t0 = time.perf_counter()
+        save(net, path)
+        t1 = time.perf_counter()
+        back = load(path)
+        t2 = time.perf_counter()
+    assert back.n_links == net.n_links
+    return t1 - t0, t2 - t1, held / n
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[50, 1000, 100_000])
     ap.add_argument(
         "--plan-up-to", type=int, default=100_000, help="plan only networks this large or smaller"
     )
+    ap.add_argument("--files", action="store_true", help="also time .npz save and load, and the arrays' size")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
     head = ("experiences", "links", "observe same µs", "observe move µs", "plan ms", "plan steps")
@@ -88,6 +109,11 @@ def main() -> None:
     for n in args.sizes:
         row = measure(n, rng, plan_too=n <= args.plan_up_to)
         print(" ".join(f"{v:>15.1f}" if isinstance(v, float) else f"{v:>15}" for v in row), flush=True)
+    if args.files:
+        print(f"\n{'experiences':>15} {'npz save s':>15} {'npz load s':>15} {'arrays B/exp':>15}")
+        for n in args.sizes:
+            saved, loaded, per = files(n, rng)
+            print(f"{n:>15} {saved:>15.2f} {loaded:>15.2f} {per:>15.0f}", flush=True)
 
 
 if __name__ == "__main__":

@@ -63,6 +63,17 @@ class _Column:
         self.size += 1
         return self.size - 1
 
+    def extend(self, rows: NDArray[Any]) -> int:
+        """Append many rows at once; returns the index of the first."""
+        first, need = self.size, self.size + len(rows)
+        if need > len(self._data):
+            grown = np.zeros((max(need, 2 * len(self._data)), *self._data.shape[1:]), dtype=self._data.dtype)
+            grown[: self.size] = self._data[: self.size]
+            self._data = grown
+        self._data[first:need] = rows
+        self.size = need
+        return first
+
 
 INDEX_FROM = 2048  # a group this large is searched through its grid instead of scanned (see _Group)
 
@@ -92,6 +103,7 @@ class _Group:
         self._scale = np.sqrt(self.weights) / radius if self.indexed else self.weights
         self._cells: dict[tuple[int, ...], list[int]] = {}
         self._keys: list[tuple[int, ...]] = []
+        self._stale = False  # the grid misses experiences added by add_many
         self._around = (
             np.array(np.meshgrid(*([[-1, 0, 1]] * active.size), indexing="ij")).reshape(active.size, -1).T
             if self.indexed
@@ -103,6 +115,7 @@ class _Group:
 
     def add(self, values: NDArray[np.float64]) -> int:
         """Append an experience's active values; returns its slot."""
+        self._fresh()
         slot = self.centres.append(values)
         if self.indexed:
             key = self.key(values)
@@ -110,10 +123,29 @@ class _Group:
             self._cells.setdefault(key, []).append(slot)
         return slot
 
+    def add_many(self, values: NDArray[np.float64]) -> int:
+        """Append many experiences' active values; returns the first slot. The grid is rebuilt
+        when it is next needed (a large load need not pay for it)."""
+        first = self.centres.extend(values)
+        self._stale = self.indexed
+        return first
+
+    def _fresh(self) -> None:
+        """Rebuild the grid from the centres, if ``add_many`` left it stale."""
+        if not self._stale:
+            return
+        self._cells, self._keys = {}, []
+        keys = np.floor(self.centres.view * self._scale).astype(np.int64).tolist()
+        for slot, key in enumerate(map(tuple, keys)):
+            self._keys.append(key)
+            self._cells.setdefault(key, []).append(slot)
+        self._stale = False
+
     def moved(self, slot: int) -> None:
         """The centre of ``slot`` changed (Eq. 2): move it to its new cell if it left its old one."""
         if not self.indexed:
             return
+        self._fresh()
         key = self.key(self.centres.view[slot])
         old = self._keys[slot]
         if key != old:
@@ -128,6 +160,7 @@ class _Group:
         """The slots that can match ``values`` (ascending), or ``None``: compare them all."""
         if not self.indexed or self.ids.size < INDEX_FROM:
             return None
+        self._fresh()
         base = np.floor(values * self._scale).astype(np.int64)
         found: list[int] = []
         for offset in (base + self._around).tolist():
@@ -179,7 +212,7 @@ class ExperienceNetwork:
         self._motor = _Column((nm,), np.float64)
         self._time = _Column((), np.float64)
         self._link_counts = _Column((), np.int64)
-        self._pairs: dict[tuple[int, int], list[int]] = {}
+        self._pairs: dict[tuple[int, int], list[int]] | None = {}  # (i, j) → its links; None: to rebuild
         self._current: int | None = None
         self._chained = False
         self._frames = 0
@@ -363,6 +396,48 @@ class ExperienceNetwork:
             raise SpecError(f"a link count must be an integer >= 1, got {count!r}")
         return self._new_link(source, target, self.motor.encode(motor), float(time), int(count))
 
+    def extend(
+        self,
+        flags: NDArray[np.bool_],
+        values: NDArray[np.float64],
+        counts: NDArray[np.int64],
+        links: tuple[
+            NDArray[np.int64], NDArray[np.int64], NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]
+        ],
+    ) -> None:
+        """Add many experiences, then many links, at once (a large file's load): what
+        ``add_experience`` and ``add_link`` would build one by one, for arrays already validated
+        (``expnet.io.network_file``): gated-off values NaN, counts ≥ 1, ids in range, times > 0."""
+        n0 = self.n_experiences
+        self._counts.extend(counts)
+        self._flags.extend(flags)
+        self._values.extend(values)
+        slots = np.zeros(len(flags), dtype=np.int64)
+        patterns, which = np.unique(flags, axis=0, return_inverse=True)
+        for p, pattern in enumerate(patterns):
+            key = tuple(bool(f) for f in pattern)
+            group = self._groups.get(key)
+            if group is None:
+                on = np.array([g < 0 or key[g] for g in self._gate], dtype=bool)
+                group = self._groups[key] = _Group(
+                    np.flatnonzero(on), self._variances, math.sqrt(self._max_d2)
+                )
+            members = np.flatnonzero(which.reshape(-1) == p)
+            slots[members] = group.ids.extend(members + n0) + np.arange(len(members))
+            group.add_many(values[members][:, group.active])
+        self._slot.extend(slots)
+        if self._separated is not None:
+            for i in range(n0, self.n_experiences):
+                self._goal_changed(i)
+        source, target, motor, time, link_counts = links
+        self._src.extend(source)
+        self._dst.extend(target)
+        self._motor.extend(motor)
+        self._time.extend(time)
+        self._link_counts.extend(link_counts)
+        self._pairs = None  # rebuilt when a link is next grounded (a large load need not pay for it)
+        self._link_version += 1
+
     # --- the equations, applied -------------------------------------------------------------------
 
     def _recognise(
@@ -461,7 +536,7 @@ class ExperienceNetwork:
 
     def _ground_link(self, i: int, j: int, motor: NDArray[np.float64], frames: int) -> int:
         """Eq. 3–4: consolidate the most similar i→j link above L_t, else add a new one."""
-        existing = self._pairs.get((i, j))
+        existing = self._pair_index().get((i, j))
         if existing:
             motors = self._motor.view
             sim = link_similarity(motors[existing], motor, self._motor_variances)
@@ -482,9 +557,18 @@ class ExperienceNetwork:
         self._motor.append(motor)
         self._time.append(time)
         self._link_counts.append(count)
-        self._pairs.setdefault((i, j), []).append(k)
+        self._pair_index().setdefault((i, j), []).append(k)
         self._link_version += 1
         return k
+
+    def _pair_index(self) -> dict[tuple[int, int], list[int]]:
+        """The links of each (source, target) pair, rebuilt from the arrays after ``extend``."""
+        if self._pairs is None:
+            pairs: dict[tuple[int, int], list[int]] = {}
+            for k, pair in enumerate(zip(self._src.view.tolist(), self._dst.view.tolist(), strict=True)):
+                pairs.setdefault(pair, []).append(k)
+            self._pairs = pairs
+        return self._pairs
 
     def _enter(self, j: int) -> None:
         self._current = j

@@ -1,16 +1,25 @@
-"""Saving and loading networks as versioned JSON (``expnet/network-v1``).
+"""Saving and loading networks as versioned JSON (``expnet/network-v1``), or ``.npz`` for big ones.
 
 The file format ``expnet/network-v1`` holds the parameters, the specs, every experience and every link.
-Loading validates everything and raises ``NetworkFileError`` naming the first fault; nothing in a file is
-ever executed (no pickle, no eval).
+A file whose name ends in ``.npz`` holds the same as arrays (numpy's ``savez``, read with
+``allow_pickle=False``): ``meta`` (the schema, parameters and specs as JSON text), ``flags``,
+``values`` (NaN where gated off), ``counts``, ``source``, ``target``, ``motor``, ``time`` and
+``link_counts``. Loading validates everything and raises ``NetworkFileError`` naming the first fault;
+nothing in a file is ever executed (no pickle, no eval).
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import os
+import tempfile
+import zipfile
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from expnet.core.errors import ExpnetError
 from expnet.core.network import ExperienceNetwork
@@ -57,8 +66,128 @@ def network_to_dict(net: ExperienceNetwork) -> dict[str, Any]:
 
 
 def save(net: ExperienceNetwork, path: str | Path) -> None:
-    """Save ``net`` to ``path`` as ``expnet/network-v1`` JSON, atomically."""
+    """Save ``net`` to ``path`` atomically: ``expnet/network-v1`` JSON, or arrays if the name ends
+    in ``.npz``."""
+    if Path(path).suffix == ".npz":
+        save_npz(net, Path(path))
+        return
     write_atomic(path, json.dumps(network_to_dict(net), indent=1, allow_nan=False))
+
+
+NPZ_KEYS = ("meta", "flags", "values", "counts", "source", "target", "motor", "time", "link_counts")
+
+
+def save_npz(net: ExperienceNetwork, path: Path) -> None:
+    a = net.arrays()
+    meta = {"schema": SCHEMA, "params": net.params.to_dict(), "sensor": net.sensor.to_dict(),
+            "motor": net.motor.to_dict()}  # fmt: skip
+    arrays: dict[str, Any] = {"meta": np.array(json.dumps(meta)), "flags": a["flags"], "values": a["values"], "counts": a["counts"],
+              "source": a["source"], "target": a["target"], "motor": a["motor"], "time": a["time"],
+              "link_counts": a["link_counts"]}  # fmt: skip
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    except OSError as err:
+        raise ExpnetError(f"cannot write {path}: {err.strerror or err}") from None
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, allow_pickle=False, **arrays)
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+def load_npz(path: Path) -> ExperienceNetwork:
+    """Load a ``.npz`` network, validating every array (shapes, types, ranges, gating) at once."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            keys = sorted(z.files)
+            if keys != sorted(NPZ_KEYS):
+                raise NetworkFileError(f"{path}: arrays {keys}, expected {sorted(NPZ_KEYS)}")
+            arrays = {k: z[k] for k in NPZ_KEYS}
+    except FileNotFoundError:
+        raise NetworkFileError(f"{path}: no such network file") from None
+    except NetworkFileError:
+        raise
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as err:
+        raise NetworkFileError(f"{path}: not a readable .npz network ({err})") from None
+    where = str(path)
+    try:
+        meta = strict_json(str(arrays["meta"]))
+    except ValueError as err:
+        raise NetworkFileError(f"{where}: meta is not JSON ({err})") from None
+    schema = _get(meta, "schema", where)
+    if schema != SCHEMA:
+        raise NetworkFileError(f"{where}: unknown schema {schema!r}, expected {SCHEMA!r}")
+    try:
+        params = Params.from_dict(_get(meta, "params", where), where=f"{where}: params")
+    except ParamsError as err:
+        raise NetworkFileError(str(err)) from None
+    sensor, motor = _specs(meta, where)
+    flags, values, counts = arrays["flags"], arrays["values"], arrays["counts"]
+    n, nf, nc, nm = len(counts), len(sensor.flags), len(sensor.continuous), len(motor.elements)
+
+    def check(name: str, array: Any, kind: str, shape: tuple[int, ...]) -> None:
+        if array.dtype.kind != kind or array.shape != shape:
+            raise NetworkFileError(
+                f"{where}: {name} must be {kind}-typed of shape {shape}, got {array.dtype} {array.shape}"
+            )
+
+    check("counts", counts, "i", (n,))
+    check("flags", flags, "b", (n, nf))
+    check("values", values, "f", (n, nc))
+    if n and counts.min() < 1:
+        raise NetworkFileError(
+            f"{where}: counts: experience {int(np.argmin(counts))} has count {counts.min()} (must be >= 1)"
+        )
+    gate = sensor.gate_index
+    on = np.ones((n, nc), dtype=bool) if n else np.zeros((0, nc), dtype=bool)
+    for g, index in enumerate(gate):
+        if index >= 0:
+            on[:, g] = flags[:, index]
+    bad = np.argwhere(on & ~np.isfinite(values))
+    if bad.size:
+        i, g = bad[0]
+        raise NetworkFileError(
+            f"{where}: values[{i}] {sensor.continuous[g].name}: must be finite while its gate is on"
+        )
+    bad = np.argwhere(~on & ~np.isnan(values))
+    if bad.size:
+        i, g = bad[0]
+        raise NetworkFileError(
+            f"{where}: values[{i}] {sensor.continuous[g].name}: must be NaN while its gate is off"
+        )
+    source, target, m, time, link_counts = (
+        arrays[k] for k in ("source", "target", "motor", "time", "link_counts")
+    )
+    links = len(source)
+    for name, array, kind, shape in (("source", source, "i", (links,)), ("target", target, "i", (links,)),
+                                     ("motor", m, "f", (links, nm)), ("time", time, "f", (links,)),
+                                     ("link_counts", link_counts, "i", (links,))):  # fmt: skip
+        check(name, array, kind, shape)
+    for name, array in (("source", source), ("target", target)):
+        out = np.flatnonzero((array < 0) | (array >= n))
+        if out.size:
+            raise NetworkFileError(
+                f"{where}: {name}[{out[0]}]: no experience {array[out[0]]} (there are {n})"
+            )
+    if links and not np.isfinite(m).all():
+        raise NetworkFileError(f"{where}: motor[{int(np.argwhere(~np.isfinite(m))[0][0])}]: must be finite")
+    if links and not (np.isfinite(time) & (time > 0)).all():
+        raise NetworkFileError(
+            f"{where}: time[{int(np.flatnonzero(~(np.isfinite(time) & (time > 0)))[0])}]: must be > 0"
+        )
+    if links and link_counts.min() < 1:
+        raise NetworkFileError(f"{where}: link_counts[{int(np.argmin(link_counts))}]: must be >= 1")
+    net = ExperienceNetwork(sensor, motor, params)
+    net.extend(flags.astype(bool), values.astype(np.float64), counts.astype(np.int64),
+               (source.astype(np.int64), target.astype(np.int64), m.astype(np.float64), time.astype(np.float64),
+                link_counts.astype(np.int64)))  # fmt: skip
+    return net
 
 
 _F = Fields(NetworkFileError)
@@ -161,8 +290,11 @@ def network_from_dict(data: Any, where: str = "network") -> ExperienceNetwork:
 
 
 def load(path: str | Path) -> ExperienceNetwork:
-    """Load a network saved by ``save``; raises ``NetworkFileError`` naming the first fault."""
+    """Load a network saved by ``save`` (JSON, or ``.npz`` by name); raises ``NetworkFileError``
+    naming the first fault."""
     path = Path(path)
+    if path.suffix == ".npz":
+        return load_npz(path)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
