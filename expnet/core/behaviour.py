@@ -169,7 +169,8 @@ class Behaviour:
         assert self.goal is not None
         key = (self.network.link_version, self.goal.mask(self.network.columns()).tobytes())
         if self._planned is None or self._planned[0] != key:
-            self._planned = (key, plan(self.network, self.goal))
+            previous = None if self._planned is None else self._planned[1]
+            self._planned = (key, plan(self.network, self.goal, previous))
         return self._planned[1]
 
     def _decide(self, experience: int, allow_follow: bool = True) -> Decision:

@@ -274,8 +274,15 @@ def _sparse_solve(
     return x, np.abs(A @ x - c)
 
 
-def plan(network: ExperienceNetwork, target: GoalLike) -> Plan:
+def plan(network: ExperienceNetwork, target: GoalLike, previous: Plan | None = None) -> Plan:
     """Plan to ``target`` over the whole network (Eq. 5–8).
+
+    ``previous``, an earlier plan to the same goal over this network before it changed, warm-starts
+    policy iteration on networks beyond ``DENSE_LIMIT`` (its best actions are the first policy,
+    where they still descend properly), so a re-plan after a few changes takes one or two policy
+    evaluations instead of several. The result is the same fixed point (up to ties between equally
+    good actions); on networks up to ``DENSE_LIMIT`` ``previous`` is not used, so small plans do
+    not depend on their history.
 
     Notes:
         Policy iteration: each greedy policy is evaluated exactly by a linear solve, dense up to
@@ -302,7 +309,12 @@ def plan(network: ExperienceNetwork, target: GoalLike) -> Plan:
     out = _Outcomes(network, reach, p.failure_time, p.unseen_outcomes)
     exact = int(plannable.sum()) <= DENSE_LIMIT or (SPARSE and _sparse_available())
     if exact:
-        best, T, sweeps, exact = _policy_iteration(out, _descending(out, hops), T, plannable, p)
+        first = _descending(out, hops)
+        if previous is not None and int(plannable.sum()) > DENSE_LIMIT and previous.goal is g:
+            first = _warm_start(out, first, previous.best_link, plannable, reach)
+        best, T, sweeps, exact = _policy_iteration(
+            out, first, T, plannable, p, fallback=_descending(out, hops)
+        )
     else:
         T, sweeps = _value_iteration(out, T, plannable, p.plan_tolerance, p.plan_max_sweeps)
         best = out.greedy(out.q(T), plannable)
@@ -335,12 +347,32 @@ def _value_iteration(
     return T, sweeps
 
 
+def _warm_start(
+    out: _Outcomes,
+    descending: NDArray[np.int64],
+    earlier: NDArray[np.int64],
+    plannable: NDArray[np.bool_],
+    reach: NDArray[np.bool_],
+) -> NDArray[np.int64]:
+    """The earlier plan's best links where they are still links out of that experience into one
+    that reaches the goal; the descending policy elsewhere (new experiences, changed ones)."""
+    best = descending.copy()
+    k = min(len(earlier), out.n)
+    old = earlier[:k]
+    valid = (old >= 0) & (old < out.n_links)
+    safe = np.where(valid, old, 0)
+    valid &= (out.src[safe] == np.arange(k)) & reach[out.dst[safe]] & plannable[:k]
+    best[:k] = np.where(valid, old, best[:k])
+    return best
+
+
 def _policy_iteration(
     out: _Outcomes,
     best: NDArray[np.int64],
     T: NDArray[np.float64],
     plannable: NDArray[np.bool_],
     p: Params,
+    fallback: NDArray[np.int64] | None = None,
 ) -> tuple[NDArray[np.int64], NDArray[np.float64], int, bool]:
     """Evaluate the policy exactly, improve it greedily, until stable. Returns (a*, T, steps, exact).
 
@@ -352,6 +384,9 @@ def _policy_iteration(
     while True:
         steps += 1
         values = out.evaluate(best, plannable, out.pair_cost, out.unseen_cost)
+        if values is None and steps == 1 and fallback is not None and not np.array_equal(best, fallback):
+            best = fallback  # a warm start that is not proper: start from the descending policy
+            continue
         if values is None or steps > p.plan_max_sweeps:
             T, sweeps = _value_iteration(out, T, plannable, p.plan_tolerance, p.plan_max_sweeps)
             return out.greedy(out.q(T), plannable), T, steps + sweeps, False

@@ -215,3 +215,30 @@ def test_ground_stall_links_the_experience_to_itself_with_the_frames_it_ran():
     net.break_chain()
     net.observe({"detected": True, "x": 50.0, "y": 50.0, "haptic": False}, (0.0, 0.0))
     assert net.ground_stall() is None  # nothing ran since the chain broke
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_warm_started_plan_is_the_plan_from_scratch(seed, monkeypatch):
+    monkeypatch.setattr(planning, "DENSE_LIMIT", 3)  # the sparse path, on small networks
+    rng = np.random.default_rng(seed)
+    net = random_network(rng, n=30, m=110)
+    earlier = planning.plan(net, HAPTIC)
+    actions = Params().actions
+    for _ in range(15):  # the network grows and changes; each plan warm-starts from the last
+        s, d = (int(v) for v in rng.choice(net.n_experiences, size=2, replace=False))
+        if rng.random() < 0.3:
+            d = net.add_experience(
+                {"detected": True, "x": float(rng.uniform(0, 900)), "y": 0.0, "haptic": False}
+            )
+        net.add_link(s, d, actions[rng.integers(4)], float(rng.integers(1, 30)), int(rng.integers(1, 4)))
+        warm = planning.plan(net, HAPTIC, earlier)
+        cold = planning.plan(net, HAPTIC)
+        np.testing.assert_allclose(warm.time, cold.time, rtol=1e-9, atol=1e-6)
+        np.testing.assert_allclose(warm.probability, cold.probability, atol=1e-9)
+        q = planning._Outcomes(
+            net, np.isfinite(cold.time), net.params.failure_time, net.params.unseen_outcomes
+        )
+        qs = q.q(np.where(np.isfinite(cold.time), cold.time, 0.0))
+        for i in np.flatnonzero((cold.best_link >= 0) & (warm.best_link >= 0)):
+            assert qs[warm.best_link[i]] == pytest.approx(qs[cold.best_link[i]], abs=1e-6)  # ties only
+        earlier = warm
