@@ -108,7 +108,9 @@ def test_the_behaviour_plans_again_only_when_links_or_goals_change(monkeypatch):
 
     made = []
     real = module.plan
-    monkeypatch.setattr(module, "plan", lambda net, g, previous=None: made.append(1) or real(net, g, previous))
+    monkeypatch.setattr(
+        module, "plan", lambda net, g, previous=None: made.append(1) or real(net, g, previous)
+    )
     net = ExperienceNetwork.pioneer()
     a = {"detected": True, "x": 100.0, "y": 100.0, "haptic": False}
     b = {"detected": True, "x": 100.0, "y": 200.0, "haptic": True}
