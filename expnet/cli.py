@@ -130,11 +130,10 @@ def _video_path(video: Path | None) -> Path | None:
 
 
 def _study_watch(out: Path, record: Path | None, clips: bool, last_run: int) -> Any:
-    """``reproduce``'s observers: a recording per study and the clips (skipped, with a note, when the
-    viz extra is not installed)."""
+    """``reproduce``'s observers: a recording per study (``record`` already checked by
+    ``_record_path``) and the clips (skipped, with a note, when the viz extra is not installed)."""
     import importlib.util
 
-    record = _record_path(record)
     if clips and importlib.util.find_spec("imageio_ffmpeg") is None:
         console.print("no clips: install the viz extra (pip install 'expnet[viz]') for report.md's clips")
         clips = False

@@ -100,7 +100,7 @@ class _Group:
         self.ids = _Column((), np.int64)
         self.centres = _Column((active.size,), np.float64)
         self.indexed = active.size > 0 and math.isfinite(radius) and radius > 0
-        self._scale = np.sqrt(self.weights) / radius if self.indexed else self.weights
+        self._scale = np.sqrt(self.weights) / radius if self.indexed else np.ones_like(self.weights)
         self._cells: dict[tuple[int, ...], list[int]] = {}
         self._keys: list[tuple[int, ...]] = []
         self._stale = False  # the grid misses experiences added by add_many
@@ -110,8 +110,12 @@ class _Group:
             else np.zeros((0, 0), dtype=np.int64)
         )
 
+    def cells_of(self, values: NDArray[np.float64]) -> NDArray[np.int64]:
+        """The grid cell of active values (one row or many)."""
+        return np.floor(values * self._scale).astype(np.int64)
+
     def key(self, values: NDArray[np.float64]) -> tuple[int, ...]:
-        return tuple(np.floor(values * self._scale).astype(np.int64).tolist())
+        return tuple(self.cells_of(values).tolist())
 
     def add(self, values: NDArray[np.float64]) -> int:
         """Append an experience's active values; returns its slot."""
@@ -135,7 +139,7 @@ class _Group:
         if not self._stale:
             return
         self._cells, self._keys = {}, []
-        keys = np.floor(self.centres.view * self._scale).astype(np.int64).tolist()
+        keys = self.cells_of(self.centres.view).tolist()
         for slot, key in enumerate(map(tuple, keys)):
             self._keys.append(key)
             self._cells.setdefault(key, []).append(slot)
@@ -161,7 +165,7 @@ class _Group:
         if not self.indexed or self.ids.size < INDEX_FROM:
             return None
         self._fresh()
-        base = np.floor(values * self._scale).astype(np.int64)
+        base = self.cells_of(values)
         found: list[int] = []
         for offset in (base + self._around).tolist():
             found.extend(self._cells.get(tuple(offset), ()))

@@ -120,14 +120,7 @@ def load_npz(path: Path) -> ExperienceNetwork:
         meta = strict_json(str(arrays["meta"]))
     except ValueError as err:
         raise NetworkFileError(f"{where}: meta is not JSON ({err})") from None
-    schema = _get(meta, "schema", where)
-    if schema != SCHEMA:
-        raise NetworkFileError(f"{where}: unknown schema {schema!r}, expected {SCHEMA!r}")
-    try:
-        params = Params.from_dict(_get(meta, "params", where), where=f"{where}: params")
-    except ParamsError as err:
-        raise NetworkFileError(str(err)) from None
-    sensor, motor = _specs(meta, where)
+    params, sensor, motor = _header(meta, where)
     flags, values, counts = arrays["flags"], arrays["values"], arrays["counts"]
     n, nf, nc, nm = len(counts), len(sensor.flags), len(sensor.continuous), len(motor.elements)
 
@@ -229,8 +222,8 @@ def _specs(data: Any, where: str) -> tuple[SensorSpec, MotorSpec]:
         raise NetworkFileError(f"{where}: {err}") from None
 
 
-def network_from_dict(data: Any, where: str = "network") -> ExperienceNetwork:
-    """Rebuild a network from ``network_to_dict`` output, validating every field."""
+def _header(data: Any, where: str) -> tuple[Params, SensorSpec, MotorSpec]:
+    """The schema (checked), parameters and specs that both formats carry."""
     schema = _get(data, "schema", where)
     if schema != SCHEMA:
         raise NetworkFileError(f"{where}: unknown schema {schema!r}, expected {SCHEMA!r}")
@@ -239,6 +232,12 @@ def network_from_dict(data: Any, where: str = "network") -> ExperienceNetwork:
     except ParamsError as err:
         raise NetworkFileError(str(err)) from None
     sensor, motor = _specs(data, where)
+    return params, sensor, motor
+
+
+def network_from_dict(data: Any, where: str = "network") -> ExperienceNetwork:
+    """Rebuild a network from ``network_to_dict`` output, validating every field."""
+    params, sensor, motor = _header(data, where)
     net = ExperienceNetwork(sensor, motor, params)
     for i, e in enumerate(_list(_get(data, "experiences", where), f"{where}: experiences")):
         at = f"{where}: experiences[{i}]"

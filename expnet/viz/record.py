@@ -32,7 +32,7 @@ import rerun as rr
 
 from expnet.robot.agent import Agent, Perceived
 from expnet.robot.control import Command
-from expnet.viz.scene import ARENA_HALF_M, UNSEEN_AT, current_plan, graph, top_down
+from expnet.viz.scene import ARENA_HALF_M, current_plan, graph, graph_position, p_colour, top_down
 
 FLUSH_FRAMES = 500  # frames buffered before they are sent as columns
 BUFFERS = ("frame", "run", "jpeg", "box", "centroid", "blob_n", "beam", "experience", "action", "p_goal",
@@ -41,13 +41,6 @@ BUFFERS = ("frame", "run", "jpeg", "box", "centroid", "blob_n", "beam", "experie
 
 def _empty() -> dict[str, list[Any]]:
     return {key: [] for key in BUFFERS}
-
-
-def colour(p_goal: float) -> tuple[int, int, int]:
-    """Red (P = 0) to green (P = 1); grey without a plan."""
-    if not np.isfinite(p_goal):
-        return (150, 150, 150)
-    return (int(255 * (1 - p_goal)), int(200 * p_goal), 60)
 
 
 class RerunRecording:
@@ -202,7 +195,7 @@ class RerunRecording:
         assert self._agent is not None
         g = graph(self._agent.network, route)
         ids = [str(i) for i in range(len(g.positions))]
-        colours = [colour(p) for p in g.p_goal]
+        colours = [p_colour(p) for p in g.p_goal]
         labels = [i if not np.isfinite(p) else f"{i} P={p:.2f}" for i, p in zip(ids, g.p_goal, strict=True)]
         nodes = rr.GraphNodes(node_ids=ids, positions=g.positions, colors=colours, labels=labels)
         edges = [(str(a), str(b)) for a, b in g.edges]
@@ -261,8 +254,3 @@ class RerunRecording:
             self.rec.disconnect()
         with contextlib.suppress(FileNotFoundError):
             os.unlink(self.tmp)
-
-
-def graph_position(network: Any, experience: int) -> list[float]:
-    f = network.features(experience)
-    return list(UNSEEN_AT) if not f["detected"] else [float(f["x"]), float(f["y"])]

@@ -17,6 +17,19 @@ from expnet.robot.agent import Agent
 UNSEEN_AT = (160.0, -40.0)  # where the 'not detected' experiences are drawn: above the image
 
 
+def p_colour(p_goal: float) -> tuple[int, int, int]:
+    """An experience's colour by P(goal): red (0) to green (1); grey without a plan."""
+    if not math.isfinite(p_goal):
+        return (150, 150, 150)
+    return (int(255 * (1 - p_goal)), int(200 * p_goal), 60)
+
+
+def graph_position(network: ExperienceNetwork, experience: int) -> list[float]:
+    """Where an experience is drawn: its (x, y), or ``UNSEEN_AT`` when nothing is detected."""
+    f = network.features(experience)
+    return list(UNSEEN_AT) if not f["detected"] else [float(f["x"]), float(f["y"])]
+
+
 def current_plan(agent: Agent) -> Plan | None:
     """The behaviour's plan to its goal (cached by the behaviour), or ``None`` without a goal."""
     return agent.behaviour.plan() if agent.behaviour.goal is not None else None

@@ -21,17 +21,11 @@ from numpy.typing import NDArray
 
 from expnet.robot.agent import Agent, Perceived
 from expnet.robot.control import Command
-from expnet.viz.scene import UNSEEN_AT, current_plan, graph, top_down
+from expnet.viz.scene import UNSEEN_AT, current_plan, graph, p_colour, top_down
 
 PANEL = 240  # the height of every panel and the width of the top-down one
 NETWORK_W = 320
 WHITE, GREY, YELLOW = (255, 255, 255), (120, 120, 120), (255, 230, 0)
-
-
-def p_colour(p: float) -> tuple[int, int, int]:
-    if not math.isfinite(p):
-        return (160, 160, 160)
-    return (int(255 * (1 - p)), int(200 * p), 60)
 
 
 def camera_panel(seen: Perceived, agent: Agent, command: Command) -> NDArray[np.uint8]:
