@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from expnet.core.column import Column as _Column
 from expnet.core.goals import Goal, GoalLike, as_goal
 from expnet.core.params import Params
 from expnet.core.similarity import link_similarity
@@ -41,38 +42,6 @@ class Link:
     motor: tuple[float, ...]
     time: float
     count: int
-
-
-class _Column:
-    """A growable array (amortised O(1) append) whose live part is ``self.view``."""
-
-    def __init__(self, shape: tuple[int, ...], dtype: Any) -> None:
-        self._data = np.zeros((16, *shape), dtype=dtype)
-        self.size = 0
-
-    @property
-    def view(self) -> NDArray[Any]:
-        return self._data[: self.size]
-
-    def append(self, row: Any) -> int:
-        if self.size == len(self._data):
-            grown = np.zeros((2 * len(self._data), *self._data.shape[1:]), dtype=self._data.dtype)
-            grown[: self.size] = self._data[: self.size]
-            self._data = grown
-        self._data[self.size] = row
-        self.size += 1
-        return self.size - 1
-
-    def extend(self, rows: NDArray[Any]) -> int:
-        """Append many rows at once; returns the index of the first."""
-        first, need = self.size, self.size + len(rows)
-        if need > len(self._data):
-            grown = np.zeros((max(need, 2 * len(self._data)), *self._data.shape[1:]), dtype=self._data.dtype)
-            grown[: self.size] = self._data[: self.size]
-            self._data = grown
-        self._data[first:need] = rows
-        self.size = need
-        return first
 
 
 INDEX_FROM = 2048  # a group this large is searched through its grid instead of scanned (see _Group)

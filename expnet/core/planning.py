@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -75,7 +75,18 @@ class Plan:
 def hops_to_goal(
     n: int, source: NDArray[np.int64], target: NDArray[np.int64], goal: NDArray[np.bool_]
 ) -> NDArray[np.int64]:
-    """The fewest links from each experience to a goal experience (0 at goals, −1 if none)."""
+    """The fewest links from each experience to a goal experience (0 at goals, −1 if none).
+
+    A breadth-first search backwards from the goals: level by level in numpy on small networks,
+    SciPy's ``csgraph`` (one pass in C) from ``SPARSE_FROM`` experiences when SciPy is there.
+    """
+    if n >= SPARSE_FROM and SPARSE and _sparse_available() and goal.any():
+        import scipy.sparse as sparse
+        from scipy.sparse.csgraph import dijkstra
+
+        backwards = sparse.csr_matrix((np.ones(len(source)), (target, source)), shape=(n, n))
+        d = dijkstra(backwards, indices=np.flatnonzero(goal), unweighted=True, min_only=True)
+        return np.where(np.isfinite(d), d, -1).astype(np.int64)
     hops = np.where(goal, 0, -1)
     frontier = goal.copy()
     level = 0
@@ -86,6 +97,15 @@ def hops_to_goal(
         frontier = found & (hops < 0)
         hops[frontier] = level
     return hops
+
+
+def ranges(starts: NDArray[np.int64], counts: NDArray[np.int64]) -> NDArray[np.int64]:
+    """The concatenation of ``arange(s, s + c)`` for each (s, c), in order."""
+    total = int(counts.sum())
+    if total == 0:
+        return np.zeros(0, dtype=np.int64)
+    shift = np.repeat(starts - (np.cumsum(counts) - counts), counts)
+    return shift + np.arange(total)
 
 
 def outcome_probabilities(
@@ -117,7 +137,11 @@ def outcome_probabilities(
 
 
 class _Outcomes:
-    """Eq. 6's (action, outcome) pairs of one network snapshot, and the sums built on them."""
+    """Eq. 6's (action, outcome) pairs of one network snapshot, and the sums built on them.
+
+    The pairs of each action link k are contiguous: ``pair_start[k]`` onwards, one per link leaving
+    the same experience (``pair_count[k]`` of them).
+    """
 
     def __init__(
         self, network: ExperienceNetwork, reach: NDArray[np.bool_], failure_time: float, unseen: float = 0.0
@@ -129,6 +153,16 @@ class _Outcomes:
         k, l, prob = outcome_probabilities(
             self.src, a["motor"], a["link_counts"], network.motor.variances, self.n, unseen
         )
+        # outcome_probabilities groups the pairs by k in order of source; put them in order of k
+        self.pair_count = np.bincount(self.src, minlength=self.n)[self.src]
+        self.indptr = np.r_[0, np.cumsum(self.pair_count)]
+        if k.size:
+            first = np.r_[True, k[1:] != k[:-1]]
+            block = np.zeros(self.n_links, dtype=np.int64)
+            block[k[first]] = np.flatnonzero(first)
+            order = ranges(block, self.pair_count)
+            k, l, prob = k[order], l[order], prob[order]
+        self.pair_start = self.indptr[:-1]
         self.k, self.prob = k, prob
         self.dst_l = self.dst[l]
         self.reach = reach
@@ -140,11 +174,24 @@ class _Outcomes:
         base = np.bincount(k, weights=prob * self.pair_cost, minlength=self.n_links).astype(np.float64)
         self.base = base if self.unseen_cost is None else base + self.unseen_cost
         self._by_source: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.bool_]] | None = None
+        self._W: Any = None
+
+    def matrix(self) -> Any:
+        """Eq. 6 as a SciPy CSR matrix W (links × experiences): W[k, j] = Σ P_l(a_k) over the
+        outcomes l of k that end in j. Built on first use (large networks only)."""
+        if self._W is None:
+            import scipy.sparse as sparse
+
+            self._W = sparse.csr_matrix((self.prob, self.dst_l, self.indptr), shape=(self.n_links, self.n))
+        return self._W
 
     def q(self, T: NDArray[np.float64]) -> NDArray[np.float64]:
         """Eq. 5 inside the min: Q for every action link, given T at the outcomes (∞ ignored)."""
         Tr = np.where(self.reach, T, 0.0)
-        waiting = np.bincount(self.k, weights=self.prob * Tr[self.dst_l], minlength=self.n_links)
+        if self.n > DENSE_LIMIT and SPARSE and _sparse_available():
+            waiting = self.matrix() @ Tr  # the same sums, in the same order, in C
+        else:
+            waiting = np.bincount(self.k, weights=self.prob * Tr[self.dst_l], minlength=self.n_links)
         return self.base + waiting.astype(np.float64, copy=False)
 
     def greedy(self, q: NDArray[np.float64], nodes: NDArray[np.bool_]) -> NDArray[np.int64]:
@@ -181,44 +228,88 @@ class _Outcomes:
         nodes: NDArray[np.bool_],
         c_pair: NDArray[np.float64],
         c_action: NDArray[np.float64] | None = None,
+        guess: NDArray[np.float64] | None = None,
+        rough: bool = False,
     ) -> NDArray[np.float64] | None:
         """Solve x_i = c_action(a*_i) + Σ_l P_l(a*_i) (c_l + x_dst(l)) over ``nodes`` (x = 0 elsewhere)
-        exactly.
+        exactly; ``guess`` (x at every experience) starts the iterative solver of large systems, and
+        ``rough`` lets it stop at a relative residual of 10⁻⁶ (dense systems are always exact).
 
         Returns ``None`` when the policy never leaves some set of nodes (the system is singular).
         """
         idx = np.flatnonzero(nodes)
         m = idx.size
+        links = best[idx]
+        if m > DENSE_LIMIT:
+            return self._evaluate_sparse(idx, links, c_pair, c_action, guess, rough)
         pos = np.full(self.n, -1, dtype=np.int64)
         pos[idx] = np.arange(m)
-        on = best[self.src[self.k]] == self.k
-        row = pos[self.src[self.k[on]]]
-        col = pos[self.dst_l[on]]
-        p_on = self.prob[on]
-        c = np.bincount(row, weights=p_on * c_pair[on], minlength=m).astype(np.float64)
+        counts = self.pair_count[links]
+        pairs = ranges(self.pair_start[links], counts)
+        row = np.repeat(np.arange(m), counts)
+        col = pos[self.dst_l[pairs]]
+        p_on = self.prob[pairs]
+        c = np.bincount(row, weights=p_on * c_pair[pairs], minlength=m).astype(np.float64)
         if c_action is not None:
-            c = c + c_action[best[idx]]
+            c = c + c_action[links]
         inner = col >= 0
-        if m <= DENSE_LIMIT:
-            A = np.eye(m)
-            np.add.at(A, (row[inner], col[inner]), -p_on[inner])
-            try:
-                x = np.linalg.solve(A, c)
-            except np.linalg.LinAlgError:
-                return None
-            residual = np.abs(A @ x - c)
-        else:
-            x, residual = _sparse_solve(m, row[inner], col[inner], p_on[inner], c)
-        if not np.all(np.isfinite(x)) or np.any(x < -1e-9) or residual.max() > 1e-6 * (1.0 + np.abs(c).max()):
+        A = np.eye(m)
+        np.add.at(A, (row[inner], col[inner]), -p_on[inner])
+        try:
+            x = np.linalg.solve(A, c)
+        except np.linalg.LinAlgError:
+            return None
+        residual = np.abs(A @ x - c)
+        limit = 1e-6 * (1.0 + np.abs(c).max())
+        if not np.all(np.isfinite(x)) or np.any(x < -limit) or residual.max() > limit:
             return None
         out = np.zeros(self.n)
         out[idx] = x
         return out
 
+    def _evaluate_sparse(
+        self,
+        idx: NDArray[np.int64],
+        links: NDArray[np.int64],
+        c_pair: NDArray[np.float64],
+        c_action: NDArray[np.float64] | None,
+        guess: NDArray[np.float64] | None,
+        rough: bool,
+    ) -> NDArray[np.float64] | None:
+        """``evaluate`` over all n experiences at once: the rows of W for the policy's links, x = 0
+        kept at the others by leaving their rows empty (so their x is their c, 0)."""
+        import scipy.sparse as sparse
+
+        W = self.matrix()
+        rows = W[links]
+        # x at non-plannable experiences is 0: their columns can stay, their rows are empty
+        per_node = np.zeros(self.n, dtype=np.int64)
+        per_node[idx] = np.diff(rows.indptr)
+        indptr = np.r_[0, np.cumsum(per_node)]
+        if c_pair is self.pair_cost and c_action is self.unseen_cost:
+            c_links = self.base[links]  # Eq. 5's costs, summed once for every link
+        else:
+            weights = sparse.csr_matrix((self.prob * c_pair, self.dst_l, self.indptr), shape=W.shape)
+            c_links = np.asarray(weights[links].sum(axis=1)).ravel()
+            if c_action is not None:
+                c_links = c_links + c_action[links]
+        c = np.zeros(self.n)
+        c[idx] = c_links
+        start = None if guess is None else np.where(np.isfinite(guess), guess, 0.0)
+        x, residual = _sparse_solve((rows.data, rows.indices, indptr), c, start, ROUGH if rough else EXACT)
+        limit = (1e-3 if rough else 1e-6) * (1.0 + np.abs(c).max())
+        if not np.all(np.isfinite(x)) or np.any(x < -limit) or residual.max() > limit:
+            return None
+        out = np.zeros(self.n)
+        out[idx] = x[idx]
+        return out
+
 
 DENSE_LIMIT = 100
 """Policy evaluation solves a dense system up to this many plannable experiences, a sparse one
-(SciPy's SuperLU) beyond."""
+(SciPy) beyond."""
+SPARSE_FROM = 2048
+"""From this many experiences the hops to the goal are found by SciPy's ``csgraph``."""
 SPARSE = True
 """Solve large networks by policy iteration with sparse evaluation (needs SciPy); ``False``, or no
 SciPy: value iteration, as before 0.3."""
@@ -232,16 +323,24 @@ def _sparse_available() -> bool:
     return True
 
 
-def _sparse_solve(
-    m: int, row: NDArray[np.int64], col: NDArray[np.int64], p: NDArray[np.float64], c: NDArray[np.float64]
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """x with (I − P) x = c for the m×m sparse P given by (row, col, p); and the residual.
+EXACT, ROUGH = 1e-12, 1e-6  # relative residuals of an exact and of a rough sparse evaluation
 
-    BiCGSTAB preconditioned by an incomplete LU of the matrix (drop tolerance 10⁻⁵), to a relative
-    residual of 10⁻¹²; should it not converge, SuperLU's direct solve. On a 20,000-experience grid
-    of ``bench/bench_core.py`` one preconditioned solve took 0.037 s against 0.28 s for the direct
-    one, to the same residual (one run). (An earlier policy's incomplete LU, tried as the next
-    one's preconditioner, made BiCGSTAB run to its iteration limit: each policy gets its own.)
+
+def _sparse_solve(
+    csr: tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]],
+    c: NDArray[np.float64],
+    guess: NDArray[np.float64] | None = None,
+    rtol: float = EXACT,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """x with (I − P) x = c for the m×m sparse P given as CSR (data, indices, indptr); and the
+    residual.
+
+    BiCGSTAB from ``guess``, unpreconditioned, to a relative residual of ``rtol``: P is
+    substochastic and, with unseen outcomes kept, leaks at every experience, so it converges in a
+    few dozen products (47 on the 10⁵-experience grid of ``bench/bench_core.py``, 0.12 s, against
+    0.22 s for an incomplete LU alone; one run). Should it break down (a right-hand side that is
+    zero far from the goal, as Eq. 8's), restarted GMRES; then BiCGSTAB preconditioned by an
+    incomplete LU (drop tolerance 10⁻⁵); then SuperLU's direct solve.
     """
     import warnings
 
@@ -250,20 +349,37 @@ def _sparse_solve(
         LinearOperator,
         MatrixRankWarning,
         bicgstab,
+        gmres,
         spilu,
         spsolve,
     )
 
-    A = (sparse.identity(m, format="csr") - sparse.csr_matrix((p, (row, col)), shape=(m, m))).tocsc()
+    m = len(c)
+    P = sparse.csr_matrix(csr, shape=(m, m))
     scale = 1.0 + float(np.abs(c).max())
+    operator = LinearOperator((m, m), matvec=lambda v: v - P @ v, dtype=np.float64)
+
+    limit = max(1e-9, 1e3 * rtol) * scale
+
+    def accepted(x: NDArray[np.float64], info: int) -> NDArray[np.float64] | None:
+        residual = np.abs(x - P @ x - c)
+        ok = info == 0 and np.all(np.isfinite(x)) and residual.max() <= limit
+        return residual if ok else None
+
+    x, info = bicgstab(operator, c, x0=guess, rtol=rtol, atol=rtol * scale, maxiter=400)
+    if (residual := accepted(x, info)) is not None:
+        return np.asarray(x, dtype=np.float64), residual
+    x, info = gmres(operator, c, x0=guess, rtol=rtol, atol=rtol * scale, restart=30, maxiter=20)
+    if (residual := accepted(x, info)) is not None:
+        return np.asarray(x, dtype=np.float64), residual
+    A = (sparse.identity(m, format="csr") - P).tocsc()
     with warnings.catch_warnings():
         warnings.simplefilter("error", MatrixRankWarning)
         try:
             ilu = spilu(A, drop_tol=1e-5)
             M = LinearOperator(A.shape, ilu.solve)
-            x, info = bicgstab(A, c, rtol=1e-12, atol=1e-12 * scale, M=M, maxiter=100)
-            residual = np.abs(A @ x - c)
-            if info == 0 and np.all(np.isfinite(x)) and residual.max() <= 1e-9 * scale:
+            x, info = bicgstab(A, c, x0=guess, rtol=1e-12, atol=1e-12 * scale, M=M, maxiter=100)
+            if (residual := accepted(x, info)) is not None:
                 return np.asarray(x, dtype=np.float64), residual
         except (MatrixRankWarning, RuntimeError, ValueError):
             pass
@@ -378,14 +494,21 @@ def _policy_iteration(
 
     Starting from a proper policy (one that reaches the goal with probability 1), every improved policy
     is proper too, so each evaluation is a regular linear system. Should one still fail numerically,
-    value iteration takes over from the last values.
+    value iteration takes over from the last values. Beyond ``DENSE_LIMIT`` plannable experiences
+    the evaluations are rough (modified policy iteration) until the policy stops changing; from
+    then on they are exact, so the result is the exact fixed point all the same.
     """
     steps = 0
+    rough = int(plannable.sum()) > DENSE_LIMIT  # modified policy iteration until the policy settles
     while True:
         steps += 1
-        values = out.evaluate(best, plannable, out.pair_cost, out.unseen_cost)
+        guess = T if steps > 1 else None
+        values = out.evaluate(best, plannable, out.pair_cost, out.unseen_cost, guess=guess, rough=rough)
         if values is None and steps == 1 and fallback is not None and not np.array_equal(best, fallback):
             best = fallback  # a warm start that is not proper: start from the descending policy
+            continue
+        if values is None and rough:
+            rough = False  # evaluate exactly from here on
             continue
         if values is None or steps > p.plan_max_sweeps:
             T, sweeps = _value_iteration(out, T, plannable, p.plan_tolerance, p.plan_max_sweeps)
@@ -398,6 +521,9 @@ def _policy_iteration(
         keep = q[best[at]] <= q[improved[at]] + 1e-9 * (1.0 + T[at])
         improved[at] = np.where(keep, best[at], improved[at])
         if np.array_equal(improved, best):
+            if rough:
+                rough = False  # the policy settled on rough values: evaluate it exactly, and check
+                continue
             return best, T, steps, True
         best = improved
 
