@@ -188,11 +188,12 @@ class _Outcomes:
     def q(self, T: NDArray[np.float64]) -> NDArray[np.float64]:
         """Eq. 5 inside the min: Q for every action link, given T at the outcomes (∞ ignored)."""
         Tr = np.where(self.reach, T, 0.0)
-        if self.n > DENSE_LIMIT and SPARSE and _sparse_available():
+        if self.n_links >= SPARSE_FROM and SPARSE and _sparse_available():
             waiting = self.matrix() @ Tr  # the same sums, in the same order, in C
         else:
             waiting = np.bincount(self.k, weights=self.prob * Tr[self.dst_l], minlength=self.n_links)
-        return self.base + waiting.astype(np.float64, copy=False)
+        q: NDArray[np.float64] = self.base + np.asarray(waiting, dtype=np.float64)
+        return q
 
     def greedy(self, q: NDArray[np.float64], nodes: NDArray[np.bool_]) -> NDArray[np.int64]:
         """Eq. 7 for every node in ``nodes``: its link with the least Q (the lower id on ties).
@@ -309,7 +310,8 @@ DENSE_LIMIT = 100
 """Policy evaluation solves a dense system up to this many plannable experiences, a sparse one
 (SciPy) beyond."""
 SPARSE_FROM = 2048
-"""From this many experiences the hops to the goal are found by SciPy's ``csgraph``."""
+"""From this many experiences the hops to the goal are found by SciPy's ``csgraph``, and from this
+many links Eq. 5's sums are a sparse product."""
 SPARSE = True
 """Solve large networks by policy iteration with sparse evaluation (needs SciPy); ``False``, or no
 SciPy: value iteration, as before 0.3."""
