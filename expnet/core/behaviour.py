@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from expnet.core.errors import ExpnetError
 from expnet.core.goals import GoalLike, as_goal
 from expnet.core.params import Params
-from expnet.core.planning import Plan, plan
+from expnet.core.planning import Plan
 from expnet.core.state import FIELDS, StateError, rng_state, set_rng_state
 from expnet.core.validate import shorten
 
@@ -93,7 +93,6 @@ class Behaviour:
         self._frames = 0
         self._decision: Decision | None = None
         self.timed_out = False  # whether this step's decision was forced by E_timeout
-        self._planned: tuple[tuple[int, bytes], Plan] | None = None
         self.decided = False  # whether this step's decision was made afresh
 
     def reset(self) -> None:
@@ -164,14 +163,11 @@ class Behaviour:
         return decision
 
     def plan(self) -> Plan:
-        """The plan to the goal (Eq. 5–8), made again only when the links or the goal experiences
-        have changed since the last decision (``ExperienceNetwork.link_version``)."""
+        """The plan to the goal (Eq. 5–8), kept on the network (``ExperienceNetwork.plan``): the
+        same plan while the links and the goal experiences are unchanged, updated from the last
+        one when they changed (solved again on networks of up to 100 plannable experiences)."""
         assert self.goal is not None
-        key = (self.network.link_version, self.goal.mask(self.network.columns()).tobytes())
-        if self._planned is None or self._planned[0] != key:
-            previous = None if self._planned is None else self._planned[1]
-            self._planned = (key, plan(self.network, self.goal, previous))
-        return self._planned[1]
+        return self.network.plan(self.goal)
 
     def _decide(self, experience: int, allow_follow: bool = True) -> Decision:
         u = self.rng.random()
@@ -181,7 +177,9 @@ class Behaviour:
             link = route.best_link_id(experience)
             p_goal = route.p_goal(experience)
             if link is not None and u < p_goal:
-                return Decision(tuple(float(m) for m in route.motors[link]), Mode.FOLLOW, link, p_goal)
+                motor = route.best_action(experience)
+                assert motor is not None
+                return Decision(motor, Mode.FOLLOW, link, p_goal)
         if self.exploration == "uniform":
             a = int(self.rng.integers(len(self.actions)))
         else:

@@ -11,7 +11,7 @@ import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,6 +21,10 @@ from expnet.core.goals import Goal, GoalLike, as_goal
 from expnet.core.params import Params
 from expnet.core.similarity import link_similarity
 from expnet.core.spec import MotorSpec, SensorSpec, SpecError, pioneer_specs
+
+if TYPE_CHECKING:
+    from expnet.core.planning import Plan
+    from expnet.core.replan import Replanner
 
 
 @dataclass(frozen=True)
@@ -192,6 +196,7 @@ class ExperienceNetwork:
         self._motor_sum = np.zeros(nm)
         self._separated: tuple[Goal, _Column] | None = None  # the separate= goal and its mask
         self._link_version = 0
+        self._planners: dict[Goal, Replanner] = {}  # the plans kept by plan(), by goal
 
     @classmethod
     def pioneer(cls, params: Params | None = None) -> ExperienceNetwork:
@@ -282,6 +287,31 @@ class ExperienceNetwork:
         out = {name: a["flags"][:, k] for k, name in enumerate(self.sensor.flags)}
         out.update({c.name: a["values"][:, k] for k, c in enumerate(self.sensor.continuous)})
         return out
+
+    def plan(self, goal: GoalLike) -> Plan:
+        """The plan to ``goal`` (Eq. 5–8) over the network as it is now, kept on the network.
+
+        Called again after frames that changed the network, it returns the plan updated from the
+        last one for that goal (``expnet.core.replan``), not solved from scratch; with nothing
+        changed, the same plan. Pass the same ``Goal`` object each time: plans are kept per goal
+        object, for the last ``KEPT`` (8) goals. ``expnet.plan(network, goal)`` solves from scratch.
+        """
+        from expnet.core.replan import KEPT, Replanner
+
+        target = as_goal(goal)
+        planner = self._planners.pop(target, None) or Replanner(self, target)
+        self._planners[target] = planner  # most recently used last
+        while len(self._planners) > KEPT:
+            del self._planners[next(iter(self._planners))]
+        return planner.plan()
+
+    def _links_changed(self, i: int) -> None:
+        for planner in self._planners.values():
+            planner.touched.add(i)
+
+    def _experience_changed(self, i: int) -> None:
+        for planner in self._planners.values():
+            planner.moved.add(i)
 
     def __repr__(self) -> str:
         return f"ExperienceNetwork({self.n_experiences} experiences, {self.n_links} links)"
@@ -410,6 +440,8 @@ class ExperienceNetwork:
         self._link_counts.extend(link_counts)
         self._pairs = None  # rebuilt when a link is next grounded (a large load need not pay for it)
         self._link_version += 1
+        for planner in self._planners.values():
+            planner.reset()
 
     # --- the equations, applied -------------------------------------------------------------------
 
@@ -493,6 +525,8 @@ class ExperienceNetwork:
         self._slot.append(group.ids.append(i))
         group.add(values[group.active])
         self._goal_changed(i)
+        if self._planners:
+            self._experience_changed(i)
         return i
 
     def _consolidate(self, j: int, flags: tuple[bool, ...], values: NDArray[np.float64]) -> None:
@@ -506,6 +540,8 @@ class ExperienceNetwork:
         self._values.view[j, group.active] = centre
         group.moved(slot)
         self._goal_changed(j)
+        if self._planners:
+            self._experience_changed(j)
 
     def _ground_link(self, i: int, j: int, motor: NDArray[np.float64], frames: int) -> int:
         """Eq. 3–4: consolidate the most similar i→j link above L_t, else add a new one."""
@@ -521,6 +557,8 @@ class ExperienceNetwork:
                 motors[k] += (motor - motors[k]) / n[k]
                 self._time.view[k] += (frames - self._time.view[k]) / n[k]
                 self._link_version += 1
+                if self._planners:
+                    self._links_changed(i)
                 return k
         return self._new_link(i, j, motor, float(frames), 1)
 
@@ -532,6 +570,8 @@ class ExperienceNetwork:
         self._link_counts.append(count)
         self._pair_index().setdefault((i, j), []).append(k)
         self._link_version += 1
+        if self._planners:
+            self._links_changed(i)
         return k
 
     def _pair_index(self) -> dict[tuple[int, int], list[int]]:

@@ -41,7 +41,8 @@ class Plan:
     time: NDArray[np.float64]
     probability: NDArray[np.float64]
     best_link: NDArray[np.int64]
-    motors: NDArray[np.float64]
+    best_motor: NDArray[np.float64]
+    """a*_i's motor for every experience (N, M); NaN where there is none."""
     sweeps: int
 
     def _index(self, i: int) -> int | None:
@@ -68,8 +69,10 @@ class Plan:
 
     def best_action(self, i: int) -> tuple[float, ...] | None:
         """a*_i's motor, or ``None`` at goals and where the goal is unreachable."""
-        link = self.best_link_id(i)
-        return None if link is None else tuple(float(m) for m in self.motors[link])
+        k = self._index(i)
+        if k is None or self.best_link[k] < 0:
+            return None
+        return tuple(float(m) for m in self.best_motor[k])
 
 
 def hops_to_goal(
@@ -136,6 +139,46 @@ def outcome_probabilities(
     return k, l, w / norm[k]
 
 
+def link_pairs(
+    source: NDArray[np.int64],
+    motor: NDArray[np.float64],
+    counts: NDArray[np.int64],
+    variances: NDArray[np.float64],
+    n: int,
+    unseen: float = 0.0,
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64], NDArray[np.int64]]:
+    """``outcome_probabilities`` with the pairs in order of action link: ``(k, l, P, count)``,
+    where the pairs of link k are the ``count[k]`` after those of links 0..k−1."""
+    k, l, prob = outcome_probabilities(source, motor, counts, variances, n, unseen)
+    count = np.bincount(source, minlength=n)[source]
+    if k.size:
+        first = np.r_[True, k[1:] != k[:-1]]
+        block = np.zeros(len(source), dtype=np.int64)
+        block[k[first]] = np.flatnonzero(first)
+        order = ranges(block, count)
+        k, l, prob = k[order], l[order], prob[order]
+    return k, l, prob, count
+
+
+def link_costs(
+    k: NDArray[np.int64],
+    prob: NDArray[np.float64],
+    time: NDArray[np.float64],
+    reaches: NDArray[np.bool_],
+    n_links: int,
+    failure_time: float,
+    unseen: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64] | None, NDArray[np.float64]]:
+    """Eq. 5's costs of each pair (its outcome link's ``time``, plus F where the outcome does not
+    reach the goal), of each action's unseen share (F each; ``None`` without it), and their
+    P-weighted sum per action link (``base``): Q_k = base_k + Σ_l P_l(a_k) T_dst(l)."""
+    pair_cost = time + np.where(reaches, 0.0, failure_time)
+    seen = np.bincount(k, weights=prob, minlength=n_links)
+    unseen_cost = np.where(seen > 0, 1.0 - seen, 0.0) * failure_time if unseen > 0 else None
+    base = np.bincount(k, weights=prob * pair_cost, minlength=n_links).astype(np.float64)
+    return pair_cost, unseen_cost, base if unseen_cost is None else base + unseen_cost
+
+
 class _Outcomes:
     """Eq. 6's (action, outcome) pairs of one network snapshot, and the sums built on them.
 
@@ -150,29 +193,17 @@ class _Outcomes:
         self.n = network.n_experiences
         self.src, self.dst, self.time = a["source"], a["target"], a["time"]
         self.n_links = len(self.src)
-        k, l, prob = outcome_probabilities(
+        k, l, prob, self.pair_count = link_pairs(
             self.src, a["motor"], a["link_counts"], network.motor.variances, self.n, unseen
         )
-        # outcome_probabilities groups the pairs by k in order of source; put them in order of k
-        self.pair_count = np.bincount(self.src, minlength=self.n)[self.src]
         self.indptr = np.r_[0, np.cumsum(self.pair_count)]
-        if k.size:
-            first = np.r_[True, k[1:] != k[:-1]]
-            block = np.zeros(self.n_links, dtype=np.int64)
-            block[k[first]] = np.flatnonzero(first)
-            order = ranges(block, self.pair_count)
-            k, l, prob = k[order], l[order], prob[order]
         self.pair_start = self.indptr[:-1]
         self.k, self.prob = k, prob
         self.dst_l = self.dst[l]
         self.reach = reach
-        # the time of each pair's link, plus F where its outcome cannot reach the goal
-        self.pair_cost = a["time"][l] + np.where(reach[self.dst_l], 0.0, failure_time)
-        # an outcome not seen yet (the share Σ P leaves) reaches no goal: it costs F
-        seen = np.bincount(k, weights=prob, minlength=self.n_links)
-        self.unseen_cost = np.where(seen > 0, 1.0 - seen, 0.0) * failure_time if unseen > 0 else None
-        base = np.bincount(k, weights=prob * self.pair_cost, minlength=self.n_links).astype(np.float64)
-        self.base = base if self.unseen_cost is None else base + self.unseen_cost
+        self.pair_cost, self.unseen_cost, self.base = link_costs(
+            k, prob, self.time[l], reach[self.dst_l], self.n_links, failure_time, unseen
+        )
         self._by_source: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.bool_]] | None = None
         self._W: Any = None
 
@@ -410,7 +441,14 @@ def plan(network: ExperienceNetwork, target: GoalLike, previous: Plan | None = N
         over all Σ_i |L_i|² action–outcome pairs until no T changes by more than
         ``params.plan_tolerance`` frames. Memory is O(Σ_i |L_i|²).
     """
-    g = as_goal(target)
+    return solve(network, as_goal(target), previous)[0]
+
+
+def solve(
+    network: ExperienceNetwork, g: Goal, previous: Plan | None = None
+) -> tuple[Plan, _Outcomes | None, NDArray[np.bool_]]:
+    """``plan``, with what it was computed from: Eq. 6's pairs (``None`` when nothing is
+    plannable) and which experiences reach the goal (``expnet.core.replan`` keeps both)."""
     p = network.params
     n = network.n_experiences
     is_goal = g.mask(network.columns())
@@ -418,11 +456,14 @@ def plan(network: ExperienceNetwork, target: GoalLike, previous: Plan | None = N
     hops = hops_to_goal(n, a["source"], a["target"], is_goal)
     reach = hops >= 0
     plannable = reach & ~is_goal
-    motors = a["motor"].copy()
     T = np.where(reach, 0.0, math.inf)
     if not plannable.any():
         best = np.full(n, -1, dtype=np.int64)
-        return Plan(g, is_goal, T, is_goal.astype(np.float64), best, motors, 0)
+        return (
+            Plan(g, is_goal, T, is_goal.astype(np.float64), best, best_motors(a["motor"], best), 0),
+            None,
+            reach,
+        )
 
     out = _Outcomes(network, reach, p.failure_time, p.unseen_outcomes)
     exact = int(plannable.sum()) <= DENSE_LIMIT or (SPARSE and _sparse_available())
@@ -444,7 +485,15 @@ def plan(network: ExperienceNetwork, target: GoalLike, previous: Plan | None = N
         probability = _iterate_probability(out, best, plannable, is_goal, p.plan_max_sweeps)
     probability = np.where(is_goal, 1.0, np.where(plannable, probability, 0.0))
     T = np.where(plannable, out.q(T)[np.maximum(best, 0)], T)
-    return Plan(g, is_goal, T, np.clip(probability, 0.0, 1.0), best, motors, sweeps)
+    result = Plan(g, is_goal, T, np.clip(probability, 0.0, 1.0), best, best_motors(a["motor"], best), sweeps)
+    return result, out, reach
+
+
+def best_motors(motor: NDArray[np.float64], best: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Each experience's best link's motor (NaN where ``best`` is −1)."""
+    out = motor[np.maximum(best, 0)] if len(motor) else np.zeros((len(best), motor.shape[1]))
+    out[best < 0] = np.nan
+    return out
 
 
 def _value_iteration(

@@ -104,12 +104,12 @@ def test_same_seed_same_decisions():
 def test_the_behaviour_plans_again_only_when_links_or_goals_change(monkeypatch):
     """A decision with the links and the goal experiences unchanged reuses the last plan (it would
     be the same); a new or consolidated link, or a new goal experience, makes a new one."""
-    from expnet.core import behaviour as module
+    from expnet.core import replan as module
 
     made = []
-    real = module.plan
+    real = module.solve
     monkeypatch.setattr(
-        module, "plan", lambda net, g, previous=None: made.append(1) or real(net, g, previous)
+        module, "solve", lambda net, g, previous=None: made.append(1) or real(net, g, previous)
     )
     net = ExperienceNetwork.pioneer()
     a = {"detected": True, "x": 100.0, "y": 100.0, "haptic": False}

@@ -1,0 +1,361 @@
+"""The plan to one goal, kept on the network and brought up to date after each change (Eq. 5–8).
+
+A frame changes the network locally: it consolidates one experience (Eq. 2) and grounds or
+consolidates one link (Eq. 3–4). Of Eq. 6's pairs only those of the links leaving that link's
+source change, so ``ExperienceNetwork.plan`` does not solve again. From the last exact plan it
+
+1. makes Eq. 6's pairs again for the experiences whose links changed (and for those whose outcomes
+   now reach the goal, when a new link connected a part of the network to it);
+2. propagates Eq. 5 backwards from there, wave by wave: each wave sets T_i = min_a Q_i(a) at the
+   experiences whose outcomes changed (an action's outcome back to i itself solved exactly,
+   T_i = (base + Σ_{l ≠ i} P_l T_l) / (1 − P_i)), and the next wave is the predecessors of those whose
+   T changed by more than ``TOLERANCE`` of itself;
+3. takes Eq. 7's best action again wherever an outcome's T changed (keeping the old one where it is
+   as good, as policy iteration does), and propagates Eq. 8 the same way from the experiences whose
+   best action or pairs changed.
+
+This is value iteration restricted to the experiences that a change reaches, started at the old fixed
+point, so it ends at the new one (to the tolerance). It is used beyond ``INCREMENTAL_FROM`` plannable
+experiences; smaller networks are solved from scratch whenever they change (exact, quicker than the
+bookkeeping, and independent of the order of changes, so results do not depend on when one plans).
+A change of which experiences are goals, a bulk load (``extend``), or a change that reaches more
+experiences than a full solve would visit, makes a full solve (warm-started from the last plan).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from expnet.core.column import Column
+from expnet.core.goals import Goal
+from expnet.core.planning import (
+    DENSE_LIMIT,
+    Plan,
+    _Outcomes,
+    best_motors,
+    link_costs,
+    link_pairs,
+    ranges,
+    solve,
+)
+
+if TYPE_CHECKING:
+    from expnet.core.network import ExperienceNetwork
+
+INCREMENTAL_FROM = DENSE_LIMIT
+"""Plans to networks with more plannable experiences than this are updated, not solved again."""
+TOLERANCE = 1e-11
+"""A time to goal that changes by less than this share of itself is not propagated further (Eq. 8's
+probabilities: by less than this, absolutely)."""
+KEPT = 8
+"""Goals whose plans a network keeps (the least recently planned is dropped)."""
+
+
+class Replanner:
+    """The plan to one goal over one network, kept up to date.
+
+    The network tells it which experiences' links changed (``touched``) and which experiences
+    were added or consolidated (``moved``, whose goal status is checked again).
+    """
+
+    def __init__(self, network: ExperienceNetwork, goal: Goal) -> None:
+        self.network = network
+        self.goal = goal
+        self.touched: set[int] = set()
+        self.moved: set[int] = set()
+        self.how = "none"
+        """How the last plan was made: ``"full"``, ``"updated"`` or ``"kept"`` (nothing changed)."""
+        self._plan: Plan | None = None
+        self._state: _State | None = None
+        self._stale = True
+
+    def reset(self) -> None:
+        """Solve from scratch next time (after a bulk load)."""
+        self._stale = True
+
+    def plan(self) -> Plan:
+        """The plan to the goal over the network as it is now."""
+        if self._plan is not None and not (self._stale or self.touched or self.moved):
+            self.how = "kept"
+            return self._plan
+        if self._state is not None and not self._stale:
+            updated = self._state.update(self.network, self.goal, self.touched, self.moved)
+            if updated is not None:
+                self._plan, self.how = updated, "updated"
+                self.touched.clear()
+                self.moved.clear()
+                return updated
+        plan, outcomes, reach = solve(self.network, self.goal, self._plan)
+        self._plan, self.how, self._stale = plan, "full", False
+        self.touched.clear()
+        self.moved.clear()
+        plannable = int((reach & ~plan.is_goal).sum())
+        self._state = (
+            _State(self.network, plan, outcomes, reach)
+            if outcomes is not None and plannable > INCREMENTAL_FROM
+            else None
+        )
+        return plan
+
+
+def _column(values: NDArray[np.generic]) -> Column:
+    column = Column(values.shape[1:], values.dtype)
+    column.extend(values)
+    return column
+
+
+class _State:
+    """What an update needs: T, P(goal) and a* for every experience, Eq. 6's pairs by action link,
+    and the links out of and into every experience; all growable."""
+
+    def __init__(
+        self, network: ExperienceNetwork, plan: Plan, out: _Outcomes, reach: NDArray[np.bool_]
+    ) -> None:
+        p = network.params
+        self.failure, self.unseen, self.variances = p.failure_time, p.unseen_outcomes, network.motor.variances
+        n, links = out.n, out.n_links
+        self.n, self.n_links = n, links
+        self.T = _column(np.where(reach, plan.time, math.inf))
+        self.P = _column(plan.probability.copy())
+        self.best = _column(plan.best_link.copy())
+        self.is_goal = _column(plan.is_goal.copy())
+        self.reach = _column(reach.copy())
+        by_source = np.argsort(out.src, kind="stable")
+        self.out_links = _column(by_source)
+        count = np.bincount(out.src, minlength=n)
+        self.out_count = _column(count)
+        self.out_start = _column(np.cumsum(count) - count)
+        by_target = np.argsort(out.dst, kind="stable")
+        self.in_source = out.src[by_target]
+        count = np.bincount(out.dst, minlength=n)
+        self.in_count = _column(count)
+        self.in_start = _column(np.cumsum(count) - count)
+        self.extra_source = Column((), np.int64)  # links added since, for predecessors
+        self.extra_target = Column((), np.int64)
+        self.pair_dst = _column(out.dst_l.astype(np.int64))
+        self.pair_prob = _column(out.prob)
+        self.pair_start = _column(out.pair_start.copy())
+        self.pair_count = _column(out.pair_count.copy())
+        self.base = _column(out.base)
+        self.pairs_at_start = max(1, len(out.prob))
+
+    # --- graph ----------------------------------------------------------------------------------
+
+    def predecessors(self, nodes: NDArray[np.int64]) -> NDArray[np.int64]:
+        """The experiences with a link into any of ``nodes``."""
+        found = self.in_source[ranges(self.in_start.view[nodes], self.in_count.view[nodes])]
+        if self.extra_source.size:
+            hit = np.isin(self.extra_target.view, nodes)
+            found = np.concatenate([found, self.extra_source.view[hit]])
+        return np.unique(found)
+
+    def _grow(self, network: ExperienceNetwork) -> None:
+        """Room for the experiences and links added since; the new links' adjacency."""
+        n, links = network.n_experiences, network.n_links
+        if n > self.n:
+            extra = n - self.n
+            self.T.extend(np.full(extra, math.inf))
+            self.P.extend(np.zeros(extra))
+            self.best.extend(np.full(extra, -1, dtype=np.int64))
+            self.is_goal.extend(np.zeros(extra, dtype=bool))
+            self.reach.extend(np.zeros(extra, dtype=bool))
+            for column in (self.out_count, self.out_start, self.in_count, self.in_start):
+                column.extend(np.zeros(extra, dtype=np.int64))
+            self.n = n
+        if links > self.n_links:
+            a = network.arrays()
+            new = np.arange(self.n_links, links)
+            source, target = a["source"][new], a["target"][new]
+            self.extra_source.extend(source)
+            self.extra_target.extend(target)
+            # each source's out-links: its old block, then its new links (ids stay ascending)
+            for i in np.unique(source).tolist():
+                old = self.out_links.view[
+                    self.out_start.view[i] : self.out_start.view[i] + self.out_count.view[i]
+                ]
+                block = np.concatenate([old, new[source == i]])
+                self.out_start.view[i] = self.out_links.extend(block)
+                self.out_count.view[i] = len(block)
+            self.pair_start.extend(np.zeros(len(new), dtype=np.int64))
+            self.pair_count.extend(np.zeros(len(new), dtype=np.int64))
+            self.base.extend(np.zeros(len(new)))
+            self.n_links = links
+
+    def _links_of(self, nodes: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """The out-links of ``nodes`` (grouped by node, ascending within), and how many each has."""
+        count = self.out_count.view[nodes]
+        return self.out_links.view[ranges(self.out_start.view[nodes], count)], count
+
+    def _rebuild(self, network: ExperienceNetwork, nodes: NDArray[np.int64]) -> None:
+        """Eq. 6's pairs and Eq. 5's base costs again for every link out of ``nodes``."""
+        links, count = self._links_of(nodes)
+        if links.size == 0:
+            return
+        a = network.arrays()
+        local = np.repeat(np.arange(len(nodes)), count)
+        k, l, prob, pairs = link_pairs(
+            local, a["motor"][links], a["link_counts"][links], self.variances, len(nodes), self.unseen
+        )
+        dst = a["target"][links][l]
+        _, _, base = link_costs(
+            k, prob, a["time"][links][l], self.reach.view[dst], len(links), self.failure, self.unseen
+        )
+        first = self.pair_dst.extend(dst)
+        self.pair_prob.extend(prob)
+        self.pair_start.view[links] = first + np.cumsum(pairs) - pairs
+        self.pair_count.view[links] = pairs
+        self.base.view[links] = base
+
+    # --- the update -------------------------------------------------------------------------------
+
+    def update(
+        self, network: ExperienceNetwork, goal: Goal, touched: set[int], moved: set[int]
+    ) -> Plan | None:
+        """The updated plan, or ``None`` where a full solve is needed."""
+        old_n = self.n
+        if moved:
+            ids = np.fromiter(moved, dtype=np.int64)
+            columns = network.columns()
+            now = np.asarray(goal.mask({name: c[ids] for name, c in columns.items()}), dtype=bool)
+            was = np.where(ids < old_n, self.is_goal.view[np.minimum(ids, max(old_n - 1, 0))], False)
+            if np.any(now != was):
+                return None  # goals changed: every time to goal may change
+        self._grow(network)
+        if (
+            self.extra_source.size > max(256, 0.05 * self.n_links)
+            or self.pair_prob.size > 1.5 * self.pairs_at_start
+        ):
+            return None  # the adjacency and the pairs are due to be rebuilt from scratch
+        changed = np.fromiter(touched, dtype=np.int64) if touched else np.zeros(0, dtype=np.int64)
+        reach = self.reach.view
+        # newly reaching: a touched experience with a link into one that reaches, then its ancestors
+        newly = np.zeros(0, dtype=np.int64)
+        loose = changed[~reach[changed]]
+        if loose.size:
+            links, count = self._links_of(loose)
+            hits = np.repeat(loose, count)[reach[network.arrays()["target"][links]]]
+            frontier = np.unique(hits)
+            found = [frontier]
+            while frontier.size:
+                reach[frontier] = True
+                self.T.view[frontier] = 0.0  # value iteration from below, for these
+                up = self.predecessors(frontier)
+                frontier = up[~reach[up]]
+                found.append(frontier)
+            newly = np.concatenate(found)
+        rebuild = np.union1d(changed, self.predecessors(newly)) if newly.size else changed
+        if rebuild.size > self.n // 4:
+            return None
+        self._rebuild(network, rebuild)
+        plannable = reach & ~self.is_goal.view
+        region, waves = self._propagate_times(rebuild[plannable[rebuild]], plannable)
+        if region is None:
+            return None
+        renewed = self._greedy(region)
+        waves += self._propagate_probability(np.union1d(renewed, rebuild[plannable[rebuild]]), plannable)
+        return self._snapshot(network, goal, waves)
+
+    def _bellman(
+        self, nodes: NDArray[np.int64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
+        """For each link out of ``nodes``: Q with T at the outcomes (self-loops at the current T)
+        and the action's own fixed point x; and how many links each node has."""
+        links, count = self._links_of(nodes)
+        pairs_count = self.pair_count.view[links]
+        pairs = ranges(self.pair_start.view[links], pairs_count)
+        which = np.repeat(np.arange(len(links)), pairs_count)
+        dst = self.pair_dst.view[pairs]
+        prob = self.pair_prob.view[pairs]
+        T = self.T.view
+        waiting = prob * np.where(self.reach.view[dst], T[dst], 0.0)
+        home = dst == np.repeat(nodes, count)[which]
+        q = self.base.view[links] + np.bincount(which, weights=waiting, minlength=len(links))
+        away = q - np.bincount(which, weights=np.where(home, waiting, 0.0), minlength=len(links))
+        stay = np.bincount(which, weights=np.where(home, prob, 0.0), minlength=len(links))
+        with np.errstate(divide="ignore"):
+            x = np.where(stay < 1.0, away / np.maximum(1.0 - stay, 0.0), math.inf)
+        return q, x, count
+
+    def _propagate_times(
+        self, frontier: NDArray[np.int64], plannable: NDArray[np.bool_]
+    ) -> tuple[NDArray[np.int64] | None, int]:
+        """Eq. 5 backwards from ``frontier``; returns every experience visited (or ``None``: too
+        many, solve from scratch) and the number of waves."""
+        T = self.T.view
+        visited = [frontier]
+        waves, work = 0, 0
+        while frontier.size:
+            waves += 1
+            work += frontier.size
+            if work > 2 * self.n:
+                return None, waves
+            _, x, count = self._bellman(frontier)
+            new = np.minimum.reduceat(x, np.cumsum(count) - count)
+            old = T[frontier]
+            moved = ~(np.abs(new - old) <= TOLERANCE * (1.0 + np.abs(new)))
+            T[frontier] = new
+            up = self.predecessors(frontier[moved])
+            frontier = up[plannable[up]]
+            visited.append(frontier)
+        return np.unique(np.concatenate(visited)), waves
+
+    def _greedy(self, nodes: NDArray[np.int64]) -> NDArray[np.int64]:
+        """Eq. 7 at ``nodes``, keeping the current action where it is as good; returns those whose
+        action changed."""
+        if nodes.size == 0:
+            return nodes
+        q, _, count = self._bellman(nodes)
+        links, _ = self._links_of(nodes)
+        starts = np.cumsum(count) - count
+        lowest = np.minimum.reduceat(q, starts)
+        node_of = np.repeat(np.arange(len(nodes)), count)
+        at = np.flatnonzero(q == lowest[node_of])
+        first = at[np.r_[True, node_of[at][1:] != node_of[at][:-1]]]
+        improved = links[first]
+        current = self.best.view[nodes]
+        T = self.T.view[nodes]
+        # the current action's Q, where it is one of the node's links
+        q_current = np.full(len(nodes), math.inf)
+        mine = links == np.repeat(current, count)
+        q_current[node_of[mine]] = q[mine]
+        keep = (current >= 0) & (q_current <= lowest + 1e-9 * (1.0 + T))
+        chosen = np.where(keep, current, improved)
+        changed = chosen != current
+        self.best.view[nodes] = chosen
+        return nodes[changed]
+
+    def _propagate_probability(self, frontier: NDArray[np.int64], plannable: NDArray[np.bool_]) -> int:
+        """Eq. 8 backwards from ``frontier`` under the best actions; returns the number of waves."""
+        P, goal, reach = self.P.view, self.is_goal.view, self.reach.view
+        waves = 0
+        while frontier.size:
+            waves += 1
+            links = self.best.view[frontier]
+            pairs_count = self.pair_count.view[links]
+            pairs = ranges(self.pair_start.view[links], pairs_count)
+            which = np.repeat(np.arange(len(frontier)), pairs_count)
+            dst = self.pair_dst.view[pairs]
+            prob = self.pair_prob.view[pairs]
+            home = dst == frontier[which]
+            value = np.where(goal[dst], 1.0, np.where(reach[dst], P[dst], 0.0))
+            away = np.bincount(which, weights=np.where(home, 0.0, prob * value), minlength=len(frontier))
+            stay = np.bincount(which, weights=np.where(home, prob, 0.0), minlength=len(frontier))
+            new = np.where(stay < 1.0, away / np.maximum(1.0 - stay, 1e-300), 0.0)
+            moved = ~(np.abs(new - P[frontier]) <= TOLERANCE)
+            P[frontier] = new
+            up = self.predecessors(frontier[moved])
+            frontier = up[plannable[up]]
+        return waves
+
+    def _snapshot(self, network: ExperienceNetwork, goal: Goal, waves: int) -> Plan:
+        reach, is_goal = self.reach.view, self.is_goal.view
+        plannable = reach & ~is_goal
+        T = np.where(is_goal, 0.0, np.where(plannable, self.T.view, math.inf))
+        P = np.clip(np.where(is_goal, 1.0, np.where(plannable, self.P.view, 0.0)), 0.0, 1.0)
+        best = np.where(plannable, self.best.view, -1)
+        motors = best_motors(network.arrays()["motor"], best)
+        return Plan(goal, is_goal.copy(), T, P, best, motors, waves)

@@ -1,0 +1,115 @@
+"""The plan kept on the network (``net.plan``): updated after each change, it is the plan from scratch."""
+
+import math
+
+import numpy as np
+import pytest
+
+import expnet.core.planning as planning
+import expnet.core.replan as replan
+from expnet import ExperienceNetwork, Params, goal
+
+HAPTIC = goal(haptic=True)
+ACTIONS = Params().actions
+
+
+def grown(rng, params, n=30, m=110):
+    net = ExperienceNetwork.pioneer(params)
+    for i in range(n):
+        net.add_experience({"detected": True, "x": 40.0 * i, "y": 0.0, "haptic": i < 2})
+    for _ in range(m):
+        s, d = rng.choice(n, size=2, replace=False)
+        a = ACTIONS[rng.integers(4)]
+        motor = (a[0] + rng.normal(0, 10), a[1] + rng.normal(0, 0.5))
+        net.add_link(int(s), int(d), motor, float(rng.integers(1, 30)), int(rng.integers(1, 5)))
+    return net
+
+
+def change(net, rng):
+    """One random change a frame could make: a new link, a consolidated one (through observe), a
+    stall, a new experience with a link, or (rarely) a new goal experience."""
+    n = net.n_experiences
+    r = rng.random()
+    if r < 0.35:
+        s, d = (int(v) for v in rng.choice(n, size=2, replace=False))
+        net.add_link(s, d, ACTIONS[rng.integers(4)], float(rng.integers(1, 30)), int(rng.integers(1, 4)))
+    elif r < 0.7:  # two frames through observe: consolidates the experiences and grounds a link
+        k = int(rng.integers(net.n_links))
+        link = net.link(k)
+        net.break_chain()
+        for i, motor in ((link.source, (0.0, 0.0)), (link.target, link.motor)):
+            f = dict(net.features(i))
+            net.observe({**f, "x": f["x"] + rng.normal(0, 2)}, motor)
+    elif r < 0.8:
+        s = int(rng.integers(n))
+        net.add_link(s, s, ACTIONS[rng.integers(4)], 50.0, 1)
+    elif r < 0.97:
+        j = net.add_experience(
+            {"detected": True, "x": float(rng.uniform(0, 1200)), "y": 0.0, "haptic": False}
+        )
+        s = int(rng.integers(n))
+        net.add_link(s, j, ACTIONS[rng.integers(4)], float(rng.integers(1, 30)), 1)
+        if rng.random() < 0.5:
+            net.add_link(j, int(rng.integers(n)), ACTIONS[rng.integers(4)], float(rng.integers(1, 30)), 1)
+    else:
+        net.add_experience({"detected": True, "x": float(rng.uniform(0, 1200)), "y": 0.0, "haptic": True})
+
+
+def assert_same_plan(kept, cold, net):
+    np.testing.assert_allclose(kept.time, cold.time, rtol=1e-9, atol=1e-6)
+    np.testing.assert_allclose(kept.probability, cold.probability, atol=1e-9)
+    reach = np.isfinite(cold.time)
+    out = planning._Outcomes(net, reach, net.params.failure_time, net.params.unseen_outcomes)
+    q = out.q(np.where(reach, cold.time, 0.0))
+    assert np.array_equal(kept.best_link >= 0, cold.best_link >= 0)
+    for i in np.flatnonzero(cold.best_link >= 0):
+        assert q[kept.best_link[i]] == pytest.approx(q[cold.best_link[i]], rel=1e-9, abs=1e-6)  # ties only
+
+
+@pytest.mark.parametrize("unseen", [0.0, 1.0])
+@pytest.mark.parametrize("seed", range(6))
+def test_the_updated_plan_is_the_plan_from_scratch(seed, unseen, monkeypatch):
+    monkeypatch.setattr(replan, "INCREMENTAL_FROM", 3)  # update even these small networks
+    rng = np.random.default_rng(seed)
+    net = grown(rng, Params(unseen_outcomes=unseen))
+    net.plan(HAPTIC)
+    hows = []
+    for _ in range(60):
+        change(net, rng)
+        kept = net.plan(HAPTIC)
+        hows.append(net._planners[HAPTIC].how)
+        assert_same_plan(kept, planning.plan(net, HAPTIC), net)
+    assert hows.count("updated") >= 40  # the update, not a full solve, is what was checked
+
+
+def test_nothing_changed_is_the_same_plan_and_a_change_is_a_new_one():
+    net = grown(np.random.default_rng(0), Params())
+    first = net.plan(HAPTIC)
+    assert net.plan(HAPTIC) is first
+    before = first.time.copy()
+    net.add_link(5, 0, ACTIONS[0], 1.0, 50)  # a quick, well-worn link into the goal
+    second = net.plan(HAPTIC)
+    assert second is not first and np.array_equal(first.time, before)  # a plan is a snapshot
+    assert second.time_to_goal(5) < first.time_to_goal(5)
+
+
+def test_a_new_goal_experience_is_planned_from_scratch(monkeypatch):
+    monkeypatch.setattr(replan, "INCREMENTAL_FROM", 3)
+    net = grown(np.random.default_rng(1), Params())
+    net.plan(HAPTIC)
+    planner = net._planners[HAPTIC]
+    net.add_link(7, 9, ACTIONS[1], 3.0, 1)
+    net.plan(HAPTIC)
+    assert planner.how == "updated"
+    g = net.add_experience({"detected": True, "x": 3000.0, "y": 0.0, "haptic": True})
+    net.add_link(8, g, ACTIONS[0], 2.0, 1)
+    plan = net.plan(HAPTIC)
+    assert planner.how == "full" and plan.time_to_goal(g) == 0.0 and math.isfinite(plan.time_to_goal(8))
+
+
+def test_a_network_keeps_the_plans_of_its_last_eight_goals():
+    net = grown(np.random.default_rng(2), Params())
+    goals = [goal(haptic=True) for _ in range(10)]
+    for g in goals:
+        net.plan(g)
+    assert list(net._planners) == goals[2:]
