@@ -273,12 +273,14 @@ class _State:
         T = self.T.view
         waiting = prob * np.where(self.reach.view[dst], T[dst], 0.0)
         home = dst == np.repeat(nodes, count)[which]
-        q = self.base.view[links] + np.bincount(which, weights=waiting, minlength=len(links))
+        q: NDArray[np.float64] = self.base.view[links] + np.bincount(
+            which, weights=waiting, minlength=len(links)
+        )
         away = q - np.bincount(which, weights=np.where(home, waiting, 0.0), minlength=len(links))
         stay = np.bincount(which, weights=np.where(home, prob, 0.0), minlength=len(links))
         with np.errstate(divide="ignore"):
-            x = np.where(stay < 1.0, away / np.maximum(1.0 - stay, 0.0), math.inf)
-        return q, x, count
+            x: NDArray[np.float64] = np.where(stay < 1.0, away / np.maximum(1.0 - stay, 0.0), math.inf)
+        return q, x, np.asarray(count, dtype=np.int64)
 
     def _propagate_times(
         self, frontier: NDArray[np.int64], plannable: NDArray[np.bool_]
@@ -326,7 +328,8 @@ class _State:
         chosen = np.where(keep, current, improved)
         changed = chosen != current
         self.best.view[nodes] = chosen
-        return nodes[changed]
+        renewed: NDArray[np.int64] = nodes[changed]
+        return renewed
 
     def _propagate_probability(self, frontier: NDArray[np.int64], plannable: NDArray[np.bool_]) -> int:
         """Eq. 8 backwards from ``frontier`` under the best actions; returns the number of waves."""
