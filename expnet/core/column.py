@@ -9,15 +9,15 @@ from numpy.typing import NDArray
 
 
 class Column:
-    """A growable array (amortised O(1) append) whose live part is ``self.view``."""
+    """A growable array (amortised O(1) append) whose live part is ``self.view``.
+
+    ``view`` is an attribute, renewed by each append (reads, many per frame, cost no call).
+    """
 
     def __init__(self, shape: tuple[int, ...], dtype: Any) -> None:
         self._data = np.zeros((16, *shape), dtype=dtype)
         self.size = 0
-
-    @property
-    def view(self) -> NDArray[Any]:
-        return self._data[: self.size]
+        self.view: NDArray[Any] = self._data[:0]
 
     def append(self, row: Any) -> int:
         if self.size == len(self._data):
@@ -26,6 +26,7 @@ class Column:
             self._data = grown
         self._data[self.size] = row
         self.size += 1
+        self.view = self._data[: self.size]
         return self.size - 1
 
     def extend(self, rows: NDArray[Any]) -> int:
@@ -37,4 +38,5 @@ class Column:
             self._data = grown
         self._data[first:need] = rows
         self.size = need
+        self.view = self._data[:need]
         return first

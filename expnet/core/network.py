@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from expnet.core.column import Column as _Column
 from expnet.core.goals import Goal, GoalLike, as_goal
 from expnet.core.params import Params
-from expnet.core.similarity import link_similarity
+from expnet.core.similarity import weighted_squared_distance
 from expnet.core.spec import MotorSpec, SensorSpec, SpecError, pioneer_specs
 
 if TYPE_CHECKING:
@@ -69,6 +69,8 @@ class _Group:
 
     def __init__(self, active: NDArray[np.intp], variances: NDArray[np.float64], radius: float) -> None:
         self.active = active
+        self.active_list: list[int] = active.tolist()
+        self.everything = self.active_list == list(range(len(variances)))  # no element gated off
         self.weights = 1.0 / variances[active]  # Eq. 1's ν_g = 1/σ²_g
         self.ids = _Column((), np.int64)
         self.centres = _Column((active.size,), np.float64)
@@ -76,7 +78,7 @@ class _Group:
         self._scale = np.sqrt(self.weights) / radius if self.indexed else np.ones_like(self.weights)
         self._cells: dict[tuple[int, ...], list[int]] = {}
         self._keys: list[tuple[int, ...]] = []
-        self._stale = False  # the grid misses experiences added by add_many
+        self._stale = self.indexed  # the grid is built when first searched
         self._around = (
             np.array(np.meshgrid(*([[-1, 0, 1]] * active.size), indexing="ij")).reshape(active.size, -1).T
             if self.indexed
@@ -91,13 +93,16 @@ class _Group:
         return tuple(self.cells_of(values).tolist())
 
     def add(self, values: NDArray[np.float64]) -> int:
-        """Append an experience's active values; returns its slot."""
-        self._fresh()
+        """Append an experience's active values; returns its slot. The grid is kept up to date
+        only once the group is searched through it (``INDEX_FROM``)."""
         slot = self.centres.append(values)
         if self.indexed:
-            key = self.key(values)
-            self._keys.append(key)
-            self._cells.setdefault(key, []).append(slot)
+            if self._stale or self.ids.size < INDEX_FROM:
+                self._stale = True
+            else:
+                key = self.key(values)
+                self._keys.append(key)
+                self._cells.setdefault(key, []).append(slot)
         return slot
 
     def add_many(self, values: NDArray[np.float64]) -> int:
@@ -108,7 +113,7 @@ class _Group:
         return first
 
     def _fresh(self) -> None:
-        """Rebuild the grid from the centres, if ``add_many`` left it stale."""
+        """Rebuild the grid from the centres, if it is stale."""
         if not self._stale:
             return
         self._cells, self._keys = {}, []
@@ -120,9 +125,8 @@ class _Group:
 
     def moved(self, slot: int) -> None:
         """The centre of ``slot`` changed (Eq. 2): move it to its new cell if it left its old one."""
-        if not self.indexed:
+        if not self.indexed or self._stale:
             return
-        self._fresh()
         key = self.key(self.centres.view[slot])
         old = self._keys[slot]
         if key != old:
@@ -171,6 +175,7 @@ class ExperienceNetwork:
         self.params = params or Params()
         self._variances = sensor.variances
         self._motor_variances = motor.variances
+        self._motor_weights = np.divide(1.0, self._motor_variances)
         gate = sensor.gate_index
         self._gate = gate
         nf, nc, nm = len(sensor.flags), len(sensor.continuous), len(motor.elements)
@@ -276,7 +281,8 @@ class ExperienceNetwork:
             "time": self._time.view,
             "link_counts": self._link_counts.view,
         }
-        for a in out.values():
+        for name, a in out.items():
+            out[name] = a = a.view()  # a view of the view: the storage itself stays writeable
             a.flags.writeable = False
         return out
 
@@ -471,8 +477,8 @@ class ExperienceNetwork:
             allowed = None
         if group.active.size == 0:
             return int(group.ids.view[0 if allowed is None else int(np.argmax(allowed))])
-        compared = values[group.active]
-        slots = group.candidates(compared)
+        compared = values if group.everything else values[group.active]
+        slots = group.candidates(compared) if group.ids.size >= INDEX_FROM else None
         d2 = group.squared_distances(compared, slots)
         if allowed is not None:
             d2 = np.where(allowed if slots is None else allowed[slots], d2, np.inf)
@@ -532,12 +538,14 @@ class ExperienceNetwork:
     def _consolidate(self, j: int, flags: tuple[bool, ...], values: NDArray[np.float64]) -> None:
         """Eq. 2: n ← n + 1; e_g ← e_g + (s_g − e_g)/n for the active continuous elements."""
         counts = self._counts.view
-        counts[j] += 1
+        n = int(counts[j]) + 1
+        counts[j] = n
         group = self._groups[flags]
         slot = int(self._slot.view[j])
-        centre = group.centres.view[slot]
-        centre += (values[group.active] - centre) / counts[j]
-        self._values.view[j, group.active] = centre
+        centre, row = group.centres.view[slot], self._values.view[j]
+        for g, a in enumerate(group.active_list):  # element by element: a few values, no arrays
+            e = float(centre[g])
+            centre[g] = row[a] = e + (float(values[a]) - e) / n
         group.moved(slot)
         self._goal_changed(j)
         if self._planners:
@@ -548,14 +556,21 @@ class ExperienceNetwork:
         existing = self._pair_index().get((i, j))
         if existing:
             motors = self._motor.view
-            sim = link_similarity(motors[existing], motor, self._motor_variances)
+            first = existing[0]
+            rows = motors[first : first + 1] if len(existing) == 1 else motors[existing]
+            sim = np.exp(-weighted_squared_distance(rows, motor, self._motor_weights))  # Eq. 3
             best = int(sim.argmax())
             if sim[best] >= self.params.link_threshold:
                 k = existing[best]
-                n = self._link_counts.view
-                n[k] += 1
-                motors[k] += (motor - motors[k]) / n[k]
-                self._time.view[k] += (frames - self._time.view[k]) / n[k]
+                counts = self._link_counts.view
+                n = int(counts[k]) + 1
+                counts[k] = n
+                row = motors[k]
+                for e, m in enumerate(motor.tolist()):
+                    mean = float(row[e])
+                    row[e] = mean + (m - mean) / n
+                t = float(self._time.view[k])
+                self._time.view[k] = t + (frames - t) / n
                 self._link_version += 1
                 if self._planners:
                     self._links_changed(i)

@@ -14,8 +14,15 @@ from numpy.typing import ArrayLike, NDArray
 
 def squared_distance(a: ArrayLike, b: ArrayLike, variances: ArrayLike) -> NDArray[np.float64]:
     """Σ_g (a_g − b_g)² / σ²_g over the last axis, broadcasting a against b."""
+    return weighted_squared_distance(a, b, np.divide(1.0, variances))
+
+
+def weighted_squared_distance(
+    a: ArrayLike, b: ArrayLike, weights: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Σ_g ν_g (a_g − b_g)² over the last axis, with ν_g = 1/σ²_g given (a per-frame caller's)."""
     diff = np.subtract(a, b, dtype=np.float64)
-    return np.asarray((diff * diff) @ np.divide(1.0, variances))
+    return np.asarray((diff * diff) @ weights)
 
 
 def link_similarity(a: ArrayLike, b: ArrayLike, variances: ArrayLike) -> NDArray[np.float64]:

@@ -84,27 +84,34 @@ class SensorSpec:
         Continuous values whose gate is false become NaN (they carry no information). Refuses missing
         elements, non-boolean flags and non-finite values of active elements.
         """
-        if not isinstance(sensation, Mapping):
+        if type(sensation) is not dict and not isinstance(sensation, Mapping):
             raise SpecError(f"a sensation must be a mapping of {list(self.names)}, got {sensation!r}")
         try:
             raw_flags = [sensation[f] for f in self.flags]
             raw_values = [sensation[c.name] for c in self.continuous]
         except KeyError as err:
             raise SpecError(f"sensation lacks element {err.args[0]!r}") from None
-        flags = tuple(value is True or value is np.True_ for value in raw_flags)
-        for name, value, flag in zip(self.flags, raw_flags, flags, strict=True):
-            if not flag and value is not False and value is not np.False_:
+        checked = []
+        for name, value in zip(self.flags, raw_flags):
+            if value is True or value is np.True_:
+                checked.append(True)
+            elif value is False or value is np.False_:
+                checked.append(False)
+            else:
                 raise SpecError(f"sensation element {name!r} must be a bool, got {value!r}")
+        flags = tuple(checked)
         values = []
-        for c, gate, value in zip(self.continuous, self._gates, raw_values, strict=True):
+        for c, gate, value in zip(self.continuous, self._gates, raw_values):
             if gate >= 0 and not flags[gate]:
                 values.append(math.nan)
-                continue
-            if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
-                raise SpecError(f"sensation element {c.name!r} must be a number, got {value!r}")
-            if not is_finite(value):
-                raise SpecError(f"sensation element {c.name!r} must be finite, got {shorten(value)}")
-            values.append(float(value))
+            elif type(value) is float and math.isfinite(value):
+                values.append(value)  # the common case, checked without the general tests below
+            else:
+                if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
+                    raise SpecError(f"sensation element {c.name!r} must be a number, got {value!r}")
+                if not is_finite(value):
+                    raise SpecError(f"sensation element {c.name!r} must be finite, got {shorten(value)}")
+                values.append(float(value))
         return flags, np.array(values, dtype=np.float64)
 
     def to_dict(self) -> dict[str, Any]:
@@ -136,6 +143,12 @@ class MotorSpec:
 
     def encode(self, motor: Any) -> NDArray[np.float64]:
         """A motor sequence (one number per element) as a float array; refuses wrong size or NaN."""
+        if type(motor) is tuple and len(motor) == len(self.elements):
+            for v in motor:
+                if type(v) is not float or not math.isfinite(v):
+                    break
+            else:
+                return np.array(motor, dtype=np.float64)  # the common case
         try:
             values = np.asarray(motor, dtype=np.float64)
         except (TypeError, ValueError, OverflowError):
