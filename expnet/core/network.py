@@ -76,21 +76,28 @@ class _Group:
         self.centres = _Column((active.size,), np.float64)
         self.indexed = active.size > 0 and math.isfinite(radius) and radius > 0
         self._scale = np.sqrt(self.weights) / radius if self.indexed else np.ones_like(self.weights)
-        self._cells: dict[tuple[int, ...], list[int]] = {}
-        self._keys: list[tuple[int, ...]] = []
+        self._cells: dict[int, list[int]] = {}  # a cell's code → the slots in it, ascending
+        self._codes = _Column((), np.uint64)  # each slot's cell code
         self._stale = self.indexed  # the grid is built when first searched
         self._around = (
             np.array(np.meshgrid(*([[-1, 0, 1]] * active.size), indexing="ij")).reshape(active.size, -1).T
             if self.indexed
             else np.zeros((0, 0), dtype=np.int64)
         )
+        # odd multipliers that fold a cell's D coordinates into one 64-bit code; two cells that
+        # fold to the same code share a bucket, which only adds candidates (compared exactly)
+        self._mix = (np.random.default_rng(0x5EED).integers(1, 2**62, size=active.size) * 2 + 1).astype(
+            np.uint64
+        )
 
     def cells_of(self, values: NDArray[np.float64]) -> NDArray[np.int64]:
         """The grid cell of active values (one row or many)."""
         return np.floor(values * self._scale).astype(np.int64)
 
-    def key(self, values: NDArray[np.float64]) -> tuple[int, ...]:
-        return tuple(self.cells_of(values).tolist())
+    def codes_of(self, cells: NDArray[np.int64]) -> NDArray[np.uint64]:
+        """Each cell's code (arithmetic modulo 2⁶⁴)."""
+        codes: NDArray[np.uint64] = (cells.astype(np.uint64) * self._mix).sum(axis=-1, dtype=np.uint64)
+        return codes
 
     def add(self, values: NDArray[np.float64]) -> int:
         """Append an experience's active values; returns its slot. The grid is kept up to date
@@ -100,9 +107,9 @@ class _Group:
             if self._stale or self.ids.size < INDEX_FROM:
                 self._stale = True
             else:
-                key = self.key(values)
-                self._keys.append(key)
-                self._cells.setdefault(key, []).append(slot)
+                code = self.codes_of(self.cells_of(values))
+                self._codes.append(code)
+                self._cells.setdefault(int(code), []).append(slot)
         return slot
 
     def add_many(self, values: NDArray[np.float64]) -> int:
@@ -116,36 +123,39 @@ class _Group:
         """Rebuild the grid from the centres, if it is stale."""
         if not self._stale:
             return
-        self._cells, self._keys = {}, []
-        keys = self.cells_of(self.centres.view).tolist()
-        for slot, key in enumerate(map(tuple, keys)):
-            self._keys.append(key)
-            self._cells.setdefault(key, []).append(slot)
+        codes = self.codes_of(self.cells_of(self.centres.view))
+        self._codes = _Column((), np.uint64)
+        self._codes.extend(codes)
+        cells: dict[int, list[int]] = {}
+        for slot, code in enumerate(codes.tolist()):
+            cells.setdefault(code, []).append(slot)
+        self._cells = cells
         self._stale = False
 
     def moved(self, slot: int) -> None:
         """The centre of ``slot`` changed (Eq. 2): move it to its new cell if it left its old one."""
         if not self.indexed or self._stale:
             return
-        key = self.key(self.centres.view[slot])
-        old = self._keys[slot]
-        if key != old:
+        code = int(self.codes_of(self.cells_of(self.centres.view[slot])))
+        old = int(self._codes.view[slot])
+        if code != old:
             cell = self._cells[old]
             cell.remove(slot)
             if not cell:
                 del self._cells[old]
-            self._keys[slot] = key
-            self._cells.setdefault(key, []).append(slot)
+            self._codes.view[slot] = code
+            bucket = self._cells.setdefault(code, [])
+            bucket.append(slot)
+            bucket.sort()
 
     def candidates(self, values: NDArray[np.float64]) -> NDArray[np.int64] | None:
         """The slots that can match ``values`` (ascending), or ``None``: compare them all."""
         if not self.indexed or self.ids.size < INDEX_FROM:
             return None
         self._fresh()
-        base = self.cells_of(values)
         found: list[int] = []
-        for offset in (base + self._around).tolist():
-            found.extend(self._cells.get(tuple(offset), ()))
+        for code in set(self.codes_of(self.cells_of(values) + self._around).tolist()):
+            found.extend(self._cells.get(code, ()))
         return np.sort(np.asarray(found, dtype=np.int64))
 
     def squared_distances(
@@ -194,7 +204,11 @@ class ExperienceNetwork:
         self._motor = _Column((nm,), np.float64)
         self._time = _Column((), np.float64)
         self._link_counts = _Column((), np.int64)
-        self._pairs: dict[tuple[int, int], list[int]] | None = {}  # (i, j) → its links; None: to rebuild
+        # the links out of each experience, newest first, as a chain through two arrays: 16 bytes
+        # per link and experience, where a dict of (i, j) pairs took over 1 kB per experience
+        self._out_head = _Column((), np.int64)  # each experience's newest out-link, or −1
+        self._out_next = _Column((), np.int64)  # each link's next older sibling, or −1
+        self._chained_links = True  # False after extend: the chains are rebuilt when next needed
         self._current: int | None = None
         self._chained = False
         self._frames = 0
@@ -444,7 +458,7 @@ class ExperienceNetwork:
         self._motor.extend(motor)
         self._time.extend(time)
         self._link_counts.extend(link_counts)
-        self._pairs = None  # rebuilt when a link is next grounded (a large load need not pay for it)
+        self._chained_links = False  # rebuilt when a link is next grounded (a load need not pay)
         self._link_version += 1
         for planner in self._planners.values():
             planner.reset()
@@ -526,6 +540,8 @@ class ExperienceNetwork:
             on = np.array([g < 0 or flags[g] for g in self._gate], dtype=bool)
             group = self._groups[flags] = _Group(np.flatnonzero(on), self._variances, math.sqrt(self._max_d2))
         i = self._counts.append(count)
+        if self._chained_links:
+            self._out_head.append(-1)
         self._flags.append(flags)
         self._values.append(values)
         self._slot.append(group.ids.append(i))
@@ -553,7 +569,7 @@ class ExperienceNetwork:
 
     def _ground_link(self, i: int, j: int, motor: NDArray[np.float64], frames: int) -> int:
         """Eq. 3–4: consolidate the most similar i→j link above L_t, else add a new one."""
-        existing = self._pair_index().get((i, j))
+        existing = self._links_between(i, j)
         if existing:
             motors = self._motor.view
             first = existing[0]
@@ -583,20 +599,43 @@ class ExperienceNetwork:
         self._motor.append(motor)
         self._time.append(time)
         self._link_counts.append(count)
-        self._pair_index().setdefault((i, j), []).append(k)
+        self._chain()
+        self._out_next.append(self._out_head.view[i])
+        self._out_head.view[i] = k
         self._link_version += 1
         if self._planners:
             self._links_changed(i)
         return k
 
-    def _pair_index(self) -> dict[tuple[int, int], list[int]]:
-        """The links of each (source, target) pair, rebuilt from the arrays after ``extend``."""
-        if self._pairs is None:
-            pairs: dict[tuple[int, int], list[int]] = {}
-            for k, pair in enumerate(zip(self._src.view.tolist(), self._dst.view.tolist(), strict=True)):
-                pairs.setdefault(pair, []).append(k)
-            self._pairs = pairs
-        return self._pairs
+    def _links_between(self, i: int, j: int) -> list[int]:
+        """The ids of the links from ``i`` to ``j``, ascending (Eq. 3's candidates)."""
+        self._chain()
+        nxt, dst = self._out_next.view, self._dst.view
+        found = []
+        k = self._out_head.view.item(i)
+        while k >= 0:
+            if dst.item(k) == j:
+                found.append(k)
+            k = nxt.item(k)
+        found.reverse()
+        return found
+
+    def _chain(self) -> None:
+        """Build the out-link chains from the arrays, if ``extend`` left them stale."""
+        if self._chained_links:
+            return
+        n, src = self.n_experiences, self._src.view
+        order = np.argsort(src, kind="stable")  # by source, ids ascending within
+        nxt = np.full(len(src), -1, dtype=np.int64)
+        same = src[order[1:]] == src[order[:-1]]
+        nxt[order[1:][same]] = order[:-1][same]
+        head = np.full(n, -1, dtype=np.int64)
+        last = order[np.r_[~same, True]] if len(order) else order  # each source's newest link
+        head[src[last]] = last
+        self._out_head, self._out_next = _Column((), np.int64), _Column((), np.int64)
+        self._out_head.extend(head)
+        self._out_next.extend(nxt)
+        self._chained_links = True
 
     def _enter(self, j: int) -> None:
         self._current = j

@@ -104,10 +104,11 @@ def hops_to_goal(
 
 def ranges(starts: NDArray[np.int64], counts: NDArray[np.int64]) -> NDArray[np.int64]:
     """The concatenation of ``arange(s, s + c)`` for each (s, c), in order."""
-    total = int(counts.sum())
+    ends = counts.cumsum()
+    total = int(ends[-1]) if len(ends) else 0
     if total == 0:
         return np.zeros(0, dtype=np.int64)
-    shift = np.repeat(starts - (np.cumsum(counts) - counts), counts)
+    shift: NDArray[np.int64] = (starts - ends + counts).repeat(counts)
     return shift + np.arange(total)
 
 

@@ -25,7 +25,7 @@ experiences than a full solve would visit, makes a full solve (warm-started from
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -51,6 +51,8 @@ INCREMENTAL_FROM = DENSE_LIMIT
 TOLERANCE = 1e-11
 """A time to goal that changes by less than this share of itself is not propagated further (Eq. 8's
 probabilities: by less than this, absolutely)."""
+EXTRA_LINKS = 4096
+"""Links added since the in-adjacency was sorted, searched one by one, before it is sorted again."""
 KEPT = 8
 """Goals whose plans a network keeps (the least recently planned is dropped)."""
 
@@ -124,6 +126,8 @@ class _State:
         self.best = _column(plan.best_link.copy())
         self.is_goal = _column(plan.is_goal.copy())
         self.reach = _column(reach.copy())
+        self.plannable = _column(reach & ~plan.is_goal)
+        self.best_motor = _column(plan.best_motor.copy())
         by_source = np.argsort(out.src, kind="stable")
         self.out_links = _column(by_source)
         count = np.bincount(out.src, minlength=n)
@@ -141,7 +145,6 @@ class _State:
         self.pair_start = _column(out.pair_start.copy())
         self.pair_count = _column(out.pair_count.copy())
         self.base = _column(out.base)
-        self.pairs_at_start = max(1, len(out.prob))
 
     # --- graph ----------------------------------------------------------------------------------
 
@@ -149,11 +152,15 @@ class _State:
         """The experiences with a link into any of ``nodes``."""
         found = self.in_source[ranges(self.in_start.view[nodes], self.in_count.view[nodes])]
         if self.extra_source.size:
-            hit = np.isin(self.extra_target.view, nodes)
+            extra = self.extra_target.view
+            if extra.size * nodes.size <= 1 << 16:
+                hit = (extra[:, None] == nodes[None, :]).any(axis=1)  # small: no sort
+            else:
+                hit = np.isin(extra, nodes)
             found = np.concatenate([found, self.extra_source.view[hit]])
         return np.unique(found)
 
-    def _grow(self, network: ExperienceNetwork) -> None:
+    def _grow(self, network: ExperienceNetwork, a: dict[str, NDArray[Any]]) -> None:
         """Room for the experiences and links added since; the new links' adjacency."""
         n, links = network.n_experiences, network.n_links
         if n > self.n:
@@ -163,11 +170,12 @@ class _State:
             self.best.extend(np.full(extra, -1, dtype=np.int64))
             self.is_goal.extend(np.zeros(extra, dtype=bool))
             self.reach.extend(np.zeros(extra, dtype=bool))
+            self.plannable.extend(np.zeros(extra, dtype=bool))
+            self.best_motor.extend(np.full((extra, self.best_motor.view.shape[1]), np.nan))
             for column in (self.out_count, self.out_start, self.in_count, self.in_start):
                 column.extend(np.zeros(extra, dtype=np.int64))
             self.n = n
         if links > self.n_links:
-            a = network.arrays()
             new = np.arange(self.n_links, links)
             source, target = a["source"][new], a["target"][new]
             self.extra_source.extend(source)
@@ -185,17 +193,25 @@ class _State:
             self.base.extend(np.zeros(len(new)))
             self.n_links = links
 
+    def _merge(self, a: dict[str, NDArray[Any]]) -> None:
+        """Fold the links added since into the sorted in-adjacency."""
+        by_target = np.argsort(a["target"], kind="stable")
+        self.in_source = a["source"][by_target]
+        count = np.bincount(a["target"], minlength=self.n)
+        self.in_count.view[:] = count
+        self.in_start.view[:] = np.cumsum(count) - count
+        self.extra_source, self.extra_target = Column((), np.int64), Column((), np.int64)
+
     def _links_of(self, nodes: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         """The out-links of ``nodes`` (grouped by node, ascending within), and how many each has."""
         count = self.out_count.view[nodes]
         return self.out_links.view[ranges(self.out_start.view[nodes], count)], count
 
-    def _rebuild(self, network: ExperienceNetwork, nodes: NDArray[np.int64]) -> None:
+    def _rebuild(self, a: dict[str, NDArray[Any]], nodes: NDArray[np.int64]) -> None:
         """Eq. 6's pairs and Eq. 5's base costs again for every link out of ``nodes``."""
         links, count = self._links_of(nodes)
         if links.size == 0:
             return
-        a = network.arrays()
         local = np.repeat(np.arange(len(nodes)), count)
         k, l, prob, pairs = link_pairs(
             local, a["motor"][links], a["link_counts"][links], self.variances, len(nodes), self.unseen
@@ -218,27 +234,28 @@ class _State:
         """The updated plan, or ``None`` where a full solve is needed."""
         old_n = self.n
         if moved:
-            ids = np.fromiter(moved, dtype=np.int64)
+            ids = np.fromiter(moved, dtype=np.int64, count=len(moved))
             columns = network.columns()
             now = np.asarray(goal.mask({name: c[ids] for name, c in columns.items()}), dtype=bool)
-            was = np.where(ids < old_n, self.is_goal.view[np.minimum(ids, max(old_n - 1, 0))], False)
-            if np.any(now != was):
+            was = np.zeros(len(ids), dtype=bool)
+            old = ids < old_n
+            was[old] = self.is_goal.view[ids[old]]
+            if (now != was).any():
                 return None  # goals changed: every time to goal may change
-        self._grow(network)
-        if (
-            self.extra_source.size > max(256, 0.05 * self.n_links)
-            or self.pair_prob.size > 1.5 * self.pairs_at_start
-        ):
-            return None  # the adjacency and the pairs are due to be rebuilt from scratch
-        changed = np.fromiter(touched, dtype=np.int64) if touched else np.zeros(0, dtype=np.int64)
+        a = network.arrays()
+        self._grow(network, a)
+        if self.extra_source.size > EXTRA_LINKS:
+            self._merge(a)
+        if self.pair_prob.size > 2 * self.pair_count.view.sum() + 1024:
+            self._compact()
+        changed = np.fromiter(touched, dtype=np.int64, count=len(touched))
         reach = self.reach.view
         # newly reaching: a touched experience with a link into one that reaches, then its ancestors
-        newly = np.zeros(0, dtype=np.int64)
+        newly = changed[:0]
         loose = changed[~reach[changed]]
         if loose.size:
             links, count = self._links_of(loose)
-            hits = np.repeat(loose, count)[reach[network.arrays()["target"][links]]]
-            frontier = np.unique(hits)
+            frontier = np.unique(loose.repeat(count)[reach[a["target"][links]]])
             found = [frontier]
             while frontier.size:
                 reach[frontier] = True
@@ -248,16 +265,35 @@ class _State:
                 found.append(frontier)
             newly = np.concatenate(found)
         rebuild = np.union1d(changed, self.predecessors(newly)) if newly.size else changed
-        if rebuild.size > self.n // 4:
+        if rebuild.size > self.n // 4 + 16:
             return None
-        self._rebuild(network, rebuild)
-        plannable = reach & ~self.is_goal.view
+        self._rebuild(a, rebuild)
+        plannable = self.plannable.view
+        plannable[newly] = True
         region, waves = self._propagate_times(rebuild[plannable[rebuild]], plannable)
         if region is None:
             return None
         renewed = self._greedy(region)
-        waves += self._propagate_probability(np.union1d(renewed, rebuild[plannable[rebuild]]), plannable)
-        return self._snapshot(network, goal, waves)
+        starts = np.union1d(renewed, rebuild[plannable[rebuild]])
+        waves += self._propagate_probability(starts, plannable)
+        self.best_motor.view[starts] = best_motors(a["motor"], self.best.view[starts])
+        return Plan(
+            goal,
+            self.is_goal.view.copy(),
+            self.T.view.copy(),
+            self.P.view.copy(),
+            self.best.view.copy(),
+            self.best_motor.view.copy(),
+            waves,
+        )
+
+    def _compact(self) -> None:
+        """Drop the pairs that updates left behind (each update appends a source's pairs anew)."""
+        count = self.pair_count.view
+        live = ranges(self.pair_start.view, count)
+        self.pair_dst = _column(self.pair_dst.view[live])
+        self.pair_prob = _column(self.pair_prob.view[live])
+        self.pair_start.view[:] = count.cumsum() - count
 
     def _bellman(
         self, nodes: NDArray[np.int64]
@@ -347,18 +383,9 @@ class _State:
             value = np.where(goal[dst], 1.0, np.where(reach[dst], P[dst], 0.0))
             away = np.bincount(which, weights=np.where(home, 0.0, prob * value), minlength=len(frontier))
             stay = np.bincount(which, weights=np.where(home, prob, 0.0), minlength=len(frontier))
-            new = np.where(stay < 1.0, away / np.maximum(1.0 - stay, 1e-300), 0.0)
+            new = np.clip(np.where(stay < 1.0, away / np.maximum(1.0 - stay, 1e-300), 0.0), 0.0, 1.0)
             moved = ~(np.abs(new - P[frontier]) <= TOLERANCE)
             P[frontier] = new
             up = self.predecessors(frontier[moved])
             frontier = up[plannable[up]]
         return waves
-
-    def _snapshot(self, network: ExperienceNetwork, goal: Goal, waves: int) -> Plan:
-        reach, is_goal = self.reach.view, self.is_goal.view
-        plannable = reach & ~is_goal
-        T = np.where(is_goal, 0.0, np.where(plannable, self.T.view, math.inf))
-        P = np.clip(np.where(is_goal, 1.0, np.where(plannable, self.P.view, 0.0)), 0.0, 1.0)
-        best = np.where(plannable, self.best.view, -1)
-        motors = best_motors(network.arrays()["motor"], best)
-        return Plan(goal, is_goal.copy(), T, P, best, motors, waves)

@@ -62,5 +62,6 @@ def test_the_index_is_used_and_moves_consolidated_experiences(monkeypatch):
     group = net._groups[(True, False)]
     assert group.indexed and group.ids.size > 20
     for slot in range(group.ids.size):  # every experience sits in the cell of its current centre
-        assert slot in group._cells[group.key(group.centres.view[slot])]
+        code = int(group.codes_of(group.cells_of(group.centres.view[slot])))
+        assert slot in group._cells[code] and group._codes.view[slot] == code
     assert sum(len(c) for c in group._cells.values()) == group.ids.size

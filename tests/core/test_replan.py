@@ -70,6 +70,7 @@ def assert_same_plan(kept, cold, net):
 @pytest.mark.parametrize("seed", range(6))
 def test_the_updated_plan_is_the_plan_from_scratch(seed, unseen, monkeypatch):
     monkeypatch.setattr(replan, "INCREMENTAL_FROM", 3)  # update even these small networks
+    monkeypatch.setattr(replan, "EXTRA_LINKS", 8)  # and fold new links into the adjacency often
     rng = np.random.default_rng(seed)
     net = grown(rng, Params(unseen_outcomes=unseen))
     net.plan(HAPTIC)
