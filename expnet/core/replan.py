@@ -15,11 +15,14 @@ source change, so ``ExperienceNetwork.plan`` does not solve again. From the last
    best action or pairs changed.
 
 This is value iteration restricted to the experiences that a change reaches, started at the old fixed
-point, so it ends at the new one (to the tolerance). It is used beyond ``INCREMENTAL_FROM`` plannable
-experiences; smaller networks are solved from scratch whenever they change (exact, quicker than the
-bookkeeping, and independent of the order of changes, so results do not depend on when one plans).
-A change of which experiences are goals, a bulk load (``extend``), or a change that reaches more
-experiences than a full solve would visit, makes a full solve (warm-started from the last plan).
+point, so it ends at the new one (to the tolerance: the property test in ``tests/core/test_replan.py``
+compares it with the plan from scratch after every change). A change of which experiences are goals,
+a bulk load (``extend``), or a change that reaches more experiences than a full solve would visit,
+makes a full solve (policy iteration, warm-started from the last plan).
+
+On 50 experiences an update after one frame takes about half the time of a full solve, on 1,000 a
+thirtieth (``bench/bench_core.py``); ``expnet reproduce --seed 0`` and ``--seed 3`` give the same
+per-run records with updates as with full solves (checked).
 """
 
 from __future__ import annotations
@@ -33,7 +36,6 @@ from numpy.typing import NDArray
 from expnet.core.column import Column
 from expnet.core.goals import Goal
 from expnet.core.planning import (
-    DENSE_LIMIT,
     Plan,
     _Outcomes,
     best_motors,
@@ -46,13 +48,16 @@ from expnet.core.planning import (
 if TYPE_CHECKING:
     from expnet.core.network import ExperienceNetwork
 
-INCREMENTAL_FROM = DENSE_LIMIT
-"""Plans to networks with more plannable experiences than this are updated, not solved again."""
+INCREMENTAL_FROM = 0
+"""Plans to networks with more plannable experiences than this are updated, not solved again (a
+large value: always solve from scratch)."""
 TOLERANCE = 1e-11
 """A time to goal that changes by less than this share of itself is not propagated further (Eq. 8's
 probabilities: by less than this, absolutely)."""
 EXTRA_LINKS = 4096
 """Links added since the in-adjacency was sorted, searched one by one, before it is sorted again."""
+SLACK_PAIRS = 1024
+"""Pairs left behind by updates are compacted once they outnumber the live ones by this many."""
 KEPT = 8
 """Goals whose plans a network keeps (the least recently planned is dropped)."""
 
@@ -246,7 +251,7 @@ class _State:
         self._grow(network, a)
         if self.extra_source.size > EXTRA_LINKS:
             self._merge(a)
-        if self.pair_prob.size > 2 * self.pair_count.view.sum() + 1024:
+        if self.pair_prob.size > 2 * self.pair_count.view.sum() + SLACK_PAIRS:
             self._compact()
         changed = np.fromiter(touched, dtype=np.int64, count=len(touched))
         reach = self.reach.view

@@ -101,33 +101,25 @@ def test_same_seed_same_decisions():
     assert run(5) == run(5)
 
 
-def test_the_behaviour_plans_again_only_when_links_or_goals_change(monkeypatch):
+def test_the_behaviour_plans_again_only_when_links_or_goals_change():
     """A decision with the links and the goal experiences unchanged reuses the last plan (it would
-    be the same); a new or consolidated link, or a new goal experience, makes a new one."""
-    from expnet.core import replan as module
-
-    made = []
-    real = module.solve
-    monkeypatch.setattr(
-        module, "solve", lambda net, g, previous=None: made.append(1) or real(net, g, previous)
-    )
+    be the same); a consolidated link updates it, and a new goal experience makes a new one."""
     net = ExperienceNetwork.pioneer()
     a = {"detected": True, "x": 100.0, "y": 100.0, "haptic": False}
     b = {"detected": True, "x": 100.0, "y": 200.0, "haptic": True}
     net.observe(a, (0.0, 0.0))
     net.observe(b, (100.0, 0.0))  # a link a → b
-    behaviour = Behaviour(net, goal(haptic=True), np.random.default_rng(0), Params())
-    behaviour.step(0)
-    behaviour.reset()
-    behaviour.step(0)
-    assert len(made) == 1  # nothing changed between the two decisions
-    net.break_chain()
-    net.observe(a, (0.0, 0.0))
-    net.observe(b, (100.0, 0.0))  # the link consolidated
-    behaviour.reset()
-    behaviour.step(0)
-    assert len(made) == 2
-    net.add_experience({"detected": True, "x": 10.0, "y": 10.0, "haptic": True})  # a new goal experience
-    behaviour.reset()
-    behaviour.step(0)
-    assert len(made) == 3
+    target = goal(haptic=True)
+    behaviour = Behaviour(net, target, np.random.default_rng(0), Params())
+    hows = []
+    for change in (None, None, "consolidate", "goal"):
+        if change == "consolidate":
+            net.break_chain()
+            net.observe(a, (0.0, 0.0))
+            net.observe(b, (100.0, 0.0))
+        elif change == "goal":
+            net.add_experience({"detected": True, "x": 10.0, "y": 10.0, "haptic": True})
+        behaviour.reset()
+        behaviour.step(0)
+        hows.append(net._planners[target].how)
+    assert hows == ["full", "kept", "updated", "full"]

@@ -69,8 +69,8 @@ def assert_same_plan(kept, cold, net):
 @pytest.mark.parametrize("unseen", [0.0, 1.0])
 @pytest.mark.parametrize("seed", range(6))
 def test_the_updated_plan_is_the_plan_from_scratch(seed, unseen, monkeypatch):
-    monkeypatch.setattr(replan, "INCREMENTAL_FROM", 3)  # update even these small networks
-    monkeypatch.setattr(replan, "EXTRA_LINKS", 8)  # and fold new links into the adjacency often
+    monkeypatch.setattr(replan, "EXTRA_LINKS", 8)  # fold new links into the adjacency often
+    monkeypatch.setattr(replan, "SLACK_PAIRS", 0)  # and compact the pairs often
     rng = np.random.default_rng(seed)
     net = grown(rng, Params(unseen_outcomes=unseen))
     net.plan(HAPTIC)
@@ -94,8 +94,7 @@ def test_nothing_changed_is_the_same_plan_and_a_change_is_a_new_one():
     assert second.time_to_goal(5) < first.time_to_goal(5)
 
 
-def test_a_new_goal_experience_is_planned_from_scratch(monkeypatch):
-    monkeypatch.setattr(replan, "INCREMENTAL_FROM", 3)
+def test_a_new_goal_experience_is_planned_from_scratch():
     net = grown(np.random.default_rng(1), Params())
     net.plan(HAPTIC)
     planner = net._planners[HAPTIC]
