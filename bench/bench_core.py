@@ -76,7 +76,13 @@ def measure(
     t0 = time.perf_counter()
     plan = expnet.plan(net, target)
     first = time.perf_counter() - t0
-    planning = per_call(lambda: expnet.plan(net, target), min_time=1.0) if first < 2.0 else first
+    if first < 2.0:
+        planning = per_call(lambda: expnet.plan(net, target), min_time=1.0)
+    else:  # slow: the better of two (the first in a process also pays for touching fresh memory)
+        t0 = time.perf_counter()
+        expnet.plan(net, target)
+        planning = min(first, time.perf_counter() - t0)
+        print(f"({n} experiences: plans of {first:.1f} s and {time.perf_counter() - t0:.1f} s)", flush=True)
     links = net.n_links
     new_link, consolidated = replans(net, target, rng)
     return n, links, same * 1e6, moving * 1e6, planning * 1e3, plan.sweeps, new_link, consolidated

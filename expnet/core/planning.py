@@ -122,22 +122,26 @@ def outcome_probabilities(
 ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
     """Eq. 6 for every (action link k, outcome link l) pair leaving the same experience.
 
-    Returns ``(k, l, P)``: link ids of the action and the outcome, and P_l(a_k). Pairs are grouped by k,
-    and for each k the P sum to 1, or to Σw / (Σw + ``unseen``) when a weight ``unseen`` (in
-    traversals) is kept for outcomes not seen yet. There are Σ_i |L_i|² pairs.
+    Returns ``(k, l, P)``: link ids of the action and the outcome, and P_l(a_k), in order of k and,
+    for each k, of l. For each k the P sum to 1, or to Σw / (Σw + ``unseen``) when a weight
+    ``unseen`` (in traversals) is kept for outcomes not seen yet. There are Σ_i |L_i|² pairs; Eq. 3
+    is taken ``CHUNK`` pairs at a time, so its temporaries stay in cache on large networks.
     """
-    order = np.argsort(source, kind="stable")
-    src = source[order]
+    order = np.argsort(source, kind="stable")  # each experience's links, ids ascending
     degree = np.bincount(source, minlength=n)
     start = np.cumsum(degree) - degree
-    d = degree[src]
-    k_pos = np.repeat(np.arange(len(src)), d)
-    offsets = np.arange(k_pos.size) - np.repeat(np.cumsum(d) - d, d)
-    l_pos = start[src][k_pos] + offsets
-    k, l = order[k_pos], order[l_pos]
-    w = link_similarity(motor[k], motor[l], variances) * counts[l]
+    d = degree[source]  # the pairs of each action link
+    k = np.arange(len(source)).repeat(d)
+    l = order[ranges(start[source], d)]
+    w = np.empty(k.size)
+    for at in range(0, k.size, CHUNK):
+        kk, ll = k[at : at + CHUNK], l[at : at + CHUNK]
+        w[at : at + CHUNK] = link_similarity(motor[kk], motor[ll], variances) * counts[ll]
     norm = np.bincount(k, weights=w, minlength=len(source)) + unseen
     return k, l, w / norm[k]
+
+
+CHUNK = 1 << 20
 
 
 def link_pairs(
@@ -148,17 +152,10 @@ def link_pairs(
     n: int,
     unseen: float = 0.0,
 ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64], NDArray[np.int64]]:
-    """``outcome_probabilities`` with the pairs in order of action link: ``(k, l, P, count)``,
+    """``outcome_probabilities`` and the number of pairs of each action link: ``(k, l, P, count)``,
     where the pairs of link k are the ``count[k]`` after those of links 0..k−1."""
     k, l, prob = outcome_probabilities(source, motor, counts, variances, n, unseen)
-    count = np.bincount(source, minlength=n)[source]
-    if k.size:
-        first = np.r_[True, k[1:] != k[:-1]]
-        block = np.zeros(len(source), dtype=np.int64)
-        block[k[first]] = np.flatnonzero(first)
-        order = ranges(block, count)
-        k, l, prob = k[order], l[order], prob[order]
-    return k, l, prob, count
+    return k, l, prob, np.bincount(source, minlength=n)[source]
 
 
 def link_costs(
