@@ -212,7 +212,7 @@ class ExperienceNetwork:
         self._current: int | None = None
         self._chained = False
         self._frames = 0
-        self._motor_sum = np.zeros(nm)
+        self._motor_sum = [0.0] * nm  # Python floats: a few values summed every frame
         self._separated: tuple[Goal, _Column] | None = None  # the separate= goal and its mask
         self._link_version = 0
         self._planners: dict[Goal, Replanner] = {}  # the plans kept by plan(), by goal
@@ -358,7 +358,7 @@ class ExperienceNetwork:
             The id of the current experience.
         """
         flags, values = self.sensor.encode(sensation)
-        m = self.motor.encode(motor)
+        m = self.motor.floats(motor)
         j = self._recognise(flags, values, separate, sensation)
         if j is None:
             j = self._add_experience(flags, values, 1)
@@ -366,9 +366,11 @@ class ExperienceNetwork:
             self._consolidate(j, flags, values)
         if self._chained and self._current is not None:
             self._frames += 1
-            self._motor_sum += m
+            ms = self._motor_sum
+            for e, v in enumerate(m):
+                ms[e] += v
             if j != self._current:
-                self._ground_link(self._current, j, self._motor_sum / self._frames, self._frames)
+                self._ground_link(self._current, j, self._mean_motor(), self._frames)
                 self._enter(j)
         else:
             self._enter(j)
@@ -387,7 +389,7 @@ class ExperienceNetwork:
         experience (the E_timeout), so that a link never averages two different actions.
         """
         self._frames = 0
-        self._motor_sum[:] = 0.0
+        self._motor_sum = [0.0] * len(self._motor_sum)
 
     def ground_stall(self) -> int | None:
         """Ground an attempt that timed out (Eq. 3–4): the action run since the current experience
@@ -397,7 +399,7 @@ class ExperienceNetwork:
         if not self._chained or self._current is None or self._frames == 0:
             return None
         i = self._current
-        k = self._ground_link(i, i, self._motor_sum / self._frames, self._frames)
+        k = self._ground_link(i, i, self._mean_motor(), self._frames)
         self.restart_link()
         return k
 
@@ -637,10 +639,14 @@ class ExperienceNetwork:
         self._out_next.extend(nxt)
         self._chained_links = True
 
+    def _mean_motor(self) -> NDArray[np.float64]:
+        """The mean motor over the frames since the current experience was entered (or restarted)."""
+        return np.array([v / self._frames for v in self._motor_sum])
+
     def _enter(self, j: int) -> None:
         self._current = j
         self._frames = 0
-        self._motor_sum[:] = 0.0
+        self._motor_sum = [0.0] * len(self._motor_sum)
 
     def _check_experience(self, i: int) -> None:
         if isinstance(i, bool) or not isinstance(i, (int, np.integer)):

@@ -143,12 +143,16 @@ class MotorSpec:
 
     def encode(self, motor: Any) -> NDArray[np.float64]:
         """A motor sequence (one number per element) as a float array; refuses wrong size or NaN."""
+        return np.array(self.floats(motor), dtype=np.float64)
+
+    def floats(self, motor: Any) -> tuple[float, ...]:
+        """``encode`` as a tuple of Python floats (what ``observe`` sums every frame)."""
         if type(motor) is tuple and len(motor) == len(self.elements):
             for v in motor:
                 if type(v) is not float or not math.isfinite(v):
                     break
             else:
-                return np.array(motor, dtype=np.float64)  # the common case
+                return motor  # the common case: already a tuple of finite floats
         try:
             values = np.asarray(motor, dtype=np.float64)
         except (TypeError, ValueError, OverflowError):
@@ -157,7 +161,7 @@ class MotorSpec:
             raise SpecError(f"motor must be {len(self.elements)} numbers {list(self.names)}, got {motor!r}")
         if not np.isfinite(values).all():
             raise SpecError(f"motor values must be finite, got {motor!r}")
-        return values
+        return tuple(values.tolist())
 
     def to_dict(self) -> dict[str, Any]:
         return {"elements": [{"name": c.name, "variance": c.variance} for c in self.elements]}
