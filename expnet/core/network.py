@@ -596,12 +596,12 @@ class ExperienceNetwork:
         return self._new_link(i, j, motor, float(frames), 1)
 
     def _new_link(self, i: int, j: int, motor: NDArray[np.float64], time: float, count: int) -> int:
+        self._chain()  # the chains of the links so far, before this one joins them
         k = self._src.append(i)
         self._dst.append(j)
         self._motor.append(motor)
         self._time.append(time)
         self._link_counts.append(count)
-        self._chain()
         self._out_next.append(self._out_head.view[i])
         self._out_head.view[i] = k
         self._link_version += 1

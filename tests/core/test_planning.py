@@ -242,3 +242,41 @@ def test_a_warm_started_plan_is_the_plan_from_scratch(seed, monkeypatch):
         for i in np.flatnonzero((cold.best_link >= 0) & (warm.best_link >= 0)):
             assert qs[warm.best_link[i]] == pytest.approx(qs[cold.best_link[i]], abs=1e-6)  # ties only
         earlier = warm
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("unseen", [0.0, 1.0])
+def test_the_large_network_path_is_the_small_one(seed, unseen, monkeypatch):
+    """Beyond the limits: hops by csgraph, Eq. 5 as one sparse product, rough then exact sparse
+    evaluations. On small networks forced down that path, the same plan as the dense one."""
+    net = random_network(np.random.default_rng(seed))
+    net = net_of(
+        net.n_experiences,
+        [(k.source, k.target, k.motor, k.time, k.count) for k in net.links],
+        Params(unseen_outcomes=unseen),
+        goal_nodes={0, 1},
+    )
+    dense = planning.plan(net, HAPTIC)
+    monkeypatch.setattr(planning, "DENSE_LIMIT", 0)
+    monkeypatch.setattr(planning, "SPARSE_FROM", 0)
+    large = planning.plan(net, HAPTIC)
+    np.testing.assert_allclose(large.time, dense.time, rtol=1e-9, atol=1e-6)
+    np.testing.assert_allclose(large.probability, dense.probability, atol=1e-9)
+    assert np.array_equal(large.best_link, dense.best_link)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_hops_by_csgraph_are_the_breadth_first_hops(seed, monkeypatch):
+    rng = np.random.default_rng(seed)
+    n, m = 60, 150
+    source, target = rng.integers(n, size=m), rng.integers(n, size=m)
+    goal_mask = rng.random(n) < 0.05
+    by_levels = planning.hops_to_goal(n, source, target, goal_mask)
+    monkeypatch.setattr(planning, "SPARSE_FROM", 0)
+    assert np.array_equal(planning.hops_to_goal(n, source, target, goal_mask), by_levels)
+
+
+def test_ranges_concatenates_aranges():
+    starts, counts = np.array([5, 0, 9, 2]), np.array([2, 0, 3, 1])
+    assert planning.ranges(starts, counts).tolist() == [5, 6, 9, 10, 11, 2]
+    assert planning.ranges(np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)).size == 0

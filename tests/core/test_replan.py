@@ -113,3 +113,29 @@ def test_a_network_keeps_the_plans_of_its_last_eight_goals():
     for g in goals:
         net.plan(g)
     assert list(net._planners) == goals[2:]
+
+
+def test_the_link_chains_give_every_link_between_two_experiences_after_a_load_and_after_growth():
+    rng = np.random.default_rng(3)
+    net = grown(rng, Params(), n=12, m=80)
+    a = net.arrays()
+    loaded = ExperienceNetwork.pioneer(Params())
+    loaded.extend(
+        a["flags"].copy(),
+        a["values"].copy(),
+        a["counts"].copy(),
+        (
+            a["source"].copy(),
+            a["target"].copy(),
+            a["motor"].copy(),
+            a["time"].copy(),
+            a["link_counts"].copy(),
+        ),
+    )
+    for _ in range(40):  # links added after the load join the rebuilt chains
+        s, d = (int(v) for v in rng.integers(12, size=2))
+        loaded.add_link(s, d, ACTIONS[rng.integers(4)], 5.0, 1)
+    src, dst = loaded.arrays()["source"], loaded.arrays()["target"]
+    for i in range(12):
+        for j in range(12):
+            assert loaded._links_between(i, j) == np.flatnonzero((src == i) & (dst == j)).tolist()
