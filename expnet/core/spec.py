@@ -92,7 +92,7 @@ class SensorSpec:
         except KeyError as err:
             raise SpecError(f"sensation lacks element {err.args[0]!r}") from None
         checked = []
-        for name, value in zip(self.flags, raw_flags):
+        for name, value in zip(self.flags, raw_flags, strict=True):
             if value is True or value is np.True_:
                 checked.append(True)
             elif value is False or value is np.False_:
@@ -101,7 +101,7 @@ class SensorSpec:
                 raise SpecError(f"sensation element {name!r} must be a bool, got {value!r}")
         flags = tuple(checked)
         values = []
-        for c, gate, value in zip(self.continuous, self._gates, raw_values):
+        for c, gate, value in zip(self.continuous, self._gates, raw_values, strict=True):
             if gate >= 0 and not flags[gate]:
                 values.append(math.nan)
             elif type(value) is float and math.isfinite(value):
