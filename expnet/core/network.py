@@ -216,6 +216,14 @@ class ExperienceNetwork:
         self._separated: tuple[Goal, _Column] | None = None  # the separate= goal and its mask
         self._link_version = 0
         self._planners: dict[Goal, Replanner] = {}  # the plans kept by plan(), by goal
+        self._arrays: tuple[tuple[int, int], dict[str, NDArray[Any]]] | None = None  # arrays()
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickled and copied without the kept plans and the cached views (both refer to this
+        object's storage; a copy rebuilds its own)."""
+        state = self.__dict__.copy()
+        state["_planners"], state["_arrays"] = {}, None
+        return state
 
     @classmethod
     def pioneer(cls, params: Params | None = None) -> ExperienceNetwork:
@@ -284,7 +292,11 @@ class ExperienceNetwork:
 
         Keys: ``flags`` (N, F) bool, ``values`` (N, C) float (NaN where gated off), ``counts`` (N,),
         ``source``, ``target``, ``link_counts`` (L,) int, ``motor`` (L, M), ``time`` (L,) frames.
+        The same views are returned while no experience or link is added (they see consolidations).
         """
+        size = (self.n_experiences, self.n_links)
+        if self._arrays is not None and self._arrays[0] == size:
+            return dict(self._arrays[1])
         out = {
             "flags": self._flags.view,
             "values": self._values.view,
@@ -298,7 +310,8 @@ class ExperienceNetwork:
         for name, a in out.items():
             out[name] = a = a.view()  # a view of the view: the storage itself stays writeable
             a.flags.writeable = False
-        return out
+        self._arrays = (size, out)
+        return dict(out)
 
     def columns(self) -> dict[str, NDArray[Any]]:
         """Each element's values over all experiences, by name (read-only; NaN where gated off):

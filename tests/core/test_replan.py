@@ -139,3 +139,22 @@ def test_the_link_chains_give_every_link_between_two_experiences_after_a_load_an
     for i in range(12):
         for j in range(12):
             assert loaded._links_between(i, j) == np.flatnonzero((src == i) & (dst == j)).tolist()
+
+
+def test_a_copied_network_sees_its_own_changes_and_plans_afresh():
+    import copy
+    import pickle
+
+    net = grown(np.random.default_rng(4), Params())
+    net.plan(HAPTIC)
+    net.arrays()
+    for twin in (copy.deepcopy(net), pickle.loads(pickle.dumps(net))):
+        assert twin._planners == {}
+        link = twin.link(0)
+        twin.break_chain()
+        twin.observe(dict(twin.features(link.source)), (0.0, 0.0))
+        twin.observe(dict(twin.features(link.target)), link.motor)  # consolidates link 0, in place
+        assert twin.arrays()["link_counts"][0] == link.count + 1 == net.link(0).count + 1
+        twin.add_link(5, 0, ACTIONS[0], 1.0, 50)
+        assert twin.arrays()["link_counts"][-1] == 50 and net.n_links == twin.n_links - 1
+        assert_same_plan(twin.plan(HAPTIC), planning.plan(twin, HAPTIC), twin)
