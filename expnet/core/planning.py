@@ -104,6 +104,9 @@ def hops_to_goal(
 
 def ranges(starts: NDArray[np.int64], counts: NDArray[np.int64]) -> NDArray[np.int64]:
     """The concatenation of ``arange(s, s + c)`` for each (s, c), in order."""
+    if len(counts) == 1:
+        start = int(starts[0])
+        return np.arange(start, start + int(counts[0]))
     ends = counts.cumsum()
     total = int(ends[-1]) if len(ends) else 0
     if total == 0:

@@ -150,6 +150,7 @@ class _State:
         self.pair_start = _column(out.pair_start.copy())
         self.pair_count = _column(out.pair_count.copy())
         self.base = _column(out.base)
+        self.live_pairs = len(out.prob)  # pairs of the current links (the rest: left behind)
 
     # --- graph ----------------------------------------------------------------------------------
 
@@ -217,7 +218,7 @@ class _State:
         links, count = self._links_of(nodes)
         if links.size == 0:
             return
-        local = np.repeat(np.arange(len(nodes)), count)
+        local = np.arange(len(nodes)).repeat(count)
         k, l, prob, pairs = link_pairs(
             local, a["motor"][links], a["link_counts"][links], self.variances, len(nodes), self.unseen
         )
@@ -227,7 +228,8 @@ class _State:
         )
         first = self.pair_dst.extend(dst)
         self.pair_prob.extend(prob)
-        self.pair_start.view[links] = first + np.cumsum(pairs) - pairs
+        self.pair_start.view[links] = first + pairs.cumsum() - pairs
+        self.live_pairs += int(pairs.sum()) - int(self.pair_count.view[links].sum())
         self.pair_count.view[links] = pairs
         self.base.view[links] = base
 
@@ -251,7 +253,7 @@ class _State:
         self._grow(network, a)
         if self.extra_source.size > EXTRA_LINKS:
             self._merge(a)
-        if self.pair_prob.size > 2 * self.pair_count.view.sum() + SLACK_PAIRS:
+        if self.pair_prob.size > 2 * self.live_pairs + SLACK_PAIRS:
             self._compact()
         changed = np.fromiter(touched, dtype=np.int64, count=len(touched))
         reach = self.reach.view
@@ -279,7 +281,9 @@ class _State:
         if region is None:
             return None
         renewed = self._greedy(region)
-        starts = np.union1d(renewed, rebuild[plannable[rebuild]])
+        starts = rebuild[plannable[rebuild]]
+        if renewed.size:
+            starts = np.union1d(renewed, starts)
         waves += self._propagate_probability(starts, plannable)
         self.best_motor.view[starts] = best_motors(a["motor"], self.best.view[starts])
         return Plan(
@@ -299,29 +303,33 @@ class _State:
         self.pair_dst = _column(self.pair_dst.view[live])
         self.pair_prob = _column(self.pair_prob.view[live])
         self.pair_start.view[:] = count.cumsum() - count
+        self.live_pairs = len(live)
 
     def _bellman(
         self, nodes: NDArray[np.int64]
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
-        """For each link out of ``nodes``: Q with T at the outcomes (self-loops at the current T)
-        and the action's own fixed point x; and how many links each node has."""
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
+        """The links out of ``nodes`` (grouped by node), how many each node has, and for each link
+        Q with T at the outcomes (a self-loop at the current T) and the action's own fixed point
+        x, where a self-loop is solved for: x = (Q − P_self T_i) / (1 − P_self)."""
         links, count = self._links_of(nodes)
         pairs_count = self.pair_count.view[links]
         pairs = ranges(self.pair_start.view[links], pairs_count)
-        which = np.repeat(np.arange(len(links)), pairs_count)
+        which = np.arange(len(links)).repeat(pairs_count)
         dst = self.pair_dst.view[pairs]
         prob = self.pair_prob.view[pairs]
         T = self.T.view
         waiting = prob * np.where(self.reach.view[dst], T[dst], 0.0)
-        home = dst == np.repeat(nodes, count)[which]
         q: NDArray[np.float64] = self.base.view[links] + np.bincount(
             which, weights=waiting, minlength=len(links)
         )
+        home = dst == nodes.repeat(count)[which]
+        if not home.any():
+            return links, count, q, q
         away = q - np.bincount(which, weights=np.where(home, waiting, 0.0), minlength=len(links))
         stay = np.bincount(which, weights=np.where(home, prob, 0.0), minlength=len(links))
         with np.errstate(divide="ignore"):
             x: NDArray[np.float64] = np.where(stay < 1.0, away / np.maximum(1.0 - stay, 0.0), math.inf)
-        return q, x, np.asarray(count, dtype=np.int64)
+        return links, count, q, x
 
     def _propagate_times(
         self, frontier: NDArray[np.int64], plannable: NDArray[np.bool_]
@@ -336,34 +344,34 @@ class _State:
             work += frontier.size
             if work > 2 * self.n:
                 return None, waves
-            _, x, count = self._bellman(frontier)
-            new = np.minimum.reduceat(x, np.cumsum(count) - count)
+            _, count, _, x = self._bellman(frontier)
+            new = np.minimum.reduceat(x, count.cumsum() - count)
             old = T[frontier]
             moved = ~(np.abs(new - old) <= TOLERANCE * (1.0 + np.abs(new)))
             T[frontier] = new
+            if not moved.any():
+                break
             up = self.predecessors(frontier[moved])
             frontier = up[plannable[up]]
             visited.append(frontier)
-        return np.unique(np.concatenate(visited)), waves
+        return (visited[0] if len(visited) == 1 else np.unique(np.concatenate(visited))), waves
 
     def _greedy(self, nodes: NDArray[np.int64]) -> NDArray[np.int64]:
         """Eq. 7 at ``nodes``, keeping the current action where it is as good; returns those whose
         action changed."""
         if nodes.size == 0:
             return nodes
-        q, _, count = self._bellman(nodes)
-        links, _ = self._links_of(nodes)
-        starts = np.cumsum(count) - count
-        lowest = np.minimum.reduceat(q, starts)
-        node_of = np.repeat(np.arange(len(nodes)), count)
+        links, count, q, _ = self._bellman(nodes)
+        lowest = np.minimum.reduceat(q, count.cumsum() - count)
+        node_of = np.arange(len(nodes)).repeat(count)
         at = np.flatnonzero(q == lowest[node_of])
-        first = at[np.r_[True, node_of[at][1:] != node_of[at][:-1]]]
+        first = at[np.concatenate(([True], node_of[at][1:] != node_of[at][:-1]))]
         improved = links[first]
         current = self.best.view[nodes]
         T = self.T.view[nodes]
         # the current action's Q, where it is one of the node's links
         q_current = np.full(len(nodes), math.inf)
-        mine = links == np.repeat(current, count)
+        mine = links == current.repeat(count)
         q_current[node_of[mine]] = q[mine]
         keep = (current >= 0) & (q_current <= lowest + 1e-9 * (1.0 + T))
         chosen = np.where(keep, current, improved)
@@ -373,24 +381,30 @@ class _State:
         return renewed
 
     def _propagate_probability(self, frontier: NDArray[np.int64], plannable: NDArray[np.bool_]) -> int:
-        """Eq. 8 backwards from ``frontier`` under the best actions; returns the number of waves."""
-        P, goal, reach = self.P.view, self.is_goal.view, self.reach.view
+        """Eq. 8 backwards from ``frontier`` under the best actions; returns the number of waves.
+        (P is 1 at goals and 0 where the goal is out of reach, as kept.)"""
+        P = self.P.view
         waves = 0
         while frontier.size:
             waves += 1
             links = self.best.view[frontier]
             pairs_count = self.pair_count.view[links]
             pairs = ranges(self.pair_start.view[links], pairs_count)
-            which = np.repeat(np.arange(len(frontier)), pairs_count)
+            which = np.arange(len(frontier)).repeat(pairs_count)
             dst = self.pair_dst.view[pairs]
             prob = self.pair_prob.view[pairs]
             home = dst == frontier[which]
-            value = np.where(goal[dst], 1.0, np.where(reach[dst], P[dst], 0.0))
-            away = np.bincount(which, weights=np.where(home, 0.0, prob * value), minlength=len(frontier))
-            stay = np.bincount(which, weights=np.where(home, prob, 0.0), minlength=len(frontier))
-            new = np.clip(np.where(stay < 1.0, away / np.maximum(1.0 - stay, 1e-300), 0.0), 0.0, 1.0)
+            if home.any():
+                away = np.bincount(which, weights=np.where(home, 0.0, prob * P[dst]), minlength=len(frontier))
+                stay = np.bincount(which, weights=np.where(home, prob, 0.0), minlength=len(frontier))
+                new = np.where(stay < 1.0, away / np.maximum(1.0 - stay, 1e-300), 0.0)
+            else:
+                new = np.bincount(which, weights=prob * P[dst], minlength=len(frontier))
+            new = np.clip(new, 0.0, 1.0)
             moved = ~(np.abs(new - P[frontier]) <= TOLERANCE)
             P[frontier] = new
+            if not moved.any():
+                break
             up = self.predecessors(frontier[moved])
             frontier = up[plannable[up]]
         return waves

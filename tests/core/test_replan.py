@@ -78,8 +78,11 @@ def test_the_updated_plan_is_the_plan_from_scratch(seed, unseen, monkeypatch):
     for _ in range(60):
         change(net, rng)
         kept = net.plan(HAPTIC)
-        hows.append(net._planners[HAPTIC].how)
+        planner = net._planners[HAPTIC]
+        hows.append(planner.how)
         assert_same_plan(kept, planning.plan(net, HAPTIC), net)
+        if planner._state is not None:  # the count of live pairs, kept by updates, is right
+            assert planner._state.live_pairs == planner._state.pair_count.view.sum()
     assert hows.count("updated") >= 40  # the update, not a full solve, is what was checked
 
 
