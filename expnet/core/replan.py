@@ -20,9 +20,9 @@ compares it with the plan from scratch after every change). A change of which ex
 a bulk load (``extend``), or a change that reaches more experiences than a full solve would visit,
 makes a full solve (policy iteration, warm-started from the last plan).
 
-On 50 experiences an update after one frame takes about half the time of a full solve, on 1,000 a
-thirtieth (``bench/bench_core.py``); ``expnet reproduce --seed 0`` and ``--seed 3`` give the same
-per-run records with updates as with full solves (checked).
+On 50 experiences an update after one frame takes about a quarter of the time of a full solve, on
+1,000 a sixtieth, on 10⁵ about a thousandth (medians, ``bench/bench_core.py``); ``expnet reproduce
+--seed 0`` and ``--seed 3`` give the same per-run records with updates as with full solves (checked).
 """
 
 from __future__ import annotations
