@@ -183,6 +183,7 @@ class ExperienceNetwork:
         self.sensor = sensor
         self.motor = motor
         self.params = params or Params()
+        self._transition_prior = self.params.recognition_prior == "transition"
         self._variances = sensor.variances
         self._motor_variances = motor.variances
         self._motor_weights = np.divide(1.0, self._motor_variances)
@@ -517,7 +518,10 @@ class ExperienceNetwork:
         if d2[best] > self._max_d2:
             return None  # E_t: no known experience matches
         best_slot = best if slots is None else int(slots[best])
-        if self.params.recognition_prior == "transition" and self._chained and self._current is not None:
+        j = int(group.ids.view[best_slot])
+        if j == self._current:
+            return j  # the best match is where the robot is: it stays, whatever the prior
+        if self._transition_prior and self._chained and self._current is not None:
             # Table 4's prior read as P(e_j,t | e_i,t−1): p to stay in the current experience, 1 − p
             # to move to another; among the matches the current wins while p·L_cur ≥ (1 − p)·L_best
             slot = int(self._slot.view[self._current])
@@ -528,7 +532,7 @@ class ExperienceNetwork:
                     p = self.params.experience_prior
                     if p * math.exp(-d2[at]) >= (1.0 - p) * math.exp(-d2[best]):
                         return self._current
-        return int(group.ids.view[best_slot])
+        return j
 
     def _goal_mask(self, target: Goal) -> NDArray[np.bool_]:
         """Which experiences satisfy ``target``: computed once per goal, then kept up to date as
