@@ -65,3 +65,18 @@ def test_the_index_is_used_and_moves_consolidated_experiences(monkeypatch):
         code = int(group.codes_of(group.cells_of(group.centres.view[slot])))
         assert slot in group._cells[code] and group._codes.view[slot] == code
     assert sum(len(c) for c in group._cells.values()) == group.ids.size
+
+
+def test_cells_that_share_a_code_only_add_candidates(monkeypatch):
+    """Every cell folded to one code (the worst collision): one bucket holds every experience, and
+    recognition still finds what the scan finds."""
+    scanned = run(11, 2, 600, "transition", False, 10**9, monkeypatch)
+    real = network_module._Group.__init__
+
+    def colliding(self, *args, **kwargs):
+        real(self, *args, **kwargs)
+        self._mix = np.zeros_like(self._mix)
+
+    monkeypatch.setattr(network_module._Group, "__init__", colliding)
+    indexed = run(11, 2, 600, "transition", False, 1, monkeypatch)
+    assert scanned[0] == indexed[0]
