@@ -372,9 +372,10 @@ def _sparse_solve(
     BiCGSTAB from ``guess``, unpreconditioned, to a relative residual of ``rtol``: P is
     substochastic and, with unseen outcomes kept, leaks at every experience, so it converges in a
     few dozen products (47 on the 10⁵-experience grid of ``bench/bench_core.py``, 0.12 s, against
-    0.22 s for an incomplete LU alone; one run). Should it break down (a right-hand side that is
-    zero far from the goal, as Eq. 8's), restarted GMRES; then BiCGSTAB preconditioned by an
-    incomplete LU (drop tolerance 10⁻⁵); then SuperLU's direct solve.
+    0.22 s for an incomplete LU alone; one run). Should it fail, restarted GMRES, which goes first
+    when the right-hand side is zero at most experiences (Eq. 8's, nonzero next to the goal only),
+    where BiCGSTAB breaks down; then BiCGSTAB preconditioned by an incomplete LU (drop tolerance
+    10⁻⁵); then SuperLU's direct solve.
     """
     import warnings
 
@@ -400,12 +401,16 @@ def _sparse_solve(
         ok = info == 0 and np.all(np.isfinite(x)) and residual.max() <= limit
         return residual if ok else None
 
-    x, info = bicgstab(operator, c, x0=guess, rtol=rtol, atol=rtol * scale, maxiter=400)
-    if (residual := accepted(x, info)) is not None:
-        return np.asarray(x, dtype=np.float64), residual
-    x, info = gmres(operator, c, x0=guess, rtol=rtol, atol=rtol * scale, restart=30, maxiter=20)
-    if (residual := accepted(x, info)) is not None:
-        return np.asarray(x, dtype=np.float64), residual
+    krylov = [
+        lambda: bicgstab(operator, c, x0=guess, rtol=rtol, atol=rtol * scale, maxiter=400),
+        lambda: gmres(operator, c, x0=guess, rtol=rtol, atol=rtol * scale, restart=30, maxiter=20),
+    ]
+    if np.count_nonzero(c) < m // 2:
+        krylov.reverse()  # zero at most experiences (Eq. 8's, near the goal): BiCGSTAB breaks down
+    for method in krylov:
+        x, info = method()
+        if (residual := accepted(x, info)) is not None:
+            return np.asarray(x, dtype=np.float64), residual
     A = (sparse.identity(m, format="csr") - P).tocsc()
     with warnings.catch_warnings():
         warnings.simplefilter("error", MatrixRankWarning)
