@@ -401,14 +401,14 @@ def _sparse_solve(
         ok = info == 0 and np.all(np.isfinite(x)) and residual.max() <= limit
         return residual if ok else None
 
-    krylov = [
-        lambda: bicgstab(operator, c, x0=guess, rtol=rtol, atol=rtol * scale, maxiter=400),
-        lambda: gmres(operator, c, x0=guess, rtol=rtol, atol=rtol * scale, restart=30, maxiter=20),
+    krylov: list[tuple[Any, dict[str, int]]] = [
+        (bicgstab, {"maxiter": 400}),
+        (gmres, {"restart": 30, "maxiter": 20}),
     ]
     if np.count_nonzero(c) < m // 2:
         krylov.reverse()  # zero at most experiences (Eq. 8's, near the goal): BiCGSTAB breaks down
-    for method in krylov:
-        x, info = method()
+    for method, options in krylov:
+        x, info = method(operator, c, x0=guess, rtol=rtol, atol=rtol * scale, **options)
         if (residual := accepted(x, info)) is not None:
             return np.asarray(x, dtype=np.float64), residual
     A = (sparse.identity(m, format="csr") - P).tocsc()
