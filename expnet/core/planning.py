@@ -111,8 +111,9 @@ def ranges(starts: NDArray[np.int64], counts: NDArray[np.int64]) -> NDArray[np.i
     total = int(ends[-1]) if len(ends) else 0
     if total == 0:
         return np.zeros(0, dtype=np.int64)
-    shift: NDArray[np.int64] = (starts - ends + counts).repeat(counts)
-    return shift + np.arange(total)
+    out: NDArray[np.int64] = (starts - ends + counts).repeat(counts)
+    out += np.arange(total)
+    return out
 
 
 def outcome_probabilities(
@@ -141,7 +142,9 @@ def outcome_probabilities(
         kk, ll = k[at : at + CHUNK], l[at : at + CHUNK]
         w[at : at + CHUNK] = link_similarity(motor[kk], motor[ll], variances) * counts[ll]
     norm = np.bincount(k, weights=w, minlength=len(source)) + unseen
-    return k, l, w / norm[k]
+    for at in range(0, k.size, CHUNK):
+        w[at : at + CHUNK] /= norm[k[at : at + CHUNK]]
+    return k, l, w
 
 
 CHUNK = 1 << 20
@@ -173,7 +176,8 @@ def link_costs(
     """Eq. 5's costs of each pair (its outcome link's ``time``, plus F where the outcome does not
     reach the goal), of each action's unseen share (F each; ``None`` without it), and their
     P-weighted sum per action link (``base``): Q_k = base_k + Σ_l P_l(a_k) T_dst(l)."""
-    pair_cost = time + np.where(reaches, 0.0, failure_time)
+    pair_cost = time.copy()
+    pair_cost[~reaches] += failure_time
     seen = np.bincount(k, weights=prob, minlength=n_links)
     unseen_cost = np.where(seen > 0, 1.0 - seen, 0.0) * failure_time if unseen > 0 else None
     base = np.bincount(k, weights=prob * pair_cost, minlength=n_links).astype(np.float64)
