@@ -123,11 +123,12 @@ def outcome_probabilities(
     variances: NDArray[np.float64],
     n: int,
     unseen: float = 0.0,
-) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64], NDArray[np.int64]]:
     """Eq. 6 for every (action link k, outcome link l) pair leaving the same experience.
 
-    Returns ``(k, l, P)``: link ids of the action and the outcome, and P_l(a_k), in order of k and,
-    for each k, of l. For each k the P sum to 1, or to Σw / (Σw + ``unseen``) when a weight
+    Returns ``(k, l, P, count)``: link ids of the action and the outcome, and P_l(a_k), in order of
+    k and, for each k, of l; and how many pairs each action link has (the pairs of link k are the
+    ``count[k]`` after those of links 0..k−1). For each k the P sum to 1, or to Σw / (Σw + ``unseen``) when a weight
     ``unseen`` (in traversals) is kept for outcomes not seen yet. There are Σ_i |L_i|² pairs; Eq. 3
     is taken ``CHUNK`` pairs at a time, so its temporaries stay in cache on large networks.
     """
@@ -144,24 +145,10 @@ def outcome_probabilities(
     norm = np.bincount(k, weights=w, minlength=len(source)) + unseen
     for at in range(0, k.size, CHUNK):
         w[at : at + CHUNK] /= norm[k[at : at + CHUNK]]
-    return k, l, w
+    return k, l, w, d
 
 
 CHUNK = 1 << 20
-
-
-def link_pairs(
-    source: NDArray[np.int64],
-    motor: NDArray[np.float64],
-    counts: NDArray[np.int64],
-    variances: NDArray[np.float64],
-    n: int,
-    unseen: float = 0.0,
-) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64], NDArray[np.int64]]:
-    """``outcome_probabilities`` and the number of pairs of each action link: ``(k, l, P, count)``,
-    where the pairs of link k are the ``count[k]`` after those of links 0..k−1."""
-    k, l, prob = outcome_probabilities(source, motor, counts, variances, n, unseen)
-    return k, l, prob, np.bincount(source, minlength=n)[source]
 
 
 def link_costs(
@@ -198,7 +185,7 @@ class _Outcomes:
         self.n = network.n_experiences
         self.src, self.dst, self.time = a["source"], a["target"], a["time"]
         self.n_links = len(self.src)
-        k, l, prob, self.pair_count = link_pairs(
+        k, l, prob, self.pair_count = outcome_probabilities(
             self.src, a["motor"], a["link_counts"], network.motor.variances, self.n, unseen
         )
         self.indptr = np.r_[0, np.cumsum(self.pair_count)]

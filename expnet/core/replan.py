@@ -40,7 +40,7 @@ from expnet.core.planning import (
     _Outcomes,
     best_motors,
     link_costs,
-    link_pairs,
+    outcome_probabilities,
     ranges,
     solve,
 )
@@ -89,17 +89,16 @@ class Replanner:
         if self._plan is not None and not (self._stale or self.touched or self.moved):
             self.how = "kept"
             return self._plan
+        updated = None
         if self._state is not None and not self._stale:
             updated = self._state.update(self.network, self.goal, self.touched, self.moved)
-            if updated is not None:
-                self._plan, self.how = updated, "updated"
-                self.touched.clear()
-                self.moved.clear()
-                return updated
-        plan, outcomes, reach = solve(self.network, self.goal, self._plan)
-        self._plan, self.how, self._stale = plan, "full", False
         self.touched.clear()
         self.moved.clear()
+        if updated is not None:
+            self._plan, self.how = updated, "updated"
+            return updated
+        plan, outcomes, reach = solve(self.network, self.goal, self._plan)
+        self._plan, self.how, self._stale = plan, "full", False
         plannable = int((reach & ~plan.is_goal).sum())
         self._state = (
             _State(self.network, plan, outcomes, reach)
@@ -219,7 +218,7 @@ class _State:
         if links.size == 0:
             return
         local = np.arange(len(nodes)).repeat(count)
-        k, l, prob, pairs = link_pairs(
+        k, l, prob, pairs = outcome_probabilities(
             local, a["motor"][links], a["link_counts"][links], self.variances, len(nodes), self.unseen
         )
         dst = a["target"][links][l]
@@ -277,11 +276,11 @@ class _State:
         self._rebuild(a, rebuild)
         plannable = self.plannable.view
         plannable[newly] = True
-        region, waves = self._propagate_times(rebuild[plannable[rebuild]], plannable)
+        starts = rebuild[plannable[rebuild]]  # the plannable experiences whose pairs changed
+        region, waves = self._propagate_times(starts, plannable)
         if region is None:
             return None
         renewed = self._greedy(region)
-        starts = rebuild[plannable[rebuild]]
         if renewed.size:
             starts = np.union1d(renewed, starts)
         waves += self._propagate_probability(starts, plannable)

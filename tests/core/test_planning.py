@@ -106,8 +106,8 @@ def test_experiences_added_after_the_plan_are_unknown_to_it():
         plan.p_goal(-1)
 
 
-def random_network(rng, n=25, m=90):
-    net = ExperienceNetwork.pioneer(PAPER)
+def random_network(rng, n=25, m=90, params=PAPER):
+    net = ExperienceNetwork.pioneer(params)
     for i in range(n):
         net.add_experience({"detected": True, "x": 40.0 * i, "y": 0.0, "haptic": i < 2})
     actions = Params().actions
@@ -249,13 +249,7 @@ def test_a_warm_started_plan_is_the_plan_from_scratch(seed, monkeypatch):
 def test_the_large_network_path_is_the_small_one(seed, unseen, monkeypatch):
     """Beyond the limits: hops by csgraph, Eq. 5 as one sparse product, rough then exact sparse
     evaluations. On small networks forced down that path, the same plan as the dense one."""
-    net = random_network(np.random.default_rng(seed))
-    net = net_of(
-        net.n_experiences,
-        [(k.source, k.target, k.motor, k.time, k.count) for k in net.links],
-        Params(unseen_outcomes=unseen),
-        goal_nodes={0, 1},
-    )
+    net = random_network(np.random.default_rng(seed), params=Params(unseen_outcomes=unseen))
     dense = planning.plan(net, HAPTIC)
     monkeypatch.setattr(planning, "DENSE_LIMIT", 0)
     monkeypatch.setattr(planning, "SPARSE_FROM", 0)

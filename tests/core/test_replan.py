@@ -8,21 +8,10 @@ import pytest
 import expnet.core.planning as planning
 import expnet.core.replan as replan
 from expnet import ExperienceNetwork, Params, goal
+from tests.core.test_planning import random_network
 
 HAPTIC = goal(haptic=True)
 ACTIONS = Params().actions
-
-
-def grown(rng, params, n=30, m=110):
-    net = ExperienceNetwork.pioneer(params)
-    for i in range(n):
-        net.add_experience({"detected": True, "x": 40.0 * i, "y": 0.0, "haptic": i < 2})
-    for _ in range(m):
-        s, d = rng.choice(n, size=2, replace=False)
-        a = ACTIONS[rng.integers(4)]
-        motor = (a[0] + rng.normal(0, 10), a[1] + rng.normal(0, 0.5))
-        net.add_link(int(s), int(d), motor, float(rng.integers(1, 30)), int(rng.integers(1, 5)))
-    return net
 
 
 def change(net, rng):
@@ -72,7 +61,7 @@ def test_the_updated_plan_is_the_plan_from_scratch(seed, unseen, monkeypatch):
     monkeypatch.setattr(replan, "EXTRA_LINKS", 8)  # fold new links into the adjacency often
     monkeypatch.setattr(replan, "SLACK_PAIRS", 0)  # and compact the pairs often
     rng = np.random.default_rng(seed)
-    net = grown(rng, Params(unseen_outcomes=unseen))
+    net = random_network(rng, n=30, m=110, params=Params(unseen_outcomes=unseen))
     net.plan(HAPTIC)
     hows = []
     for _ in range(60):
@@ -87,7 +76,7 @@ def test_the_updated_plan_is_the_plan_from_scratch(seed, unseen, monkeypatch):
 
 
 def test_nothing_changed_is_the_same_plan_and_a_change_is_a_new_one():
-    net = grown(np.random.default_rng(0), Params())
+    net = random_network(np.random.default_rng(0), n=30, m=110, params=Params())
     first = net.plan(HAPTIC)
     assert net.plan(HAPTIC) is first
     before = first.time.copy()
@@ -98,7 +87,7 @@ def test_nothing_changed_is_the_same_plan_and_a_change_is_a_new_one():
 
 
 def test_a_new_goal_experience_is_planned_from_scratch():
-    net = grown(np.random.default_rng(1), Params())
+    net = random_network(np.random.default_rng(1), n=30, m=110, params=Params())
     net.plan(HAPTIC)
     planner = net._planners[HAPTIC]
     net.add_link(7, 9, ACTIONS[1], 3.0, 1)
@@ -111,7 +100,7 @@ def test_a_new_goal_experience_is_planned_from_scratch():
 
 
 def test_a_network_keeps_the_plans_of_its_last_eight_goals():
-    net = grown(np.random.default_rng(2), Params())
+    net = random_network(np.random.default_rng(2), n=30, m=110, params=Params())
     goals = [goal(haptic=True) for _ in range(10)]
     for g in goals:
         net.plan(g)
@@ -120,7 +109,7 @@ def test_a_network_keeps_the_plans_of_its_last_eight_goals():
 
 def test_the_link_chains_give_every_link_between_two_experiences_after_a_load_and_after_growth():
     rng = np.random.default_rng(3)
-    net = grown(rng, Params(), n=12, m=80)
+    net = random_network(rng, n=12, m=80, params=Params())
     a = net.arrays()
     loaded = ExperienceNetwork.pioneer(Params())
     loaded.extend(
@@ -148,7 +137,7 @@ def test_a_copied_network_sees_its_own_changes_and_plans_afresh():
     import copy
     import pickle
 
-    net = grown(np.random.default_rng(4), Params())
+    net = random_network(np.random.default_rng(4), n=30, m=110, params=Params())
     net.plan(HAPTIC)
     net.arrays()
     for twin in (copy.deepcopy(net), pickle.loads(pickle.dumps(net))):
