@@ -351,7 +351,7 @@ def study(
     goal_box = parse_box(goal)
     record, video = _record_path(record), _video_path(video)
     p = _params(params)
-    start = load(network) if network is not None else None
+    start = load(network, p) if network is not None else None
     grounded = start if start is not None else ExperienceNetwork.pioneer(p)
     if number in (2, 3) and start is None:
         raise ExpnetError(
@@ -472,7 +472,7 @@ def run(
     if save_network is not None and not save_network.parent.is_dir():
         raise ExpnetError(f"--save-network {save_network}: folder {save_network.parent} does not exist")
     p = _params(params)
-    net = load(network) if network is not None else ExperienceNetwork.pioneer(p)
+    net = load(network, p) if network is not None else ExperienceNetwork.pioneer(p)
     if robot == "sim":
         body: Any = _staged(scene, seed, p)
     else:

@@ -2,7 +2,8 @@
 
 Any ``Robot`` will do: the staged simulator in this process, or a ROS 2 robot (``Ros2Robot``). The
 loop senses, grounds, decides and drives, frame by frame, until the goal has been reached
-``reaches`` times or ``max_frames`` frames have passed. The network is saved atomically every
+``reaches`` times or ``max_frames`` frames have passed. A reach is an arrival: a frame at the goal
+after one that was not (or after a placement); staying in the goal counts once. The network is saved atomically every
 ``save_every_s`` seconds of wall time and at the end. A robot with an experimenter (the staged
 simulator, ``sim-robot``) counts its placements (``placements``); after one the agent is
 interrupted, as in the studies, so that no link is grounded across the move. Whatever ends the loop (the end, Ctrl-C, an
@@ -66,6 +67,7 @@ def run_live(
     network, hz = agent.network, agent.params.frame_rate_hz
     start = last_save = clock()
     frames = reached = 0
+    was_at_goal = False
     placed = getattr(agent.robot, "placements", 0)
     if observer is not None:
         observer.start("run", agent, world)
@@ -75,11 +77,14 @@ def run_live(
             if getattr(agent.robot, "placements", 0) != placed:
                 placed = getattr(agent.robot, "placements", 0)
                 agent.interrupt()  # the experimenter moved the object: no link across that
+                was_at_goal = False
             seen = agent.perceive(frame)
-            if goal(network.features(seen.experience)):
+            at_goal = goal(network.features(seen.experience))
+            if at_goal and not was_at_goal:
                 reached += 1
                 if reached >= reaches:
                     break
+            was_at_goal = at_goal
             decision = agent.decide(seen.experience)
             if observer is not None:
                 observer.frame(

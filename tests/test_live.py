@@ -14,7 +14,7 @@ from expnet.io.network_file import load
 from expnet.live import run_live
 from expnet.robot.agent import Agent
 from expnet.robot.perception import BlobDetector
-from expnet.robot.protocol import FrameError
+from expnet.robot.protocol import Frame, FrameError
 from expnet.sim.staged import StagedPioneer
 
 HAPTIC = parse_goal("haptic")
@@ -66,10 +66,40 @@ def test_any_ending_sends_zero_velocity_last_and_saves(tmp_path):
     assert load(tmp_path / "n.json").n_experiences == agent.network.n_experiences
 
 
-def test_the_loop_stops_at_max_frames_and_counts_reaches():
+class Scripted:
+    """A robot with no experimenter whose break-beam is cut on the frames of ``beam`` (a string of
+    0s and 1s, one per frame), and whose camera sees nothing."""
+
+    def __init__(self, beam):
+        self.beam, self.frames, self.commands = beam, 0, []
+
+    def sense(self):
+        cut = self.beam[min(self.frames, len(self.beam) - 1)] == "1"
+        self.frames += 1
+        image = np.zeros((240, 320, 3), dtype=np.uint8)
+        return Frame(image, cut, np.full(5, 4.0), (0.0, 0.0), self.frames / 10)
+
+    def act(self, v, w):
+        self.commands.append((v, w))
+
+    def pause(self):
+        self.commands.append((0.0, 0.0))
+
+
+def test_a_reach_is_an_arrival_not_a_frame_at_the_goal():
+    # in the goal for frames 3-9 (7 frames), out for 3, in again from frame 13: two arrivals
+    beam = "000" + "1" * 7 + "000" + "1" * 20
+    outcome = run_live(agent_on(Scripted(beam)), HAPTIC, max_frames=len(beam), reaches=10)
+    assert outcome.reaches == 2
+    assert outcome.frames == len(beam)  # every frame driven: the goal is left and entered again
+    outcome = run_live(agent_on(Scripted(beam)), HAPTIC, max_frames=100, reaches=2)
+    assert outcome.reaches == 2 and outcome.frames == 3 + 7 + 3  # stops at the second arrival
+
+
+def test_the_loop_stops_at_max_frames():
     robot = Recording(staged())
     outcome = run_live(agent_on(robot), HAPTIC, max_frames=120, reaches=50)
-    assert outcome.frames == 120 and outcome.reaches <= 50
+    assert outcome.frames == 120
     assert robot.commands[-1] == (0.0, 0.0)
 
 

@@ -63,7 +63,7 @@ class QLearner:
         timeout_frames: E_timeout in frames: a decision is also made after this long in one state.
         frame_rate_hz: turns frames into seconds for the reward.
         epsilon, alpha: exploration rate and learning rate.
-        failure_s: the extra cost of a failed run, seconds (the EN's F).
+        failure_s: the extra cost of a failed run, seconds (the EN's F, 600 frames, is 60 s at 10 Hz).
     """
 
     def __init__(
@@ -76,7 +76,7 @@ class QLearner:
         frame_rate_hz: float = 10.0,
         epsilon: float = 0.1,
         alpha: float = 0.3,
-        failure_s: float = 600.0,
+        failure_s: float = 60.0,
     ) -> None:
         self.actions = [(float(a[0]), float(a[1])) for a in actions]
         self.rng = rng

@@ -143,10 +143,15 @@ class Behaviour:
         self.started, self._experience, self._frames = started, experience, frames
         self.timed_out, self._decision = timed_out, decision
 
+    def times_out(self, experience: int) -> bool:
+        """Whether ``step(experience)`` will decide anew because the decision in force ran
+        E_timeout frames without a change of experience (a stall, for the agent to ground first)."""
+        return self._frames >= self.params.timeout_frames and experience == self._experience
+
     def step(self, experience: int) -> Decision:
         """The decision in force for this frame, deciding anew on a change or a timeout."""
         timed_out = self._frames >= self.params.timeout_frames
-        self.timed_out = timed_out and experience == self._experience
+        self.timed_out = self.times_out(experience)
         decision = self._decision
         self.decided = experience != self._experience or timed_out or decision is None
         if self.decided or decision is None:

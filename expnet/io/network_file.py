@@ -101,8 +101,9 @@ def save_npz(net: ExperienceNetwork, path: Path) -> None:
         raise
 
 
-def load_npz(path: Path) -> ExperienceNetwork:
-    """Load a ``.npz`` network, validating every array (shapes, types, ranges, gating) at once."""
+def load_npz(path: Path, params: Params | None = None) -> ExperienceNetwork:
+    """Load a ``.npz`` network, validating every array (shapes, types, ranges, gating) at once;
+    ``params`` as in ``load``."""
     try:
         with np.load(path, allow_pickle=False) as z:
             keys = sorted(z.files)
@@ -120,7 +121,7 @@ def load_npz(path: Path) -> ExperienceNetwork:
         meta = strict_json(str(arrays["meta"]))
     except ValueError as err:
         raise NetworkFileError(f"{where}: meta is not JSON ({err})") from None
-    params, sensor, motor = _header(meta, where)
+    params, sensor, motor = _header(meta, where, params)
     flags, values, counts = arrays["flags"], arrays["values"], arrays["counts"]
     n, nf, nc, nm = len(counts), len(sensor.flags), len(sensor.continuous), len(motor.elements)
 
@@ -222,8 +223,9 @@ def _specs(data: Any, where: str) -> tuple[SensorSpec, MotorSpec]:
         raise NetworkFileError(f"{where}: {err}") from None
 
 
-def _header(data: Any, where: str) -> tuple[Params, SensorSpec, MotorSpec]:
-    """The schema (checked), parameters and specs that both formats carry."""
+def _header(data: Any, where: str, run: Params | None = None) -> tuple[Params, SensorSpec, MotorSpec]:
+    """The schema (checked), parameters and specs that both formats carry; ``run``, the run's own
+    parameters, replaces the saved ones (``load``)."""
     schema = _get(data, "schema", where)
     if schema != SCHEMA:
         raise NetworkFileError(f"{where}: unknown schema {schema!r}, expected {SCHEMA!r}")
@@ -232,12 +234,32 @@ def _header(data: Any, where: str) -> tuple[Params, SensorSpec, MotorSpec]:
     except ParamsError as err:
         raise NetworkFileError(str(err)) from None
     sensor, motor = _specs(data, where)
+    if run is not None:
+        _check_variances(sensor, motor, run, where)
+        params = run
     return params, sensor, motor
 
 
-def network_from_dict(data: Any, where: str = "network") -> ExperienceNetwork:
-    """Rebuild a network from ``network_to_dict`` output, validating every field."""
-    params, sensor, motor = _header(data, where)
+VARIANCES = {"x": "position_variance", "y": "position_variance", "v": "v_variance", "w": "w_variance"}
+"""The Pioneer specs' elements whose variances come from ``Params`` (``pioneer_specs``)."""
+
+
+def _check_variances(sensor: SensorSpec, motor: MotorSpec, run: Params, where: str) -> None:
+    """Refuse a run's parameters whose variances differ from those the network's specs were grown
+    with: Eq. 1 and Eq. 3 use the specs' variances, so the same network cannot take others."""
+    for element in (*sensor.continuous, *motor.elements):
+        field = VARIANCES.get(element.name)
+        if field is not None and getattr(run, field) != element.variance:
+            raise NetworkFileError(
+                f"{where}: grown with {element.name}'s variance {element.variance:g}, but the run's "
+                f"parameters give {field} = {getattr(run, field):g}; a network keeps its variances"
+            )
+
+
+def network_from_dict(data: Any, where: str = "network", params: Params | None = None) -> ExperienceNetwork:
+    """Rebuild a network from ``network_to_dict`` output, validating every field; ``params`` as in
+    ``load``."""
+    params, sensor, motor = _header(data, where, params)
     net = ExperienceNetwork(sensor, motor, params)
     for i, e in enumerate(_list(_get(data, "experiences", where), f"{where}: experiences")):
         at = f"{where}: experiences[{i}]"
@@ -288,12 +310,18 @@ def network_from_dict(data: Any, where: str = "network") -> ExperienceNetwork:
     return net
 
 
-def load(path: str | Path) -> ExperienceNetwork:
+def load(path: str | Path, params: Params | None = None) -> ExperienceNetwork:
     """Load a network saved by ``save`` (JSON, or ``.npz`` by name); raises ``NetworkFileError``
-    naming the first fault."""
+    naming the first fault.
+
+    ``params``, a run's own parameters, replace those saved with the network, so that one run
+    plans, recognises and behaves with one set (docs/design.md, "One run, one set of parameters").
+    The variances of the Pioneer's specs are part of the network: parameters that give others are
+    refused.
+    """
     path = Path(path)
     if path.suffix == ".npz":
-        return load_npz(path)
+        return load_npz(path, params)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -309,4 +337,4 @@ def load(path: str | Path) -> ExperienceNetwork:
         raise NetworkFileError(f"{path}: not valid JSON{hint}: {err.msg} at line {err.lineno}") from None
     except ValueError as err:
         raise NetworkFileError(f"{path}: {err}") from None
-    return network_from_dict(data, where=str(path))
+    return network_from_dict(data, where=str(path), params=params)

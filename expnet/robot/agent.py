@@ -159,11 +159,22 @@ class Agent:
         return Perceived(frame, sensation, experience)
 
     def decide(self, experience: int) -> Decision:
-        """The behaviour's decision for this frame (§3.2.3), without acting on it."""
-        decision = self.behaviour.step(experience)
-        if self.behaviour.timed_out and self.params.stall_outcomes:
+        """The behaviour's decision for this frame (§3.2.3), without acting on it.
+
+        With ``stall_outcomes``, an action that ran E_timeout without a change of experience is
+        grounded as an outcome of its own before the behaviour decides again, so that the new
+        decision's plan knows the stall.
+        """
+        stalled = self.params.stall_outcomes and self.behaviour.times_out(experience)
+        if stalled:
             self.network.ground_stall()  # the action ran E_timeout and stayed: an outcome of its own
-        elif self.restart_links and self.behaviour.timed_out and tuple(decision.motor) != self._command:
+        decision = self.behaviour.step(experience)
+        if (
+            not stalled
+            and self.restart_links
+            and self.behaviour.timed_out
+            and tuple(decision.motor) != self._command
+        ):
             self.network.restart_link()  # a new action: the same one kept on is still one action
         self.health.decided(decision, self.behaviour.decided)
         return decision

@@ -36,7 +36,7 @@ class SimPioneer:
     ) -> None:
         p = self.params = params or Params()
         self.rng = rng if rng is not None else np.random.default_rng(0)
-        self.world = World(scene)
+        self.world = World(scene, control_hz=p.frame_rate_hz)
         options = {"noise": p.camera_noise} if renderer == "projection" else {}
         self.camera = make_renderer(self.world, renderer, **options)
         self.break_beam = BreakBeam(self.world)

@@ -93,7 +93,7 @@ def learner_for(seed: int, name: str, params: Params) -> QLearner:
     return QLearner(
         params.actions, generators(seed, name, 1)[0], states=n_states(cell=params.q_cell_px),
         timeout_frames=params.timeout_frames, frame_rate_hz=params.frame_rate_hz,
-        epsilon=params.q_epsilon, alpha=params.q_alpha, failure_s=params.failure_time,
+        epsilon=params.q_epsilon, alpha=params.q_alpha, failure_s=params.failure_time / params.frame_rate_hz,
     )  # fmt: skip
 
 

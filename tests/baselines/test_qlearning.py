@@ -7,6 +7,7 @@ import pytest
 
 from expnet import Params
 from expnet.baselines.qlearning import QLearner, discretise, n_states, q_update
+from expnet.studies.baseline import learner_for
 
 NONE = {"detected": False, "x": math.nan, "y": math.nan, "haptic": False}
 
@@ -56,8 +57,14 @@ def test_a_failed_run_costs_the_failure_time():
     learner = greedy()
     learner.step(5)
     a = learner._action
-    learner.end(reached=False)  # 1 frame, then failure: 0.3 × (−0.1 − 600)
-    assert learner.q[5, a] == pytest.approx(-180.03)
+    learner.end(reached=False)  # 1 frame, then failure: 0.3 × (−0.1 − 60)
+    assert learner.q[5, a] == pytest.approx(-18.03)
+
+
+def test_the_studies_charge_the_ens_failure_time_in_seconds():
+    # F = 600 frames is 60 s at 10 Hz, 30 s at 20 Hz: the learner's reward is in seconds
+    assert learner_for(0, "q", Params()).failure_s == pytest.approx(60.0)
+    assert learner_for(0, "q", Params(frame_rate_hz=20.0)).failure_s == pytest.approx(30.0)
 
 
 def test_the_timeout_makes_a_new_decision_in_the_same_state():

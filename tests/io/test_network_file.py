@@ -2,6 +2,7 @@ import json
 import math
 import os
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -171,3 +172,22 @@ def test_saved_files_get_ordinary_permissions(tmp_path):
     finally:
         os.umask(umask)
     assert (tmp_path / "n.json").stat().st_mode & 0o777 == 0o644
+
+
+@pytest.mark.parametrize("suffix", [".json", ".npz"])
+def test_a_runs_params_replace_the_saved_ones_everywhere(tmp_path, suffix):
+    # one run, one set of Params: the loaded network plans with the run's, not the file's
+    net = grown()
+    save(net, tmp_path / f"n{suffix}")
+    run = Params.from_toml(Path(__file__).parents[2] / "examples" / "literal.toml")
+    back = load(tmp_path / f"n{suffix}", run)
+    assert net.params.failure_time == 321.0 and net.params.unseen_outcomes == 1.0
+    assert back.params == run and back.params.unseen_outcomes == 0.0
+    assert back.n_experiences == net.n_experiences and back.n_links == net.n_links
+    assert load(tmp_path / f"n{suffix}").params == net.params  # without: the saved ones
+
+
+def test_a_runs_params_with_other_variances_are_refused(tmp_path):
+    save(grown(), tmp_path / "n.json")
+    with pytest.raises(NetworkFileError, match=r"x's variance 2000, .* position_variance = 500"):
+        load(tmp_path / "n.json", Params(position_variance=500.0))

@@ -79,3 +79,35 @@ def test_separate_goal_creates_a_goal_experience_inside_a_small_box():
     plain = ExperienceNetwork.pioneer()
     plain.observe({"detected": True, "x": 50.0, "y": 60.0, "haptic": False}, (0.0, 0.0))
     assert plain.observe({"detected": True, "x": 50.0, "y": 80.0, "haptic": False}, (0.0, 0.0)) == 0
+
+
+class StuckRobot(ScriptedRobot):
+    """The blob never moves: every action stalls."""
+
+    def act(self, v: float, w: float) -> None:
+        self.sent.append((v, w))
+
+
+def test_the_decision_at_a_timeout_plans_over_the_stall_it_grounds():
+    # experience 0 (the blob at the top) has a grounded link forward to the goal; the robot is stuck
+    net = ExperienceNetwork.pioneer()
+    top = net.add_experience({"detected": True, "x": 159.5, "y": 19.5, "haptic": False})
+    held = net.add_experience({"detected": True, "x": 159.5, "y": 230.0, "haptic": True})
+    net.add_link(top, held, (100.0, 0.0), 21.0, count=5)
+    params = Params()
+    behaviour = Behaviour(net, goal(haptic=True), np.random.default_rng(0), params)
+    agent = Agent(StuckRobot(), net, behaviour)
+    seen = []  # the links the plan knew at each decision, and whether it was a timeout
+    plan = behaviour.plan
+    behaviour.plan = lambda: (seen.append((net.n_links, behaviour.times_out(agent_at[0]))), plan())[1]
+    agent_at = [0]
+    for _ in range(params.timeout_frames + 1):
+        experience = agent.perceive().experience
+        agent_at[0] = experience
+        decision = agent.decide(experience)
+        agent.drive(*decision.motor)
+    assert experience == top and seen[0] == (1, False)
+    # the timeout's decision: the stall (a link from ``top`` to itself) is already grounded
+    (stall,) = [link for link in net.links if link.source == link.target == top]
+    assert stall.time == params.timeout_frames and stall.motor == pytest.approx((100.0, 0.0))
+    assert seen[1] == (2, True)
