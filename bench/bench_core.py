@@ -2,7 +2,7 @@
 
 Run: python bench/bench_core.py [--sizes 50 1000 100000] [--plan-up-to 100000] [--files] [--memory]
 
-``plan ms`` is a full solve from scratch (``expnet.plan``); ``re-plan ms`` is ``net.plan(goal)`` after
+``plan ms`` is a full solve from scratch (``expnet.plan``); ``re-plan ms`` is ``Planner(net, goal).plan()`` after
 one frame's change, updated from the plan kept on the network (``expnet/core/replan.py``): a new link
 out of a random experience, or a consolidation of one of its links through ``observe``, 30 of each,
 as median / 90th percentile / max.
@@ -91,12 +91,13 @@ def measure(
 def replans(
     net: ExperienceNetwork, target: expnet.Goal, rng: np.random.Generator, k: int = 30
 ) -> tuple[str, str]:
-    """``net.plan`` after one change, ``k`` times for each kind: 'median / p90 / max' ms, checked
-    against a plan from scratch at the end."""
-    net.plan(target)  # the first is a full solve; the network keeps it
+    """A kept plan (``Planner``) after one change, ``k`` times for each kind: 'median / p90 / max'
+    ms, checked against a plan from scratch at the end."""
+    planner = expnet.Planner(net, target)
+    planner.plan()  # the first is a full solve; the planner keeps it
     actions = net.params.actions
     net.add_link(0, 1, actions[0], 10.0, 1)
-    net.plan(target)  # one update untimed: the first pays for numpy's first calls
+    planner.plan()  # one update untimed: the first pays for numpy's first calls
     out = []
     for kind in ("link", "consolidate"):
         times = []
@@ -115,11 +116,11 @@ def replans(
                 net.observe(dict(net.features(i)), (0.0, 0.0))
                 net.observe(dict(net.features(link.target)), link.motor)
             t0 = time.perf_counter()
-            net.plan(target)
+            planner.plan()
             times.append((time.perf_counter() - t0) * 1e3)
         q = np.percentile(times, [50, 90, 100])
         out.append(f"{q[0]:.2f} / {q[1]:.2f} / {q[2]:.1f}")
-    kept, cold = net.plan(target), expnet.plan(net, target)
+    kept, cold = planner.plan(), expnet.plan(net, target)
     finite = np.isfinite(cold.time)
     error = float(np.max(np.abs(kept.time[finite] - cold.time[finite]), initial=0.0))
     assert error < 1e-6, f"the updated plan is {error} frames from the plan from scratch"
@@ -129,7 +130,7 @@ def replans(
 def memory(n: int, rng: np.random.Generator) -> tuple[float, float, float]:
     """Bytes per experience (with its links) held by a network loaded from a .npz file, after its
     first frames built the recognition grid and the link chains; the same for the plan kept by
-    ``net.plan`` (its arrays and Eq. 6's pairs); and the arrays alone."""
+    a ``Planner`` (its arrays and Eq. 6's pairs); and the arrays alone."""
     import gc
     import tempfile
     import tracemalloc
@@ -152,7 +153,8 @@ def memory(n: int, rng: np.random.Generator) -> tuple[float, float, float]:
     assert net.n_links == links  # nothing appended: the arrays keep the exact size of the load
     gc.collect()
     held = tracemalloc.get_traced_memory()[0]
-    net.plan(goal(haptic=True))
+    planner = expnet.Planner(net, goal(haptic=True))
+    planner.plan()
     gc.collect()
     planned = tracemalloc.get_traced_memory()[0] - held
     tracemalloc.stop()

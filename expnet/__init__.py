@@ -15,6 +15,7 @@ from expnet.core.goals import Goal, GoalError, goal, goal_box, parse_goal
 from expnet.core.network import Experience, ExperienceNetwork, Link
 from expnet.core.params import Params, ParamsError
 from expnet.core.planning import Plan, plan
+from expnet.core.replan import Planner
 from expnet.core.similarity import link_similarity, recognition_radius, recognition_score
 from expnet.core.spec import Continuous, MotorSpec, SensorSpec, SpecError, pioneer_specs
 from expnet.io.graph import to_networkx, write_graphml
@@ -41,6 +42,7 @@ __all__ = [
     "Params",
     "ParamsError",
     "Plan",
+    "Planner",
     "SensorSpec",
     "SpecError",
     "__version__",

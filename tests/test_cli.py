@@ -147,3 +147,16 @@ def test_robot_config_faults_are_one_line(tmp_path):
     ):
         bad.write_text(text)
         one_line_error(("run", "--robot", "ros2", "--robot-config", bad), fragment)
+
+
+def test_reproduce_help_shows_its_defaults_through_the_console_command():
+    # rich would read "[default: 0]" as markup and drop it: the help text escapes it
+    expnet = Path(sys.executable).parent / "expnet"
+    out = subprocess.run(
+        [str(expnet), "reproduce", "--help"], capture_output=True, text=True, timeout=60,
+        env={"COLUMNS": "200", "PATH": str(expnet.parent), "TERM": "dumb"},
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    text = " ".join(out.stdout.split())
+    assert "Seed of every random generator of the run [default: 0]." in text
+    assert "figures and report.md [default: results]." in text

@@ -21,6 +21,7 @@ from expnet.core.errors import ExpnetError
 from expnet.core.goals import GoalLike, as_goal
 from expnet.core.params import Params
 from expnet.core.planning import Plan
+from expnet.core.replan import Planner
 from expnet.core.state import FIELDS, StateError, rng_state, set_rng_state
 from expnet.core.validate import shorten
 
@@ -84,6 +85,7 @@ class Behaviour:
         self.network = network
         self.params = params or network.params
         self.goal = None if goal is None else as_goal(goal)
+        self.planner = None if self.goal is None else Planner(network, self.goal)
         self.rng = rng
         self.actions = tuple(tuple(float(v) for v in a) for a in (actions or self.params.actions))
         self.exploration = exploration
@@ -168,11 +170,12 @@ class Behaviour:
         return decision
 
     def plan(self) -> Plan:
-        """The plan to the goal (Eq. 5–8), kept on the network (``ExperienceNetwork.plan``): the
-        same plan while the links and the goal experiences are unchanged, updated from the last
-        one when they changed (solved again on networks of up to 100 plannable experiences)."""
-        assert self.goal is not None
-        return self.network.plan(self.goal)
+        """The plan to the goal (Eq. 5–8), kept by the behaviour's ``Planner``: the same plan
+        while the links and the goal experiences are unchanged, updated from the last one when
+        they changed."""
+        if self.planner is None:
+            raise ExpnetError("a behaviour without a goal has no plan")
+        return self.planner.plan()
 
     def _decide(self, experience: int, allow_follow: bool = True) -> Decision:
         u = self.rng.random()

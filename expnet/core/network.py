@@ -8,23 +8,23 @@ experience changes it forms or consolidates the link that led there (Eq. 3–4).
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from expnet.core.chains import LinkChains
+from expnet.core.changes import Changes
 from expnet.core.column import Column as _Column
 from expnet.core.goals import Goal, GoalLike, as_goal
+from expnet.core.index import Group
 from expnet.core.params import Params
 from expnet.core.similarity import weighted_squared_distance
 from expnet.core.spec import MotorSpec, SensorSpec, SpecError, pioneer_specs
-
-if TYPE_CHECKING:
-    from expnet.core.planning import Plan
-    from expnet.core.replan import Replanner
 
 
 @dataclass(frozen=True)
@@ -46,125 +46,6 @@ class Link:
     motor: tuple[float, ...]
     time: float
     count: int
-
-
-INDEX_FROM = 2048  # a group this large is searched through its grid instead of scanned (see _Group)
-
-
-class _Group:
-    """The experiences sharing one combination of flags, with their compared (active) values.
-
-    Recognition only ever compares a sensation with the experiences of its own group (flags must be
-    equal), so each group keeps its active continuous values contiguous for one vectorised Eq. 1.
-
-    A large group also keeps a grid index: the active values scaled by √ν_g, cut into cells one
-    recognition radius (√d²_max) wide. An experience that can match a sensation (d² ≤ d²_max) lies
-    within one radius of it in every scaled element, so in the sensation's cell or a neighbouring
-    one: searching those 3^D cells finds what scanning the whole group finds (ties go to the lower
-    slot, as ``argmin`` breaks them). The candidates' d² come from the same product on fewer rows;
-    BLAS may round a row's last bit differently with the row count, so two experiences within one
-    ulp of each other could in principle be ordered differently. Below ``INDEX_FROM`` experiences
-    in a group (every Pioneer study), the group is scanned as before, and results are unchanged.
-    """
-
-    def __init__(self, active: NDArray[np.intp], variances: NDArray[np.float64], radius: float) -> None:
-        self.active = active
-        self.active_list: list[int] = active.tolist()
-        self.everything = self.active_list == list(range(len(variances)))  # no element gated off
-        self.weights = 1.0 / variances[active]  # Eq. 1's ν_g = 1/σ²_g
-        self.ids = _Column((), np.int64)
-        self.centres = _Column((active.size,), np.float64)
-        self.indexed = active.size > 0 and math.isfinite(radius) and radius > 0
-        self._scale = np.sqrt(self.weights) / radius if self.indexed else np.ones_like(self.weights)
-        self._cells: dict[int, list[int]] = {}  # a cell's code → the slots in it, ascending
-        self._codes = _Column((), np.uint64)  # each slot's cell code
-        self._stale = self.indexed  # the grid is built when first searched
-        self._around = (
-            np.array(np.meshgrid(*([[-1, 0, 1]] * active.size), indexing="ij")).reshape(active.size, -1).T
-            if self.indexed
-            else np.zeros((0, 0), dtype=np.int64)
-        )
-        # odd multipliers that fold a cell's D coordinates into one 64-bit code; two cells that
-        # fold to the same code share a bucket, which only adds candidates (compared exactly)
-        self._mix = (np.random.default_rng(0x5EED).integers(1, 2**62, size=active.size) * 2 + 1).astype(
-            np.uint64
-        )
-
-    def cells_of(self, values: NDArray[np.float64]) -> NDArray[np.int64]:
-        """The grid cell of active values (one row or many)."""
-        return np.floor(values * self._scale).astype(np.int64)
-
-    def codes_of(self, cells: NDArray[np.int64]) -> NDArray[np.uint64]:
-        """Each cell's code (arithmetic modulo 2⁶⁴)."""
-        codes: NDArray[np.uint64] = (cells.astype(np.uint64) * self._mix).sum(axis=-1, dtype=np.uint64)
-        return codes
-
-    def add(self, values: NDArray[np.float64]) -> int:
-        """Append an experience's active values; returns its slot. The grid is kept up to date
-        only once the group is searched through it (``INDEX_FROM``)."""
-        slot = self.centres.append(values)
-        if self.indexed:
-            if self._stale or self.ids.size < INDEX_FROM:
-                self._stale = True
-            else:
-                code = self.codes_of(self.cells_of(values))
-                self._codes.append(code)
-                self._cells.setdefault(int(code), []).append(slot)
-        return slot
-
-    def add_many(self, values: NDArray[np.float64]) -> int:
-        """Append many experiences' active values; returns the first slot. The grid is rebuilt
-        when it is next needed (a large load need not pay for it)."""
-        first = self.centres.extend(values)
-        self._stale = self.indexed
-        return first
-
-    def _fresh(self) -> None:
-        """Rebuild the grid from the centres, if it is stale."""
-        if not self._stale:
-            return
-        codes = self.codes_of(self.cells_of(self.centres.view))
-        self._codes = _Column((), np.uint64)
-        self._codes.extend(codes)
-        cells: dict[int, list[int]] = {}
-        for slot, code in enumerate(codes.tolist()):
-            cells.setdefault(code, []).append(slot)
-        self._cells = cells
-        self._stale = False
-
-    def moved(self, slot: int) -> None:
-        """The centre of ``slot`` changed (Eq. 2): move it to its new cell if it left its old one."""
-        if not self.indexed or self._stale:
-            return
-        code = int(self.codes_of(self.cells_of(self.centres.view[slot])))
-        old = int(self._codes.view[slot])
-        if code != old:
-            cell = self._cells[old]
-            cell.remove(slot)
-            if not cell:
-                del self._cells[old]
-            self._codes.view[slot] = code
-            bucket = self._cells.setdefault(code, [])
-            bucket.append(slot)
-            bucket.sort()
-
-    def candidates(self, values: NDArray[np.float64]) -> NDArray[np.int64] | None:
-        """The slots that can match ``values`` (ascending), or ``None``: compare them all."""
-        if not self.indexed or self.ids.size < INDEX_FROM:
-            return None
-        self._fresh()
-        found: list[int] = []
-        for code in set(self.codes_of(self.cells_of(values) + self._around).tolist()):
-            found.extend(self._cells.get(code, ()))
-        return np.sort(np.asarray(found, dtype=np.int64))
-
-    def squared_distances(
-        self, values: NDArray[np.float64], slots: NDArray[np.int64] | None
-    ) -> NDArray[np.float64]:
-        """Eq. 1's d² = Σ_g ν_g (s_g − e_g)² to every slot (``None``) or to ``slots``."""
-        diff = (self.centres.view if slots is None else self.centres.view[slots]) - values
-        d2: NDArray[np.float64] = (diff * diff) @ self.weights
-        return d2
 
 
 class ExperienceNetwork:
@@ -193,7 +74,7 @@ class ExperienceNetwork:
         self._flags = _Column((nf,), np.bool_)
         self._values = _Column((nc,), np.float64)
         self._counts = _Column((), np.int64)
-        self._groups: dict[tuple[bool, ...], _Group] = {}
+        self._groups: dict[tuple[bool, ...], Group] = {}
         self._slot = _Column((), np.int64)  # each experience's row in its group
         p = self.params
         # Eq. 1 recognises j when prior · exp(−d²) ≥ E_t, i.e. when d² ≤ ln(prior / E_t).
@@ -205,25 +86,21 @@ class ExperienceNetwork:
         self._motor = _Column((nm,), np.float64)
         self._time = _Column((), np.float64)
         self._link_counts = _Column((), np.int64)
-        # the links out of each experience, newest first, as a chain through two arrays: 16 bytes
-        # per link and experience, where a dict of (i, j) pairs took over 1 kB per experience
-        self._out_head = _Column((), np.int64)  # each experience's newest out-link, or −1
-        self._out_next = _Column((), np.int64)  # each link's next older sibling, or −1
-        self._chained_links = True  # False after extend: the chains are rebuilt when next needed
+        self._chains = LinkChains()  # the links out of each experience (Eq. 3's candidates)
         self._current: int | None = None
         self._chained = False
         self._frames = 0
         self._motor_sum = [0.0] * nm  # Python floats: a few values summed every frame
         self._separated: tuple[Goal, _Column] | None = None  # the separate= goal and its mask
         self._link_version = 0
-        self._planners: dict[Goal, Replanner] = {}  # the plans kept by plan(), by goal
+        self._readers: list[weakref.ref[Changes]] = []  # the change logs handed out (``changes``)
         self._arrays: tuple[tuple[int, int], dict[str, NDArray[Any]]] | None = None  # arrays()
 
     def __getstate__(self) -> dict[str, Any]:
-        """Pickled and copied without the kept plans and the cached views (both refer to this
-        object's storage; a copy rebuilds its own)."""
+        """Pickled and copied without its change logs' readers and the cached views (both refer to
+        this object's storage; a copy rebuilds its own)."""
         state = self.__dict__.copy()
-        state["_planners"], state["_arrays"] = {}, None
+        state["_readers"], state["_arrays"] = [], None
         return state
 
     @classmethod
@@ -322,30 +199,27 @@ class ExperienceNetwork:
         out.update({c.name: a["values"][:, k] for k, c in enumerate(self.sensor.continuous)})
         return out
 
-    def plan(self, goal: GoalLike) -> Plan:
-        """The plan to ``goal`` (Eq. 5–8) over the network as it is now, kept on the network.
-
-        Called again after frames that changed the network, it returns the plan updated from the
-        last one for that goal (``expnet.core.replan``), not solved from scratch; with nothing
-        changed, the same plan. Pass the same ``Goal`` object each time: plans are kept per goal
-        object, for the last ``KEPT`` (8) goals. ``expnet.plan(network, goal)`` solves from scratch.
-        """
-        from expnet.core.replan import KEPT, Replanner
-
-        target = as_goal(goal)
-        planner = self._planners.pop(target, None) or Replanner(self, target)
-        self._planners[target] = planner  # most recently used last
-        while len(self._planners) > KEPT:
-            del self._planners[next(iter(self._planners))]
-        return planner.plan()
+    def changes(self) -> Changes:
+        """A new change log of this network: from now on, every experience added or consolidated is
+        added to its ``moved``, every experience whose out-links are grounded or consolidated to its
+        ``touched``, and a bulk load (``extend``) sets ``reloaded``. Its reader clears it. The
+        network holds it weakly: a log that its reader dropped is no longer written."""
+        log = Changes()
+        self._readers = [r for r in self._readers if r() is not None]
+        self._readers.append(weakref.ref(log))
+        return log
 
     def _links_changed(self, i: int) -> None:
-        for planner in self._planners.values():
-            planner.touched.add(i)
+        for ref in self._readers:
+            log = ref()
+            if log is not None:
+                log.touched.add(i)
 
     def _experience_changed(self, i: int) -> None:
-        for planner in self._planners.values():
-            planner.moved.add(i)
+        for ref in self._readers:
+            log = ref()
+            if log is not None:
+                log.moved.add(i)
 
     def __repr__(self) -> str:
         return f"ExperienceNetwork({self.n_experiences} experiences, {self.n_links} links)"
@@ -458,7 +332,7 @@ class ExperienceNetwork:
             group = self._groups.get(key)
             if group is None:
                 on = np.array([g < 0 or key[g] for g in self._gate], dtype=bool)
-                group = self._groups[key] = _Group(
+                group = self._groups[key] = Group(
                     np.flatnonzero(on), self._variances, math.sqrt(self._max_d2)
                 )
             members = np.flatnonzero(which.reshape(-1) == p)
@@ -474,10 +348,12 @@ class ExperienceNetwork:
         self._motor.extend(motor)
         self._time.extend(time)
         self._link_counts.extend(link_counts)
-        self._chained_links = False  # rebuilt when a link is next grounded (a load need not pay)
+        self._chains.stale()  # rebuilt when a link is next grounded (a load need not pay)
         self._link_version += 1
-        for planner in self._planners.values():
-            planner.reset()
+        for ref in self._readers:
+            log = ref()
+            if log is not None:
+                log.reloaded = True
 
     # --- the equations, applied -------------------------------------------------------------------
 
@@ -508,7 +384,7 @@ class ExperienceNetwork:
         if group.active.size == 0:
             return int(group.ids.view[0 if allowed is None else int(np.argmax(allowed))])
         compared = values if group.everything else values[group.active]
-        slots = group.candidates(compared) if group.ids.size >= INDEX_FROM else None
+        slots = group.candidates(compared)
         d2 = group.squared_distances(compared, slots)
         if allowed is not None:
             d2 = np.where(allowed if slots is None else allowed[slots], d2, np.inf)
@@ -557,16 +433,15 @@ class ExperienceNetwork:
         group = self._groups.get(flags)
         if group is None:
             on = np.array([g < 0 or flags[g] for g in self._gate], dtype=bool)
-            group = self._groups[flags] = _Group(np.flatnonzero(on), self._variances, math.sqrt(self._max_d2))
+            group = self._groups[flags] = Group(np.flatnonzero(on), self._variances, math.sqrt(self._max_d2))
         i = self._counts.append(count)
-        if self._chained_links:
-            self._out_head.append(-1)
+        self._chains.add_experience()
         self._flags.append(flags)
         self._values.append(values)
         self._slot.append(group.ids.append(i))
         group.add(values[group.active])
         self._goal_changed(i)
-        if self._planners:
+        if self._readers:
             self._experience_changed(i)
         return i
 
@@ -583,7 +458,7 @@ class ExperienceNetwork:
             centre[g] = row[a] = e + (float(values[a]) - e) / n
         group.moved(slot)
         self._goal_changed(j)
-        if self._planners:
+        if self._readers:
             self._experience_changed(j)
 
     def _ground_link(self, i: int, j: int, motor: NDArray[np.float64], frames: int) -> int:
@@ -607,54 +482,28 @@ class ExperienceNetwork:
                 t = float(self._time.view[k])
                 self._time.view[k] = t + (frames - t) / n
                 self._link_version += 1
-                if self._planners:
+                if self._readers:
                     self._links_changed(i)
                 return k
         return self._new_link(i, j, motor, float(frames), 1)
 
     def _new_link(self, i: int, j: int, motor: NDArray[np.float64], time: float, count: int) -> int:
-        self._chain()  # the chains of the links so far, before this one joins them
+        self._chains.ensure(self._src.view, self.n_experiences)  # the links so far, before this one
         k = self._src.append(i)
         self._dst.append(j)
         self._motor.append(motor)
         self._time.append(time)
         self._link_counts.append(count)
-        self._out_next.append(self._out_head.view[i])
-        self._out_head.view[i] = k
+        self._chains.add_link(k, i)
         self._link_version += 1
-        if self._planners:
+        if self._readers:
             self._links_changed(i)
         return k
 
     def _links_between(self, i: int, j: int) -> list[int]:
         """The ids of the links from ``i`` to ``j``, ascending (Eq. 3's candidates)."""
-        self._chain()
-        nxt, dst = self._out_next.view, self._dst.view
-        found = []
-        k = self._out_head.view.item(i)
-        while k >= 0:
-            if dst.item(k) == j:
-                found.append(k)
-            k = nxt.item(k)
-        found.reverse()
-        return found
-
-    def _chain(self) -> None:
-        """Build the out-link chains from the arrays, if ``extend`` left them stale."""
-        if self._chained_links:
-            return
-        n, src = self.n_experiences, self._src.view
-        order = np.argsort(src, kind="stable")  # by source, ids ascending within
-        nxt = np.full(len(src), -1, dtype=np.int64)
-        same = src[order[1:]] == src[order[:-1]]
-        nxt[order[1:][same]] = order[:-1][same]
-        head = np.full(n, -1, dtype=np.int64)
-        last = order[np.r_[~same, True]] if len(order) else order  # each source's newest link
-        head[src[last]] = last
-        self._out_head, self._out_next = _Column((), np.int64), _Column((), np.int64)
-        self._out_head.extend(head)
-        self._out_next.extend(nxt)
-        self._chained_links = True
+        self._chains.ensure(self._src.view, self.n_experiences)
+        return self._chains.between(i, j, self._dst.view)
 
     def _mean_motor(self) -> NDArray[np.float64]:
         """The mean motor over the frames since the current experience was entered (or restarted)."""

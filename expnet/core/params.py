@@ -70,7 +70,8 @@ class Params:
         w_variance: Table 4's link rotational-velocity variance σ_r, (deg/s)².
         feature_hue: Table 4's feature detection hue F_hue, degrees on a 0–360 wheel.
         min_feature_size: Table 4's minimum feature size F_min, pixels.
-        experience_prior: Table 4's prior P(e_j, t | e_i, t−1), the same for every candidate.
+        experience_prior: Table 4's prior P(e_j, t | e_i, t−1); how Eq. 1 reads it is
+            ``recognition_prior`` (by default, P to stay in the current experience).
         experience_threshold: Table 4's experience similarity threshold E_t.
         link_threshold: Table 4's link similarity threshold L_t.
         experience_timeout_s: Table 4's experience timeout E_timeout, seconds.
@@ -80,7 +81,8 @@ class Params:
         turn_speed: Table 3's rotational speed, deg/s.
         failure_time: cost in frames of an outcome with no path to the goal (ours; the paper is silent).
         plan_tolerance: value iteration stops when no time to goal changes by more than this, frames.
-        plan_max_sweeps: upper bound on value-iteration sweeps.
+        plan_max_sweeps: upper bound on value-iteration sweeps, on policy-iteration steps (past
+            it, value iteration takes over) and on Eq. 8's sweeps where its solve fails.
         motor_source: what links ground: ``"commanded"`` (v, w) or ``"measured"`` (encoders). Ours.
         restart_links: restart a link's timing when E_timeout brings another action. Ours.
         separate_goal: keep the behaviour's goal apart in recognition (small goal boxes). Ours.

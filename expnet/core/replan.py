@@ -1,8 +1,9 @@
-"""The plan to one goal, kept on the network and brought up to date after each change (Eq. 5–8).
+"""The plan to one goal, kept and brought up to date after each change of the network (Eq. 5–8).
 
 A frame changes the network locally: it consolidates one experience (Eq. 2) and grounds or
 consolidates one link (Eq. 3–4). Of Eq. 6's pairs only those of the links leaving that link's
-source change, so ``ExperienceNetwork.plan`` does not solve again. From the last exact plan it
+source change, so a ``Planner`` does not solve again: it reads the network's change log
+(``expnet.core.changes``). From the last exact plan it
 
 1. makes Eq. 6's pairs again for the experiences whose links changed (and for those whose outcomes
    now reach the goal, when a new link connected a part of the network to it);
@@ -34,16 +35,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from expnet.core.column import Column
-from expnet.core.goals import Goal
-from expnet.core.planning import (
-    Plan,
-    _Outcomes,
-    best_motors,
-    link_costs,
-    outcome_probabilities,
-    ranges,
-    solve,
-)
+from expnet.core.goals import Goal, GoalLike, as_goal
+from expnet.core.outcomes import Outcomes, link_costs, outcome_probabilities, ranges
+from expnet.core.planning import Plan, best_motors, solve
 
 if TYPE_CHECKING:
     from expnet.core.network import ExperienceNetwork
@@ -58,47 +52,52 @@ EXTRA_LINKS = 4096
 """Links added since the in-adjacency was sorted, searched one by one, before it is sorted again."""
 SLACK_PAIRS = 1024
 """Pairs left behind by updates are compacted once they outnumber the live ones by this many."""
-KEPT = 8
-"""Goals whose plans a network keeps (the least recently planned is dropped)."""
 
 
-class Replanner:
-    """The plan to one goal over one network, kept up to date.
+class Planner:
+    """The plan to one goal over one network, kept up to date (see the module's docstring).
 
-    The network tells it which experiences' links changed (``touched``) and which experiences
-    were added or consolidated (``moved``, whose goal status is checked again).
+    Args:
+        network: the network to plan over; the planner reads its change log (``changes``).
+        goal: the goal to plan to.
+
+    ``plan()`` returns the plan for the network as it is now: the same ``Plan`` while nothing it
+    depends on changed (no link grounded or consolidated, no experience's goal status changed),
+    the last one updated after a local change, or a full solve.
     """
 
-    def __init__(self, network: ExperienceNetwork, goal: Goal) -> None:
+    def __init__(self, network: ExperienceNetwork, goal: GoalLike) -> None:
         self.network = network
-        self.goal = goal
-        self.touched: set[int] = set()
-        self.moved: set[int] = set()
+        self.goal = as_goal(goal)
+        self.changes = network.changes()
         self.how = "none"
         """How the last plan was made: ``"full"``, ``"updated"`` or ``"kept"`` (nothing changed)."""
         self._plan: Plan | None = None
         self._state: _State | None = None
-        self._stale = True
 
-    def reset(self) -> None:
-        """Solve from scratch next time (after a bulk load)."""
-        self._stale = True
+    def _goals_moved(self) -> bool:
+        """Whether the experiences added or consolidated since may have changed goal status."""
+        moved = self.changes.moved
+        if not moved:
+            return False
+        return self._state is None or self._state.goals_changed(self.network, self.goal, moved)
 
     def plan(self) -> Plan:
         """The plan to the goal over the network as it is now."""
-        if self._plan is not None and not (self._stale or self.touched or self.moved):
+        log = self.changes
+        if self._plan is not None and not (log.reloaded or log.touched) and not self._goals_moved():
+            log.moved.clear()  # consolidations that changed no goal: the plan stands
             self.how = "kept"
             return self._plan
         updated = None
-        if self._state is not None and not self._stale:
-            updated = self._state.update(self.network, self.goal, self.touched, self.moved)
-        self.touched.clear()
-        self.moved.clear()
+        if self._state is not None and not log.reloaded:
+            updated = self._state.update(self.network, self.goal, log.touched, log.moved)
+        log.clear()
         if updated is not None:
             self._plan, self.how = updated, "updated"
             return updated
         plan, outcomes, reach = solve(self.network, self.goal, self._plan)
-        self._plan, self.how, self._stale = plan, "full", False
+        self._plan, self.how = plan, "full"
         plannable = int((reach & ~plan.is_goal).sum())
         self._state = (
             _State(self.network, plan, outcomes, reach)
@@ -119,7 +118,7 @@ class _State:
     and the links out of and into every experience; all growable."""
 
     def __init__(
-        self, network: ExperienceNetwork, plan: Plan, out: _Outcomes, reach: NDArray[np.bool_]
+        self, network: ExperienceNetwork, plan: Plan, out: Outcomes, reach: NDArray[np.bool_]
     ) -> None:
         p = network.params
         self.failure, self.unseen, self.variances = p.failure_time, p.unseen_outcomes, network.motor.variances
@@ -234,20 +233,22 @@ class _State:
 
     # --- the update -------------------------------------------------------------------------------
 
+    def goals_changed(self, network: ExperienceNetwork, goal: Goal, moved: set[int]) -> bool:
+        """Whether any of the ``moved`` experiences (added or consolidated) changed goal status."""
+        ids = np.fromiter(moved, dtype=np.int64, count=len(moved))
+        columns = network.columns()
+        now = np.asarray(goal.mask({name: c[ids] for name, c in columns.items()}), dtype=bool)
+        was = np.zeros(len(ids), dtype=bool)
+        old = ids < self.n
+        was[old] = self.is_goal.view[ids[old]]
+        return bool((now != was).any())
+
     def update(
         self, network: ExperienceNetwork, goal: Goal, touched: set[int], moved: set[int]
     ) -> Plan | None:
         """The updated plan, or ``None`` where a full solve is needed."""
-        old_n = self.n
-        if moved:
-            ids = np.fromiter(moved, dtype=np.int64, count=len(moved))
-            columns = network.columns()
-            now = np.asarray(goal.mask({name: c[ids] for name, c in columns.items()}), dtype=bool)
-            was = np.zeros(len(ids), dtype=bool)
-            old = ids < old_n
-            was[old] = self.is_goal.view[ids[old]]
-            if (now != was).any():
-                return None  # goals changed: every time to goal may change
+        if moved and self.goals_changed(network, goal, moved):
+            return None  # goals changed: every time to goal may change
         a = network.arrays()
         self._grow(network, a)
         if self.extra_source.size > EXTRA_LINKS:

@@ -62,21 +62,6 @@ class BlobDetector:
             min_area=params.min_feature_size,
         )
 
-    def mask(self, image: NDArray[np.uint8]) -> NDArray[np.uint8]:
-        """255 where a pixel has the feature's colour, else 0.
-
-        Exactly: hue within ``hue_tolerance`` degrees of ``hue`` (the hue computed from the pixel's
-        RGB, not OpenCV's 8-bit hue, which is rounded to 2° steps), saturation ≥ ``min_saturation``
-        and value ≥ ``min_value`` (OpenCV's 8-bit HSV). OpenCV's hue decides every pixel whose 2° step
-        lies wholly inside or outside the window; only pixels in the steps at its two edges have
-        their hue computed (``hue_degrees``).
-        """
-        check_image(image)
-        hsv = np.asarray(cv2.cvtColor(image, cv2.COLOR_RGB2HSV), dtype=np.uint8)
-        out = self._near(hsv)
-        self._exact(out, image, hsv)
-        return out
-
     def _near(self, hsv: NDArray[np.uint8]) -> NDArray[np.uint8]:
         """255 where OpenCV's hue, saturation and value may be the feature's (a superset of the mask)."""
         spans = self._windows[0]
@@ -86,17 +71,19 @@ class BlobDetector:
             out = np.asarray(part if len(spans) == 1 else cv2.bitwise_or(out, part), dtype=np.uint8)
         return out
 
-    def _exact(self, near: NDArray[np.uint8], image: NDArray[np.uint8], hsv: NDArray[np.uint8]) -> bool:
+    def _exact(self, near: NDArray[np.uint8], image: NDArray[np.uint8], hsv: NDArray[np.uint8]) -> None:
         """Clear, in place, the pixels of ``near`` in the window's edge units whose exact hue lies
-        outside it; the three arrays cover the same region. Returns whether any was cleared."""
+        outside it; the three arrays cover the same region.
+
+        OpenCV's hue decides every pixel whose 2° step lies wholly inside or outside the window;
+        only pixels in the steps at its two edges have their hue computed (``hue_degrees``)."""
         edges = cv2.LUT(np.ascontiguousarray(hsv[..., 0]), self._windows[1])
         on_edge = cv2.findNonZero(cv2.bitwise_and(edges, near))
         if on_edge is None:
-            return False
+            return
         cols, rows = on_edge.reshape(-1, 2).T
         far = hue_distance(hue_degrees(image[rows, cols]), self.hue) > self.hue_tolerance
         near[rows[far], cols[far]] = 0
-        return bool(far.any())
 
     @cached_property
     def _windows(self) -> tuple[list[tuple[int, int]], NDArray[np.uint8]]:
@@ -183,11 +170,6 @@ class BlobDetector:
             if found > rank:
                 best, rank = Blob(True, x, y, area, (x0, y0, width, height)), found
         return best, rank
-
-    def sensation(self, image: NDArray[np.uint8], haptic: bool) -> dict[str, bool | float]:
-        """The Pioneer's experience elements (Table 1) from a camera frame and the break-beam."""
-        blob = self.detect(image)
-        return {"detected": blob.detected, "x": blob.x, "y": blob.y, "haptic": bool(haptic)}
 
 
 def hue_degrees(rgb: NDArray[np.uint8]) -> NDArray[np.float64]:

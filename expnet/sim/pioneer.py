@@ -19,7 +19,8 @@ class SimPioneer:
 
     Args:
         scene: ``"open_floor"`` (studies 1–2) or ``"arena"`` (study 3).
-        rng: the source of all sensor noise (camera, laser, encoders).
+        rng: the source of all sensor noise (camera, laser, encoders; the camera's noise bank is
+            seeded by a child spawned from it).
         renderer: ``"projection"`` (default, fast) or ``"mujoco"`` (OpenGL).
         laser_step_deg: the laser's angular step; 0.36° is the URG-04LX's own, larger values down-sample.
         params: the sensors' noise (``camera_noise``, ``laser_noise_m``, ``encoder_noise_*``).
@@ -37,7 +38,12 @@ class SimPioneer:
         p = self.params = params or Params()
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.world = World(scene, control_hz=p.frame_rate_hz)
-        options = {"noise": p.camera_noise} if renderer == "projection" else {}
+        options: dict[str, Any] = {}
+        if renderer == "projection":
+            # the camera's bank of noise images, seeded from the robot's generator without drawing
+            # from it (a spawned child), so each run's camera noise is its own
+            bank = self.rng.spawn(1)[0]
+            options = {"noise": p.camera_noise, "seed": int(bank.integers(2**63))}
         self.camera = make_renderer(self.world, renderer, **options)
         self.break_beam = BreakBeam(self.world)
         self.laser = Laser(self.world, step_deg=laser_step_deg, noise=p.laser_noise_m)

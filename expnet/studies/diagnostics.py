@@ -56,9 +56,6 @@ def nearest_edge_share(network: ExperienceNetwork, goal: Goal) -> float | None:
     return hits / total if total else None
 
 
-def diagnostics(health: Health, network: ExperienceNetwork, edge_goal: Goal | None = None) -> dict[str, Any]:
+def diagnostics(health: Health, network: ExperienceNetwork) -> dict[str, Any]:
     """One study's (or study part's) diagnostics for results.json."""
-    out = {"short_link_share": flicker_share(network), **health.to_dict()}
-    if edge_goal is not None:
-        out["nearest_edge_share"] = nearest_edge_share(network, edge_goal)
-    return out
+    return {"short_link_share": flicker_share(network), **health.to_dict()}

@@ -74,7 +74,7 @@ class Budget:
 class Setup:
     """A simulated Pioneer on the open floor with its experimenter, seeded.
 
-    ``place(goal)`` pauses the robot and puts the object somewhere in view that is not already a goal.
+    ``placer(goal)`` gives a function that pauses the robot and puts the object somewhere in view that is not already a goal.
     """
 
     def __init__(

@@ -111,9 +111,11 @@ def test_the_behaviour_plans_again_only_when_links_or_goals_change():
     net.observe(b, (100.0, 0.0))  # a link a → b
     target = goal(haptic=True)
     behaviour = Behaviour(net, target, np.random.default_rng(0), Params())
-    hows = []
-    for change in (None, None, "consolidate", "goal"):
-        if change == "consolidate":
+    hows, plans = [], []
+    for change in (None, None, "stay", "consolidate", "goal"):
+        if change == "stay":  # a frame in b: b consolidated (Eq. 2), no link
+            net.observe({**b, "y": 203.0}, (0.0, 0.0))
+        elif change == "consolidate":
             net.break_chain()
             net.observe(a, (0.0, 0.0))
             net.observe(b, (100.0, 0.0))
@@ -121,5 +123,7 @@ def test_the_behaviour_plans_again_only_when_links_or_goals_change():
             net.add_experience({"detected": True, "x": 10.0, "y": 10.0, "haptic": True})
         behaviour.reset()
         behaviour.step(0)
-        hows.append(net._planners[target].how)
-    assert hows == ["full", "kept", "updated", "full"]
+        hows.append(behaviour.planner.how)
+        plans.append(behaviour.plan())
+    assert hows == ["full", "kept", "kept", "updated", "full"]
+    assert plans[0] is plans[1] is plans[2] and plans[3] is not plans[2]

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import expnet.core.network as network_module
+import expnet.core.index as network_module
 from expnet import ExperienceNetwork, Params, goal_box
 from expnet.core.spec import Continuous, MotorSpec, SensorSpec
 
@@ -71,12 +71,12 @@ def test_cells_that_share_a_code_only_add_candidates(monkeypatch):
     """Every cell folded to one code (the worst collision): one bucket holds every experience, and
     recognition still finds what the scan finds."""
     scanned = run(11, 2, 600, "transition", False, 10**9, monkeypatch)
-    real = network_module._Group.__init__
+    real = network_module.Group.__init__
 
     def colliding(self, *args, **kwargs):
         real(self, *args, **kwargs)
         self._mix = np.zeros_like(self._mix)
 
-    monkeypatch.setattr(network_module._Group, "__init__", colliding)
+    monkeypatch.setattr(network_module.Group, "__init__", colliding)
     indexed = run(11, 2, 600, "transition", False, 1, monkeypatch)
     assert scanned[0] == indexed[0]

@@ -5,6 +5,8 @@ import pytest
 
 import expnet.core.planning as planning
 from expnet import ExperienceNetwork, Params, goal
+from expnet.core import solvers
+from expnet.core.outcomes import Outcomes, ranges
 
 FWD, BACK, LEFT = (100.0, 0.0), (-100.0, 0.0), (0.0, 5.0)
 HAPTIC = goal(haptic=True)
@@ -123,12 +125,12 @@ def random_network(rng, n=25, m=90, params=PAPER):
 def test_dense_sparse_and_value_iteration_agree(seed, monkeypatch):
     net = random_network(np.random.default_rng(seed))
     exact = planning.plan(net, HAPTIC)  # dense policy iteration (≤ DENSE_LIMIT experiences)
-    monkeypatch.setattr(planning, "DENSE_LIMIT", 0)
+    monkeypatch.setattr(solvers, "DENSE_LIMIT", 0)
     sparse = planning.plan(net, HAPTIC)  # policy iteration, SciPy's sparse solves
     np.testing.assert_allclose(sparse.time, exact.time, rtol=1e-9, atol=1e-6)
     np.testing.assert_allclose(sparse.probability, exact.probability, atol=1e-9)
     assert np.array_equal(sparse.best_link, exact.best_link)
-    monkeypatch.setattr(planning, "SPARSE", False)
+    monkeypatch.setattr(solvers, "SPARSE", False)
     swept = planning.plan(net, HAPTIC)  # value iteration, as without SciPy
     np.testing.assert_allclose(swept.time, exact.time, rtol=1e-5, atol=1e-3)
     np.testing.assert_allclose(swept.probability, exact.probability, atol=1e-6)
@@ -138,7 +140,7 @@ def test_greedy_takes_the_least_q_and_the_lower_id_on_ties():
     # links 0..4: node 0 has links 0, 2, 4 (Q 5, 3, 3), node 1 has 1, 3 (Q 2, 1); node 2 none
     net = net_of(3, [(0, 1, FWD, 1, 1), (1, 0, FWD, 1, 1), (0, 2, BACK, 1, 1), (1, 2, BACK, 1, 1),
                      (0, 2, LEFT, 1, 1)], goal_nodes={2})  # fmt: skip
-    out = planning._Outcomes(net, np.ones(3, bool), 600.0)
+    out = Outcomes(net, np.ones(3, bool), 600.0)
     q = np.array([5.0, 2.0, 3.0, 1.0, 3.0])
     assert out.greedy(q, np.array([True, True, False])).tolist() == [2, 3, -1]
     assert out.greedy(q, np.array([False, True, False])).tolist() == [-1, 3, -1]
@@ -219,7 +221,7 @@ def test_ground_stall_links_the_experience_to_itself_with_the_frames_it_ran():
 
 @pytest.mark.parametrize("seed", range(6))
 def test_a_warm_started_plan_is_the_plan_from_scratch(seed, monkeypatch):
-    monkeypatch.setattr(planning, "DENSE_LIMIT", 3)  # the sparse path, on small networks
+    monkeypatch.setattr(solvers, "DENSE_LIMIT", 3)  # the sparse path, on small networks
     rng = np.random.default_rng(seed)
     net = random_network(rng, n=30, m=110)
     earlier = planning.plan(net, HAPTIC)
@@ -235,9 +237,7 @@ def test_a_warm_started_plan_is_the_plan_from_scratch(seed, monkeypatch):
         cold = planning.plan(net, HAPTIC)
         np.testing.assert_allclose(warm.time, cold.time, rtol=1e-9, atol=1e-6)
         np.testing.assert_allclose(warm.probability, cold.probability, atol=1e-9)
-        q = planning._Outcomes(
-            net, np.isfinite(cold.time), net.params.failure_time, net.params.unseen_outcomes
-        )
+        q = Outcomes(net, np.isfinite(cold.time), net.params.failure_time, net.params.unseen_outcomes)
         qs = q.q(np.where(np.isfinite(cold.time), cold.time, 0.0))
         for i in np.flatnonzero((cold.best_link >= 0) & (warm.best_link >= 0)):
             assert qs[warm.best_link[i]] == pytest.approx(qs[cold.best_link[i]], abs=1e-6)  # ties only
@@ -251,8 +251,8 @@ def test_the_large_network_path_is_the_small_one(seed, unseen, monkeypatch):
     evaluations. On small networks forced down that path, the same plan as the dense one."""
     net = random_network(np.random.default_rng(seed), params=Params(unseen_outcomes=unseen))
     dense = planning.plan(net, HAPTIC)
-    monkeypatch.setattr(planning, "DENSE_LIMIT", 0)
-    monkeypatch.setattr(planning, "SPARSE_FROM", 0)
+    monkeypatch.setattr(solvers, "DENSE_LIMIT", 0)
+    monkeypatch.setattr(solvers, "SPARSE_FROM", 0)
     large = planning.plan(net, HAPTIC)
     np.testing.assert_allclose(large.time, dense.time, rtol=1e-9, atol=1e-6)
     np.testing.assert_allclose(large.probability, dense.probability, atol=1e-9)
@@ -266,11 +266,11 @@ def test_hops_by_csgraph_are_the_breadth_first_hops(seed, monkeypatch):
     source, target = rng.integers(n, size=m), rng.integers(n, size=m)
     goal_mask = rng.random(n) < 0.05
     by_levels = planning.hops_to_goal(n, source, target, goal_mask)
-    monkeypatch.setattr(planning, "SPARSE_FROM", 0)
+    monkeypatch.setattr(solvers, "SPARSE_FROM", 0)
     assert np.array_equal(planning.hops_to_goal(n, source, target, goal_mask), by_levels)
 
 
 def test_ranges_concatenates_aranges():
     starts, counts = np.array([5, 0, 9, 2]), np.array([2, 0, 3, 1])
-    assert planning.ranges(starts, counts).tolist() == [5, 6, 9, 10, 11, 2]
-    assert planning.ranges(np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)).size == 0
+    assert ranges(starts, counts).tolist() == [5, 6, 9, 10, 11, 2]
+    assert ranges(np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)).size == 0

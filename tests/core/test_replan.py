@@ -1,4 +1,4 @@
-"""The plan kept on the network (``net.plan``): updated after each change, it is the plan from scratch."""
+"""The kept plan (``Planner``): updated after each change of the network, it is the plan from scratch."""
 
 import math
 
@@ -7,7 +7,8 @@ import pytest
 
 import expnet.core.planning as planning
 import expnet.core.replan as replan
-from expnet import ExperienceNetwork, Params, goal
+from expnet import ExperienceNetwork, Params, Planner, goal
+from expnet.core.outcomes import Outcomes
 from tests.core.test_planning import random_network
 
 HAPTIC = goal(haptic=True)
@@ -48,7 +49,7 @@ def assert_same_plan(kept, cold, net):
     np.testing.assert_allclose(kept.time, cold.time, rtol=1e-9, atol=1e-6)
     np.testing.assert_allclose(kept.probability, cold.probability, atol=1e-9)
     reach = np.isfinite(cold.time)
-    out = planning._Outcomes(net, reach, net.params.failure_time, net.params.unseen_outcomes)
+    out = Outcomes(net, reach, net.params.failure_time, net.params.unseen_outcomes)
     q = out.q(np.where(reach, cold.time, 0.0))
     assert np.array_equal(kept.best_link >= 0, cold.best_link >= 0)
     for i in np.flatnonzero(cold.best_link >= 0):
@@ -62,12 +63,12 @@ def test_the_updated_plan_is_the_plan_from_scratch(seed, unseen, monkeypatch):
     monkeypatch.setattr(replan, "SLACK_PAIRS", 0)  # and compact the pairs often
     rng = np.random.default_rng(seed)
     net = random_network(rng, n=30, m=110, params=Params(unseen_outcomes=unseen))
-    net.plan(HAPTIC)
+    planner = Planner(net, HAPTIC)
+    planner.plan()
     hows = []
     for _ in range(60):
         change(net, rng)
-        kept = net.plan(HAPTIC)
-        planner = net._planners[HAPTIC]
+        kept = planner.plan()
         hows.append(planner.how)
         assert_same_plan(kept, planning.plan(net, HAPTIC), net)
         if planner._state is not None:  # the count of live pairs, kept by updates, is right
@@ -77,34 +78,53 @@ def test_the_updated_plan_is_the_plan_from_scratch(seed, unseen, monkeypatch):
 
 def test_nothing_changed_is_the_same_plan_and_a_change_is_a_new_one():
     net = random_network(np.random.default_rng(0), n=30, m=110, params=Params())
-    first = net.plan(HAPTIC)
-    assert net.plan(HAPTIC) is first
+    planner = Planner(net, HAPTIC)
+    first = planner.plan()
+    assert planner.plan() is first
     before = first.time.copy()
     net.add_link(5, 0, ACTIONS[0], 1.0, 50)  # a quick, well-worn link into the goal
-    second = net.plan(HAPTIC)
+    second = planner.plan()
     assert second is not first and np.array_equal(first.time, before)  # a plan is a snapshot
     assert second.time_to_goal(5) < first.time_to_goal(5)
 
 
 def test_a_new_goal_experience_is_planned_from_scratch():
     net = random_network(np.random.default_rng(1), n=30, m=110, params=Params())
-    net.plan(HAPTIC)
-    planner = net._planners[HAPTIC]
+    planner = Planner(net, HAPTIC)
+    planner.plan()
     net.add_link(7, 9, ACTIONS[1], 3.0, 1)
-    net.plan(HAPTIC)
+    planner.plan()
     assert planner.how == "updated"
     g = net.add_experience({"detected": True, "x": 3000.0, "y": 0.0, "haptic": True})
     net.add_link(8, g, ACTIONS[0], 2.0, 1)
-    plan = net.plan(HAPTIC)
+    plan = planner.plan()
     assert planner.how == "full" and plan.time_to_goal(g) == 0.0 and math.isfinite(plan.time_to_goal(8))
 
 
-def test_a_network_keeps_the_plans_of_its_last_eight_goals():
+def test_a_consolidation_that_changes_no_goal_keeps_the_same_plan():
+    # Eq. 2 moves the current experience every frame; only a change of links or goals re-plans
     net = random_network(np.random.default_rng(2), n=30, m=110, params=Params())
-    goals = [goal(haptic=True) for _ in range(10)]
-    for g in goals:
-        net.plan(g)
-    assert list(net._planners) == goals[2:]
+    planner = Planner(net, HAPTIC)
+    first = planner.plan()
+    features = dict(net.features(3))
+    net.break_chain()
+    for dx in (1.0, -2.0, 0.5):  # three frames at experience 3: consolidated, no link formed
+        net.observe({**features, "x": features["x"] + dx}, (0.0, 0.0))
+        assert planner.plan() is first and planner.how == "kept"
+    net.add_experience({"detected": True, "x": 2500.0, "y": 0.0, "haptic": False})  # not a goal
+    assert planner.plan() is first and planner.how == "kept"
+
+
+def test_the_network_writes_only_the_logs_still_read():
+    net = random_network(np.random.default_rng(2), n=30, m=110, params=Params())
+    planners = [Planner(net, HAPTIC) for _ in range(10)]
+    del planners[:8]
+    import gc
+
+    gc.collect()
+    net.add_link(5, 0, ACTIONS[0], 1.0, 50)
+    assert sum(ref() is not None for ref in net._readers) == 2
+    assert all(p.changes.touched == {5} for p in planners)
 
 
 def test_the_link_chains_give_every_link_between_two_experiences_after_a_load_and_after_growth():
@@ -138,10 +158,10 @@ def test_a_copied_network_sees_its_own_changes_and_plans_afresh():
     import pickle
 
     net = random_network(np.random.default_rng(4), n=30, m=110, params=Params())
-    net.plan(HAPTIC)
+    Planner(net, HAPTIC).plan()
     net.arrays()
     for twin in (copy.deepcopy(net), pickle.loads(pickle.dumps(net))):
-        assert twin._planners == {}
+        assert twin._readers == []
         link = twin.link(0)
         twin.break_chain()
         twin.observe(dict(twin.features(link.source)), (0.0, 0.0))
@@ -149,4 +169,4 @@ def test_a_copied_network_sees_its_own_changes_and_plans_afresh():
         assert twin.arrays()["link_counts"][0] == link.count + 1 == net.link(0).count + 1
         twin.add_link(5, 0, ACTIONS[0], 1.0, 50)
         assert twin.arrays()["link_counts"][-1] == 50 and net.n_links == twin.n_links - 1
-        assert_same_plan(twin.plan(HAPTIC), planning.plan(twin, HAPTIC), twin)
+        assert_same_plan(Planner(twin, HAPTIC).plan(), planning.plan(twin, HAPTIC), twin)

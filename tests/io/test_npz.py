@@ -92,7 +92,7 @@ def test_truncated_and_foreign_npz_files_are_refused(tmp_path):
 
 
 def test_a_loaded_network_goes_on_as_the_original_with_its_index_rebuilt(tmp_path, monkeypatch):
-    import expnet.core.network as network_module
+    import expnet.core.index as network_module
 
     monkeypatch.setattr(network_module, "INDEX_FROM", 1)  # the grid index in every group
     net = grown(seed=3, frames=600)

@@ -93,13 +93,14 @@ def test_hue_degrees_by_hand():
     np.testing.assert_allclose(hue_distance(np.array([350.0, 10.0, 190.0]), 0.0), [10.0, 10.0, 170.0])
 
 
-def test_sensation_has_the_pioneer_elements():
+def test_a_square_blobs_centre_and_nothing_seen():
     img = floor()
     img[100:130, 100:130] = BLUE
-    s = BlobDetector().sensation(img, haptic=True)
-    assert s["detected"] and s["haptic"] and s["x"] == pytest.approx(114.5)
-    s = BlobDetector().sensation(floor(), haptic=False)
-    assert not s["detected"] and np.isnan(s["x"])
+    blob = BlobDetector().detect(img)
+    assert blob.detected and blob.x == pytest.approx(114.5) and blob.y == pytest.approx(114.5)
+    assert blob.area == 900
+    blob = BlobDetector().detect(floor())
+    assert not blob.detected and np.isnan(blob.x) and np.isnan(blob.y)
 
 
 @pytest.mark.parametrize(
