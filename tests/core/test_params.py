@@ -72,13 +72,17 @@ def test_the_shipped_literal_reading_loads():
     from pathlib import Path
 
     p = Params.from_toml(Path(__file__).parents[2] / "examples" / "literal.toml")
-    assert (p.motor_source, p.restart_links, p.separate_goal, p.explore_after_stall) == (
-        "measured",
-        False,
-        False,
-        False,
-    )
-    assert p.forward_speed == 100.0  # everything else at its default
+    literal = {
+        "motor_source": "measured",
+        "restart_links": False,
+        "separate_goal": False,
+        "explore_after_stall": False,
+        "unseen_outcomes": 0.0,
+        "stall_outcomes": False,
+    }
+    assert {name: getattr(p, name) for name in literal} == literal
+    changed = {k for k, v in p.to_dict().items() if v != Params().to_dict()[k]}
+    assert changed == set(literal) - {"explore_after_stall"}  # everything else at its default
 
 
 # --- fuzz: any TOML text or value is refused with a ParamsError or gives valid Params -----------

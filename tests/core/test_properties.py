@@ -3,11 +3,12 @@
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import expnet
-from expnet import ExperienceNetwork, goal, goal_box
+from expnet import ExperienceNetwork, Params, goal, goal_box
 
 frame = st.tuples(
     st.booleans(),  # detected
@@ -19,8 +20,8 @@ frame = st.tuples(
 )
 
 
-def replay(frames):
-    net = ExperienceNetwork.pioneer()
+def replay(frames, params=None):
+    net = ExperienceNetwork.pioneer(params)
     changes = 0
     previous = None
     for detected, x, y, haptic, motor, broken in frames:
@@ -47,17 +48,78 @@ def test_counts_add_up_and_links_are_sane(frames):
     assert np.all(np.isnan(a["values"][undetected])) and not np.any(np.isnan(a["values"][~undetected]))
 
 
-@settings(max_examples=100, deadline=None, derandomize=True)
-@given(st.lists(frame, min_size=1, max_size=120), st.sampled_from(["haptic", "box", "unseen"]))
-def test_plans_are_probabilities_and_non_negative_times(frames, which):
-    net, _ = replay(frames)
-    target = {"haptic": goal(haptic=True), "box": goal_box(50, 80, 15), "unseen": goal(detected=False)}[which]
+def bellman(net, plan, i, a):
+    """Eq. 5's Q_i(a) and Eq. 8's sum for action ``a`` at ``i``, from the network's links one by
+    one (Eq. 6 with the unseen weight, an outcome with no path costing F), with T and P read from
+    ``plan`` (0 and 1 at goals): an independent statement of the equations the plan must satisfy."""
+    p = net.params
+    F, unseen = p.failure_time, p.unseen_outcomes
+    out = [link for link in net.links if link.source == i]
+    weights = [
+        float(expnet.link_similarity(np.array(a), np.array(link.motor), net.motor.variances)) * link.count
+        for link in out
+    ]
+    norm = sum(weights) + unseen
+    q, p_goal = unseen / norm * F, 0.0
+    for link, w in zip(out, weights, strict=True):
+        at_goal = plan.is_goal[link.target]  # T = 0 and P = 1 there, whatever the plan says
+        T = 0.0 if at_goal else plan.time[link.target]
+        q += w / norm * (link.time + (T if math.isfinite(T) else F))
+        p_goal += w / norm * (1.0 if at_goal else plan.probability[link.target])
+    return q, p_goal
+
+
+def check_plan(net, target):
+    """Assert Eq. 5, 7 and 8 at every plannable experience; returns how many were checked."""
     plan = expnet.plan(net, target)
-    assert np.all((plan.probability >= 0) & (plan.probability <= 1))
-    assert np.all(plan.time >= 0)
-    assert np.all(plan.time[plan.is_goal] == 0) and np.all(plan.probability[plan.is_goal] == 1)
-    unreachable = np.isinf(plan.time)
-    assert np.all(plan.probability[unreachable] == 0)
+    checked = 0
     for i in range(net.n_experiences):
-        action = plan.best_action(i)
-        assert (action is None) == (plan.is_goal[i] or math.isinf(plan.time[i]))
+        if plan.is_goal[i] or math.isinf(plan.time[i]):
+            continue
+        actions = {link.motor for link in net.links if link.source == i}
+        assert actions  # an experience that reaches the goal has links out
+        q = {m: bellman(net, plan, i, m) for m in actions}
+        best = plan.best_action(i)
+        assert best is not None
+        # Eq. 5 and Eq. 7: T_i is the least Q_i(a), and a* attains it
+        assert plan.time[i] == pytest.approx(min(v[0] for v in q.values()), rel=1e-7, abs=1e-6)
+        assert q[best][0] == pytest.approx(plan.time[i], rel=1e-7, abs=1e-6)
+        # Eq. 8 under a*: P(goal | i) = Σ_l P_l(a*) P(goal | dst(l))
+        assert plan.probability[i] == pytest.approx(q[best][1], abs=1e-7)
+        checked += 1
+    return checked
+
+
+TARGETS = {"haptic": goal(haptic=True), "box": goal_box(80, 80, 30), "unseen": goal(detected=False)}
+grid_frame = st.tuples(  # blobs on a 40 px grid, so that experiences are revisited and linked
+    st.booleans(),
+    st.sampled_from([40.0 * k for k in range(1, 8)]),
+    st.sampled_from([40.0 * k for k in range(1, 6)]),
+    st.booleans(),
+    st.sampled_from([(100.0, 0.0), (-100.0, 0.0), (0.0, 5.0), (0.0, -5.0)]),
+    st.just(False),
+)
+
+
+@settings(max_examples=100, deadline=None, derandomize=True)
+@given(
+    st.lists(grid_frame, min_size=1, max_size=150),
+    st.sampled_from(sorted(TARGETS)),
+    st.sampled_from([0.0, 1.0]),
+)
+def test_plans_satisfy_eq_5_to_8_at_every_experience(frames, which, unseen):
+    net, _ = replay(frames, Params(unseen_outcomes=unseen))
+    check_plan(net, TARGETS[which])
+
+
+def test_the_equations_hold_on_a_long_stream_at_many_experiences():
+    rng = np.random.default_rng(7)
+    actions = [(100.0, 0.0), (-100.0, 0.0), (0.0, 5.0), (0.0, -5.0)]
+    frames = [
+        (bool(rng.random() < 0.9), 40.0 * rng.integers(1, 8), 40.0 * rng.integers(1, 6),
+         bool(rng.random() < 0.1), actions[rng.integers(4)], False)
+        for _ in range(600)
+    ]  # fmt: skip
+    for unseen in (0.0, 1.0):
+        net, _ = replay(frames, Params(unseen_outcomes=unseen))
+        assert sum(check_plan(net, t) for t in TARGETS.values()) > 60

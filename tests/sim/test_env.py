@@ -69,6 +69,22 @@ def test_the_class_docstring_is_its_manual():
     for section in ("Description", "Action Space", "Observation Space", "Rewards", "Starting State",
                     "Episode End", "Arguments"):  # fmt: skip
         assert f"## {section}" in doc, section
+    # what the manual states, the env has
+    env = gym.make("expnet/Pioneer-v0")
+    assert "Box([-300, -30], [300, 30], float32)" in doc
+    np.testing.assert_array_equal(env.action_space.low, [-300, -30])
+    np.testing.assert_array_equal(env.action_space.high, [300, 30])
+    assert env.action_space.dtype == np.float32
+    obs = env.observation_space
+    assert "(240, 320, 3), uint8" in doc and obs["image"].shape == (240, 320, 3)
+    assert obs["image"].dtype == np.uint8 and obs["break_beam"].n == 2
+    assert "668 laser ranges" in doc and obs["scan"].shape == (668,)
+    assert (obs["scan"].low.min(), obs["scan"].high.max()) == pytest.approx((0.02, 4.0))
+    np.testing.assert_array_equal(obs["odometry"].low, [-2000, -360])
+    np.testing.assert_array_equal(obs["odometry"].high, [2000, 360])
+    assert "after 3,000 steps" in doc and env.spec.max_episode_steps == 3000
+    assert "one 10 Hz frame per step" in doc and env.unwrapped.metadata["render_fps"] == 10
+    env.close()
 
 
 def test_the_arena_start_is_study_3s():

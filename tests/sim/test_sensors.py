@@ -51,11 +51,19 @@ def test_laser_sees_walls_at_their_distance_and_not_the_object(arena):
     assert len(scan) == 668 and laser.angles[0] == pytest.approx(-math.radians(120))
 
 
-def test_laser_noise_and_range_limits(open_floor):
+def test_laser_noise_has_its_sigma_and_ranges_beyond_the_maximum_read_the_maximum(arena, open_floor):
+    arena.reset(robot=(0.3, -0.2, 0.4), marker=(0.0, 0.0))
+    laser = Laser(arena)
+    clean = laser.read()
+    errors = np.concatenate([laser.read(np.random.default_rng(s)) - clean for s in range(20)])
+    assert np.std(errors) == pytest.approx(laser.noise, rel=0.05)  # σ = 0.01 m over 13,360 rays
+    assert abs(np.mean(errors)) < 0.001
+    # nothing in view on the open floor: true range beyond 4 m, so a noisy reading above 4 m is
+    # cut to 4 m: about half the rays read exactly the maximum, the rest a little short of it
     open_floor.reset()
     scan = Laser(open_floor).read(np.random.default_rng(0))
-    assert np.all(scan <= 4.0) and np.all(scan >= 0.02)
-    assert np.mean(scan) > 3.9  # nothing to see on the open floor but noise below the maximum
+    assert np.mean(scan == 4.0) == pytest.approx(0.5, abs=0.06)
+    assert np.mean(4.0 - scan[scan < 4.0]) == pytest.approx(0.01 * math.sqrt(2 / math.pi), rel=0.15)
 
 
 def test_encoders_measure_the_commanded_motion(open_floor):
@@ -112,10 +120,11 @@ def test_with_no_walls_in_the_scene_the_laser_casts_no_rays_and_reads_max_range(
     def no_rays(*args):
         raise AssertionError("cast rays at an empty scene")
 
+    a, b = np.random.default_rng(3), np.random.default_rng(3)
+    casting = Laser(open_floor)
+    casting._anything = True  # cast the rays anyway: none hits anything
+    cast = casting.read(b)
     monkeypatch.setattr(mujoco, "mj_multiRay", no_rays)
     assert (laser.read(None) == 4.0).all()
-    a, b = np.random.default_rng(3), np.random.default_rng(3)
-    noisy = laser.read(a)
-    expected = np.clip(4.0 + b.normal(0.0, laser.noise, len(laser.angles)), 0.02, 4.0)
-    np.testing.assert_array_equal(noisy, expected)
-    assert a.random() == b.random()
+    np.testing.assert_array_equal(laser.read(a), cast)  # the same ranges, the same noise
+    assert a.random() == b.random()  # and the generators still in step

@@ -7,7 +7,7 @@ import pytest
 
 from expnet.core.errors import ExpnetError
 from expnet.sweep.run import parse_seeds
-from expnet.sweep.stats import bootstrap_ci, headlines, paired, per_run_bands, summarise
+from expnet.sweep.stats import baseline_headlines, bootstrap_ci, headlines, paired, per_run_bands, summarise
 
 
 def test_constant_data_has_a_zero_width_interval():
@@ -55,6 +55,35 @@ def test_headlines_of_a_results_file(reference):
     assert h["study1_links"] == r["study1"]["runs"][-1]["links"]
     fresh = r["study2"]["fresh"]["runs"]
     assert h["study2_fresh_first10_s"] == pytest.approx(sum(x["time_s"] for x in fresh) / len(fresh))
+
+
+def runs(times, **extra):
+    return [{"time_s": float(t), "reached": True, "follow_s": 1.0, **extra} for t in times]
+
+
+def test_headlines_take_the_first_ten_and_the_last_five_runs():
+    # 14 fresh runs of 1..14 s: the first ten average 5.5 s (all of them, 7.5 s); a Q-learner's 12
+    # study-1 runs of 1..12 s: the last five average 10 s
+    trial = {"time_in_view_s": 10.0, "collisions": 1}
+    results = {
+        "study1": {"random": {"mean_time_s": 100.0}, "grounded_time_s": 10.0,
+                   "runs": runs(range(1, 21), experiences=40, links=120)},
+        "study2": {"pregrounded": {"runs": runs([12.0] * 20)}, "fresh": {"runs": runs(range(1, 15))}},
+        "study3": {"en": {"trials": [trial] * 3}, "wander": {"trials": [trial] * 3}},
+    }  # fmt: skip
+    h = headlines(results)
+    assert h["study2_fresh_first10_s"] == pytest.approx(5.5)
+    assert h["study2_fresh_minus_pre_s"] == pytest.approx(5.5 - 12.0)
+    assert h["study2_pre_over_study1"] == pytest.approx(1.2) and h["study1_speedup"] == pytest.approx(10.0)
+    q = {
+        "study1": {"runs": runs(range(1, 13))},
+        "study2": {"switched": {"runs": runs([4.0])}, "fresh": {"runs": runs(range(1, 15))}},
+        "study3": {"trials": [trial]},
+    }
+    b = baseline_headlines(q)
+    assert b["q_study1_last5_s"] == pytest.approx(10.0) and b["q_study2_fresh_first10_s"] == pytest.approx(
+        5.5
+    )
 
 
 def test_seed_lists():

@@ -62,12 +62,19 @@ def test_dask_gives_the_serial_results(reference, tiny_budget, tmp_path):
     assert (tmp_path / "sweep_study1.png").read_bytes()[:4] == b"\x89PNG"
 
 
-def test_a_killed_sweep_resumes_its_seeds(reference, tiny_budget, tmp_path):
+def test_a_killed_sweep_resumes_its_seeds(reference, tiny_budget, tmp_path, monkeypatch):
     """A seed folder left finished by an earlier sweep is re-read, not run again, and gives the
     same results."""
+    from expnet.sim.pioneer import SimPioneer
+
     folder = tmp_path / "seed-003"
     folder.mkdir()
     (folder / "checkpoint.json").write_text(reference(3).checkpoints[-1])
+
+    def must_not_run(*args, **kwargs):
+        raise AssertionError("the robot moved: a finished seed ran again")
+
+    monkeypatch.setattr(SimPioneer, "act", must_not_run)
     with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as client:
         summary = sweep([3], tmp_path, quick=True, budget=tiny_budget, baseline=False, client=client)
     assert summary["per_seed"][0]["study1_grounded_s"] == reference(3).results["study1"]["grounded_time_s"]
