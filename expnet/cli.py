@@ -329,8 +329,14 @@ def study(
         str, typer.Option(help="Study 2's goal, as in run and show: box:X,Y,HALF in pixels.")
     ] = "box:50,80,15",
     params: Annotated[Path | None, typer.Option(help="TOML file of parameters.")] = None,
-    record: Annotated[Path | None, typer.Option(help="Record the study's runs (in study 3 the wander's too) to this Rerun .rrd file.")] = None,
-    video: Annotated[Path | None, typer.Option(help="Write the study's runs (in study 3 the wander's too) as an MP4 video.")] = None,
+    record: Annotated[
+        Path | None,
+        typer.Option(help="Record the study's runs (in study 3 the wander's too) to this Rerun .rrd file."),
+    ] = None,
+    video: Annotated[
+        Path | None,
+        typer.Option(help="Write the study's runs (in study 3 the wander's too) as an MP4 video."),
+    ] = None,
     speed: Annotated[float, typer.Option(min=0.1, help="--video: playback speed (× robot time).")] = 1.0,
 ) -> None:
     """Run one study on its own."""
