@@ -32,6 +32,9 @@ class Goal:
         description: a short human-readable form, e.g. ``haptic=True``.
         mask: optional vectorised form, columns → bool array of length N.
         elements: the element names the goal reads (checked against the columns given to ``mask``).
+        centre: optional features of the goal's middle (a box's centre), for planning to the
+            experience that Eq. 1 would recognise it as before any experience lies inside the goal
+            (``Params.goal_centre``); flags it does not name are false.
     """
 
     def __init__(
@@ -40,11 +43,13 @@ class Goal:
         description: str,
         mask: Callable[[Columns], NDArray[np.bool_]] | None = None,
         elements: tuple[str, ...] = (),
+        centre: Mapping[str, Any] | None = None,
     ) -> None:
         self._predicate = predicate
         self.description = description
         self._mask = mask
         self.elements = elements
+        self.centre = centre
 
     def __call__(self, features: Mapping[str, Any]) -> bool:
         return bool(self._predicate(features))
@@ -104,7 +109,13 @@ def goal_box(x: float, y: float, half: float, *, flag: str = "detected") -> Goal
         with np.errstate(invalid="ignore"):
             return np.asarray(c[flag] & (np.abs(c["x"] - x) <= half) & (np.abs(c["y"] - y) <= half))
 
-    return Goal(predicate, f"box x={x:g}±{half:g}, y={y:g}±{half:g}", mask, (flag, "x", "y"))
+    return Goal(
+        predicate,
+        f"box x={x:g}±{half:g}, y={y:g}±{half:g}",
+        mask,
+        (flag, "x", "y"),
+        {flag: True, "x": x, "y": y},
+    )
 
 
 def parse_box(text: str) -> tuple[float, float, float]:

@@ -357,12 +357,21 @@ class ExperienceNetwork:
 
     # --- the equations, applied -------------------------------------------------------------------
 
+    def recognised(self, features: Mapping[str, Any]) -> int | None:
+        """The experience that Eq. 1 recognises ``features`` as, with the same prior for every
+        candidate (the best match, if it reaches E_t), or ``None``; the network is not changed.
+        Flags that ``features`` does not name are false."""
+        full = {name: False for name in self.sensor.flags} | dict(features)
+        flags, values = self.sensor.encode(full)
+        return self._recognise(flags, values, stay=False)
+
     def _recognise(
         self,
         flags: tuple[bool, ...],
         values: NDArray[np.float64],
         separate: GoalLike | None = None,
         sensation: Mapping[str, Any] | None = None,
+        stay: bool = True,
     ) -> int | None:
         """Eq. 1 over the experiences with the same flags; the best if its score reaches E_t.
 
@@ -395,7 +404,7 @@ class ExperienceNetwork:
             return None  # E_t: no known experience matches
         best_slot = best if slots is None else int(slots[best])
         j = int(group.ids.view[best_slot])
-        if j == self._current:
+        if j == self._current or not stay:
             return j  # the best match is where the robot is: it stays, whatever the prior
         if self._transition_prior and self._chained and self._current is not None:
             # Table 4's prior read as P(e_j,t | e_i,t−1): p to stay in the current experience, 1 − p

@@ -42,14 +42,26 @@ def outcome_probabilities(
     variances: NDArray[np.float64],
     n: int,
     unseen: float = 0.0,
-) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64], NDArray[np.int64]]:
+    good_turing: bool = False,
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64], NDArray[np.int64], NDArray[np.float64]]:
     """Eq. 6 for every (action link k, outcome link l) pair leaving the same experience.
 
-    Returns ``(k, l, P, count)``: link ids of the action and the outcome, and P_l(a_k), in order of
-    k and, for each k, of l; and how many pairs each action link has (the pairs of link k are the
-    ``count[k]`` after those of links 0..k−1). For each k the P sum to 1, or to Σw / (Σw + ``unseen``) when a weight
-    ``unseen`` (in traversals) is kept for outcomes not seen yet. There are Σ_i |L_i|² pairs; Eq. 3
-    is taken ``CHUNK`` pairs at a time, so its temporaries stay in cache on large networks.
+    Returns ``(k, l, P, count, m)``: link ids of the action and the outcome, and P_l(a_k), in order
+    of k and, for each k, of l; how many pairs each action link has (the pairs of link k are the
+    ``count[k]`` after those of links 0..k−1); and for each action link the share m_k kept for
+    outcomes not seen yet.
+
+    P is the paper's Eq. 6: with w_l = P(a_k | l) n_l (Eq. 3 times the traversals), P_l = w_l / Σ w,
+    and each k's P sum to 1. Outcome l then has probability (1 − m_k) P_l, and an unseen one m_k:
+
+    - ``unseen`` weight (traversals), a prior: m_k = ``unseen`` / (Σ w + ``unseen``); 0: none;
+    - ``good_turing``: the Good–Turing estimate of the missing mass, m_k = Σ_{n_l = 1} w_l / Σ w:
+      the chance that the next traversal ends somewhere new is the share of traversals whose
+      outcome has been seen only once. An action whose outcomes all repeated has m = 0; one
+      traversed once has m = 1.
+
+    There are Σ_i |L_i|² pairs; Eq. 3 is taken ``CHUNK`` pairs at a time, so its temporaries stay
+    in cache on large networks.
     """
     order = np.argsort(source, kind="stable")  # each experience's links, ids ascending
     degree = np.bincount(source, minlength=n)
@@ -61,10 +73,26 @@ def outcome_probabilities(
     for at in range(0, k.size, CHUNK):
         kk, ll = k[at : at + CHUNK], l[at : at + CHUNK]
         w[at : at + CHUNK] = link_similarity(motor[kk], motor[ll], variances) * counts[ll]
-    norm = np.bincount(k, weights=w, minlength=len(source)) + unseen
+    seen = np.bincount(k, weights=w, minlength=len(source))  # > 0: each action's own link
+    share: NDArray[np.float64]
+    if good_turing:
+        once = np.bincount(k, weights=np.where(counts[l] == 1, w, 0.0), minlength=len(source))
+        share = np.asarray(once / seen, dtype=np.float64)
+    else:
+        share = (
+            np.asarray(unseen / (seen + unseen), dtype=np.float64) if unseen > 0 else np.zeros(len(source))
+        )
     for at in range(0, k.size, CHUNK):
-        w[at : at + CHUNK] /= norm[k[at : at + CHUNK]]
-    return k, l, w, d
+        w[at : at + CHUNK] /= seen[k[at : at + CHUNK]]
+    return k, l, w, d, share
+
+
+def with_unseen(
+    k: NDArray[np.int64], paper: NDArray[np.float64], share: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Each pair's probability once its action keeps ``share`` for unseen outcomes: (1 − m_k) P_l."""
+    out: NDArray[np.float64] = paper * (1.0 - share[k]) if share.any() else paper
+    return out
 
 
 CHUNK = 1 << 20
@@ -77,15 +105,15 @@ def link_costs(
     reaches: NDArray[np.bool_],
     n_links: int,
     failure_time: float,
-    unseen: float,
+    keeps_unseen: bool,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None, NDArray[np.float64]]:
     """Eq. 5's costs of each pair (its outcome link's ``time``, plus F where the outcome does not
-    reach the goal), of each action's unseen share (F each; ``None`` without it), and their
-    P-weighted sum per action link (``base``): Q_k = base_k + Σ_l P_l(a_k) T_dst(l)."""
+    reach the goal), of each action's unseen share (F each; ``None`` when Eq. 6 keeps none), and
+    their P-weighted sum per action link (``base``): Q_k = base_k + Σ_l P_l(a_k) T_dst(l)."""
     pair_cost = time.copy()
     pair_cost[~reaches] += failure_time
     seen = np.bincount(k, weights=prob, minlength=n_links)
-    unseen_cost = np.where(seen > 0, 1.0 - seen, 0.0) * failure_time if unseen > 0 else None
+    unseen_cost = np.asarray((1.0 - seen) * failure_time, dtype=np.float64) if keeps_unseen else None
     base = np.bincount(k, weights=prob * pair_cost, minlength=n_links).astype(np.float64)
     return pair_cost, unseen_cost, base if unseen_cost is None else base + unseen_cost
 
@@ -98,34 +126,42 @@ class Outcomes:
     """
 
     def __init__(
-        self, network: ExperienceNetwork, reach: NDArray[np.bool_], failure_time: float, unseen: float = 0.0
+        self,
+        network: ExperienceNetwork,
+        reach: NDArray[np.bool_],
+        failure_time: float,
+        unseen: float = 0.0,
+        good_turing: bool = False,
     ) -> None:
         a = network.arrays()
         self.n = network.n_experiences
         self.src, self.dst, self.time = a["source"], a["target"], a["time"]
         self.n_links = len(self.src)
-        k, l, prob, self.pair_count = outcome_probabilities(
-            self.src, a["motor"], a["link_counts"], network.motor.variances, self.n, unseen
+        k, l, self.paper, self.pair_count, share = outcome_probabilities(
+            self.src, a["motor"], a["link_counts"], network.motor.variances, self.n, unseen, good_turing
         )
+        prob = with_unseen(k, self.paper, share)
         self.indptr = np.r_[0, np.cumsum(self.pair_count)]
         self.pair_start = self.indptr[:-1]
         self.k, self.prob = k, prob
         self.dst_l = self.dst[l]
         self.reach = reach
         self.pair_cost, self.unseen_cost, self.base = link_costs(
-            k, prob, self.time[l], reach[self.dst_l], self.n_links, failure_time, unseen
+            k, prob, self.time[l], reach[self.dst_l], self.n_links, failure_time, unseen > 0 or good_turing
         )
         self._by_source: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.bool_]] | None = None
-        self._W: Any = None
+        self._W: dict[bool, Any] = {}
 
-    def matrix(self) -> Any:
+    def matrix(self, paper: bool = False) -> Any:
         """Eq. 6 as a SciPy CSR matrix W (links × experiences): W[k, j] = Σ P_l(a_k) over the
-        outcomes l of k that end in j. Built on first use (large networks only)."""
-        if self._W is None:
+        outcomes l of k that end in j, with the unseen share kept (or ``paper``: the paper's Eq. 6,
+        over the outcomes seen). Built on first use (large networks only)."""
+        if paper not in self._W:
             import scipy.sparse as sparse
 
-            self._W = sparse.csr_matrix((self.prob, self.dst_l, self.indptr), shape=(self.n_links, self.n))
-        return self._W
+            data = self.paper if paper else self.prob
+            self._W[paper] = sparse.csr_matrix((data, self.dst_l, self.indptr), shape=(self.n_links, self.n))
+        return self._W[paper]
 
     def q(self, T: NDArray[np.float64]) -> NDArray[np.float64]:
         """Eq. 5 inside the min: Q for every action link, given T at the outcomes (∞ ignored)."""
@@ -173,10 +209,12 @@ class Outcomes:
         c_action: NDArray[np.float64] | None = None,
         guess: NDArray[np.float64] | None = None,
         rough: bool = False,
+        paper: bool = False,
     ) -> NDArray[np.float64] | None:
         """Solve x_i = c_action(a*_i) + Σ_l P_l(a*_i) (c_l + x_dst(l)) over ``nodes`` (x = 0 elsewhere)
         exactly; ``guess`` (x at every experience) starts the iterative solver of large systems, and
         ``rough`` lets it stop at a relative residual of 10⁻⁶ (dense systems are always exact).
+        ``paper``: with the paper's Eq. 6 (the outcomes seen only) for P.
 
         Returns ``None`` when the policy never leaves some set of nodes (the system is singular).
         """
@@ -184,14 +222,14 @@ class Outcomes:
         m = idx.size
         links = best[idx]
         if m > solvers.DENSE_LIMIT:
-            return self._evaluate_sparse(idx, links, c_pair, c_action, guess, rough)
+            return self._evaluate_sparse(idx, links, c_pair, c_action, guess, rough, paper)
         pos = np.full(self.n, -1, dtype=np.int64)
         pos[idx] = np.arange(m)
         counts = self.pair_count[links]
         pairs = ranges(self.pair_start[links], counts)
         row = np.repeat(np.arange(m), counts)
         col = pos[self.dst_l[pairs]]
-        p_on = self.prob[pairs]
+        p_on = (self.paper if paper else self.prob)[pairs]
         c = np.bincount(row, weights=p_on * c_pair[pairs], minlength=m).astype(np.float64)
         if c_action is not None:
             c = c + c_action[links]
@@ -218,21 +256,23 @@ class Outcomes:
         c_action: NDArray[np.float64] | None,
         guess: NDArray[np.float64] | None,
         rough: bool,
+        paper: bool,
     ) -> NDArray[np.float64] | None:
         """``evaluate`` over all n experiences at once: the rows of W for the policy's links, x = 0
         kept at the others by leaving their rows empty (so their x is their c, 0)."""
         import scipy.sparse as sparse
 
-        W = self.matrix()
+        W = self.matrix(paper)
         rows = W[links]
         # x at non-plannable experiences is 0: their columns can stay, their rows are empty
         per_node = np.zeros(self.n, dtype=np.int64)
         per_node[idx] = np.diff(rows.indptr)
         indptr = np.r_[0, np.cumsum(per_node)]
-        if c_pair is self.pair_cost and c_action is self.unseen_cost:
+        if c_pair is self.pair_cost and c_action is self.unseen_cost and not paper:
             c_links = self.base[links]  # Eq. 5's costs, summed once for every link
         else:
-            weights = sparse.csr_matrix((self.prob * c_pair, self.dst_l, self.indptr), shape=W.shape)
+            p = self.paper if paper else self.prob
+            weights = sparse.csr_matrix((p * c_pair, self.dst_l, self.indptr), shape=W.shape)
             c_links = np.asarray(weights[links].sum(axis=1)).ravel()
             if c_action is not None:
                 c_links = c_links + c_action[links]

@@ -27,7 +27,11 @@ class ParamsError(ExpnetError, ValueError):
     """A parameter file or value is invalid."""
 
 
-CHOICES = {"motor_source": ("commanded", "measured"), "recognition_prior": ("uniform", "transition")}
+CHOICES = {
+    "motor_source": ("commanded", "measured"),
+    "recognition_prior": ("uniform", "transition"),
+    "unseen_share": ("prior", "good-turing"),
+}
 POSITIVE = {
     "position_variance", "v_variance", "w_variance", "experience_prior", "experience_timeout_s",
     "frame_rate_hz", "forward_speed", "turn_speed", "failure_time", "plan_tolerance", "plan_max_sweeps",
@@ -96,6 +100,18 @@ class Params:
         unseen_outcomes: a weight, in traversals, that Eq. 6 keeps for outcomes of an action not
             seen yet; such an outcome reaches no goal and costs ``failure_time``. 0: the paper's
             Eq. 6, whose P(goal) counts no failure (it is 1 wherever every loop reaches the goal).
+        unseen_share: how Eq. 6's share for unseen outcomes is estimated. ``"prior"``: the weight
+            ``unseen_outcomes`` (traversals) against each action's traversals, a share of 1/(n + 1)
+            after n traversals that repeated. ``"good-turing"``: the Good–Turing missing mass, the
+            share of the action's traversals whose outcome was seen only once (0 once every
+            outcome repeated; ``unseen_outcomes`` is then unused).
+        p_goal_unseen: whether Eq. 8's P(goal) counts the unseen share as a failure. ``False``:
+            Eq. 8 with the paper's Eq. 6 (the outcomes seen), while Eq. 5's time keeps the unseen
+            share's cost F.
+        goal_centre: a goal with a centre (a box) also counts the experience that Eq. 1 would
+            recognise its centre as among its goal experiences, so that a network grounded for
+            another goal plans towards the new one at once; the run still ends only inside the
+            goal. Ours.
         stall_outcomes: an E_timeout without a change of experience is an outcome of the action
             that ran: a link from the experience to itself, its time the frames it ran (Eq. 3–4
             ground it like any other), so that an action that stalls costs what it costs.
@@ -177,6 +193,9 @@ class Params:
     explore_after_stall: bool = False
     recognition_prior: str = "transition"
     unseen_outcomes: float = 1.0
+    unseen_share: str = "prior"
+    p_goal_unseen: bool = True
+    goal_centre: bool = False
     stall_outcomes: bool = True
     # perception
     hue_tolerance: float = 14.0

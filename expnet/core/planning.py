@@ -131,7 +131,7 @@ def solve(
     plannable) and which experiences reach the goal (``expnet.core.replan`` keeps both)."""
     p = network.params
     n = network.n_experiences
-    is_goal = g.mask(network.columns())
+    is_goal = goal_experiences(network, g)
     a = network.arrays()
     hops = hops_to_goal(n, a["source"], a["target"], is_goal)
     reach = hops >= 0
@@ -145,7 +145,7 @@ def solve(
             reach,
         )
 
-    out = Outcomes(network, reach, p.failure_time, p.unseen_outcomes)
+    out = Outcomes(network, reach, p.failure_time, p.unseen_outcomes, p.unseen_share == "good-turing")
     exact = int(plannable.sum()) <= solvers.DENSE_LIMIT or (solvers.SPARSE and solvers.sparse_available())
     if exact:
         descending = first = _descending(out, hops)
@@ -158,13 +158,36 @@ def solve(
 
     # Eq. 8 under a*: P(goal | i) = Σ_l P_l(a*_i) P(goal | dst(l)); P = 1 at goals.
     to_goal = is_goal[out.dst_l].astype(np.float64)
-    probability = out.evaluate(best, plannable, to_goal) if exact else None
+    paper = not p.p_goal_unseen
+    if paper:  # only experiences from which a* can reach a goal have P > 0: the rest would be singular
+        plannable_p = plannable & _reach_under(out, best, is_goal)
+        probability = out.evaluate(best, plannable_p, to_goal, paper=True) if exact else None
+    else:
+        probability = out.evaluate(best, plannable, to_goal) if exact else None
     if probability is None:
-        probability = _iterate_probability(out, best, plannable, is_goal, p.plan_max_sweeps)
+        probability = _iterate_probability(out, best, plannable, is_goal, p.plan_max_sweeps, paper)
     probability = np.where(is_goal, 1.0, np.where(plannable, probability, 0.0))
     T = np.where(plannable, out.q(T)[np.maximum(best, 0)], T)
     result = Plan(g, is_goal, T, np.clip(probability, 0.0, 1.0), best, best_motors(a["motor"], best), sweeps)
     return result, out, reach
+
+
+def goal_experiences(network: ExperienceNetwork, g: Goal) -> NDArray[np.bool_]:
+    """Which experiences are goals: those that satisfy ``g`` and, with ``Params.goal_centre``, the
+    one that Eq. 1 recognises the goal's centre as (``centre_experience``)."""
+    is_goal = g.mask(network.columns())
+    j = centre_experience(network, g)
+    if j is not None:
+        is_goal = is_goal.copy()
+        is_goal[j] = True
+    return is_goal
+
+
+def centre_experience(network: ExperienceNetwork, g: Goal) -> int | None:
+    """The experience Eq. 1 recognises ``g``'s centre as, with ``Params.goal_centre`` (else ``None``)."""
+    if not network.params.goal_centre or g.centre is None:
+        return None
+    return network.recognised(g.centre)
 
 
 def best_motors(motor: NDArray[np.float64], best: NDArray[np.int64]) -> NDArray[np.float64]:
@@ -280,15 +303,25 @@ def least_per_source(
     return best
 
 
+def _reach_under(out: Outcomes, best: NDArray[np.int64], is_goal: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """The experiences from which following a* (its seen outcomes) reaches a goal with P > 0."""
+    on = (best[out.src[out.k]] == out.k) & (out.paper > 0)
+    source, target = out.src[out.k[on]], out.dst_l[on]
+    return hops_to_goal(out.n, source, target, is_goal) >= 0
+
+
 def _iterate_probability(
     out: Outcomes,
     best: NDArray[np.int64],
     plannable: NDArray[np.bool_],
     is_goal: NDArray[np.bool_],
     max_sweeps: int,
+    paper: bool = False,
 ) -> NDArray[np.float64]:
+    """Eq. 8 by sweeps, where its linear solve failed."""
     on = best[out.src[out.k]] == out.k
-    node, prob, dst = out.src[out.k[on]], out.prob[on], out.dst_l[on]
+    node, dst = out.src[out.k[on]], out.dst_l[on]
+    prob = (out.paper if paper else out.prob)[on]
     probability = is_goal.astype(np.float64)
     for _ in range(max_sweeps):
         summed = np.bincount(node, weights=prob * probability[dst], minlength=out.n)

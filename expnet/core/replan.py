@@ -36,8 +36,8 @@ from numpy.typing import NDArray
 
 from expnet.core.column import Column
 from expnet.core.goals import Goal, GoalLike, as_goal
-from expnet.core.outcomes import Outcomes, link_costs, outcome_probabilities, ranges
-from expnet.core.planning import Plan, best_motors, solve
+from expnet.core.outcomes import Outcomes, link_costs, outcome_probabilities, ranges, with_unseen
+from expnet.core.planning import Plan, best_motors, centre_experience, solve
 
 if TYPE_CHECKING:
     from expnet.core.network import ExperienceNetwork
@@ -74,13 +74,16 @@ class Planner:
         """How the last plan was made: ``"full"``, ``"updated"`` or ``"kept"`` (nothing changed)."""
         self._plan: Plan | None = None
         self._state: _State | None = None
+        self._centre: int | None = None  # the goal's centre experience in the last full solve
 
     def _goals_moved(self) -> bool:
         """Whether the experiences added or consolidated since may have changed goal status."""
         moved = self.changes.moved
         if not moved:
             return False
-        return self._state is None or self._state.goals_changed(self.network, self.goal, moved)
+        if centre_experience(self.network, self.goal) != self._centre:
+            return True
+        return self._state is None or self._state.goals_changed(self.network, self.goal, moved, self._centre)
 
     def plan(self) -> Plan:
         """The plan to the goal over the network as it is now."""
@@ -90,18 +93,25 @@ class Planner:
             self.how = "kept"
             return self._plan
         updated = None
-        if self._state is not None and not log.reloaded:
-            updated = self._state.update(self.network, self.goal, log.touched, log.moved)
+        if (
+            self._state is not None
+            and not log.reloaded
+            and centre_experience(self.network, self.goal) == self._centre
+        ):
+            updated = self._state.update(self.network, self.goal, log.touched, log.moved, self._centre)
         log.clear()
         if updated is not None:
             self._plan, self.how = updated, "updated"
             return updated
         plan, outcomes, reach = solve(self.network, self.goal, self._plan)
         self._plan, self.how = plan, "full"
+        self._centre = centre_experience(self.network, self.goal)
         plannable = int((reach & ~plan.is_goal).sum())
+        p = self.network.params
+        incremental = p.p_goal_unseen and p.unseen_share == "prior"  # what the update implements
         self._state = (
             _State(self.network, plan, outcomes, reach)
-            if outcomes is not None and plannable > INCREMENTAL_FROM
+            if outcomes is not None and plannable > INCREMENTAL_FROM and incremental
             else None
         )
         return plan
@@ -217,12 +227,13 @@ class _State:
         if links.size == 0:
             return
         local = np.arange(len(nodes)).repeat(count)
-        k, l, prob, pairs = outcome_probabilities(
+        k, l, paper, pairs, share = outcome_probabilities(
             local, a["motor"][links], a["link_counts"][links], self.variances, len(nodes), self.unseen
         )
+        prob = with_unseen(k, paper, share)
         dst = a["target"][links][l]
         _, _, base = link_costs(
-            k, prob, a["time"][links][l], self.reach.view[dst], len(links), self.failure, self.unseen
+            k, prob, a["time"][links][l], self.reach.view[dst], len(links), self.failure, self.unseen > 0
         )
         first = self.pair_dst.extend(dst)
         self.pair_prob.extend(prob)
@@ -233,21 +244,25 @@ class _State:
 
     # --- the update -------------------------------------------------------------------------------
 
-    def goals_changed(self, network: ExperienceNetwork, goal: Goal, moved: set[int]) -> bool:
-        """Whether any of the ``moved`` experiences (added or consolidated) changed goal status."""
+    def goals_changed(
+        self, network: ExperienceNetwork, goal: Goal, moved: set[int], centre: int | None = None
+    ) -> bool:
+        """Whether any of the ``moved`` experiences (added or consolidated) changed goal status
+        (``centre``, the goal's centre experience, stays a goal)."""
         ids = np.fromiter(moved, dtype=np.int64, count=len(moved))
         columns = network.columns()
         now = np.asarray(goal.mask({name: c[ids] for name, c in columns.items()}), dtype=bool)
+        now |= ids == (-1 if centre is None else centre)
         was = np.zeros(len(ids), dtype=bool)
         old = ids < self.n
         was[old] = self.is_goal.view[ids[old]]
         return bool((now != was).any())
 
     def update(
-        self, network: ExperienceNetwork, goal: Goal, touched: set[int], moved: set[int]
+        self, network: ExperienceNetwork, goal: Goal, touched: set[int], moved: set[int], centre: int | None
     ) -> Plan | None:
         """The updated plan, or ``None`` where a full solve is needed."""
-        if moved and self.goals_changed(network, goal, moved):
+        if moved and self.goals_changed(network, goal, moved, centre):
             return None  # goals changed: every time to goal may change
         a = network.arrays()
         self._grow(network, a)

@@ -30,6 +30,16 @@ def comparison_rows(results: dict[str, Any]) -> list[tuple[str, str, str]]:
             ("Study 1: grounded EN, mean of the last 5 runs", PAPER["study1_grounded_s"], f"{grounded:.1f} s")
         )
         rows.append(("Study 1: random / grounded", PAPER["study1_speedup"], f"{random / grounded:.1f}×"))
+        bound = results.get("bounds", {}).get("study1")
+        if bound:
+            rows.append((
+                "Study 1: grounded EN / bound (a hand-written controller, Table 3's actions, same set-up)",
+                PAPER["study1_over_bound"],
+                f"{grounded:.1f} s / {bound['mean_time_s']:.1f} s = {grounded / bound['mean_time_s']:.2f}×",
+            ))  # fmt: skip
+        rows.append((
+            "Study 1: time following, last 5 runs", PAPER["study1_following"], _share(following(s1["runs"][-5:]))
+        ))  # fmt: skip
         last = s1["runs"][-1]
         rows.append(
             (
@@ -46,6 +56,21 @@ def comparison_rows(results: dict[str, Any]) -> list[tuple[str, str, str]]:
                 "Study 2: pre-grounded network growth",
                 PAPER["study2_growth"],
                 f"{g['experiences_before']} → {g['experiences_after']} experiences, {g['links_before']} → {g['links_after']} links",
+            )
+        )
+        bound = results.get("bounds", {}).get("study2")
+        pre = _runs_mean(g["runs"])
+        if bound:
+            rows.append((
+                "Study 2: pre-grounded EN / bound (a hand-written controller, same set-up)",
+                PAPER["study2_over_bound"],
+                f"{pre:.1f} s / {bound['mean_time_s']:.1f} s = {pre / bound['mean_time_s']:.2f}×",
+            ))  # fmt: skip
+        rows.append(
+            (
+                "Study 2: time following, pre-grounded runs",
+                PAPER["study2_following"],
+                _share(following(g["runs"])),
             )
         )
         first = min(10, len(s2["fresh"]["runs"]))
@@ -128,6 +153,12 @@ def write_report(
     write_atomic(path, "\n".join(lines) + "\n")
 
 
+def following(runs: list[dict[str, Any]]) -> float | None:
+    """The share of the runs' time spent following (§3.2.3), or ``None`` for no time at all."""
+    total = sum(r["time_s"] for r in runs)
+    return sum(r["follow_s"] for r in runs) / total if total > 0 else None
+
+
 def _share(x: float | None) -> str:
     return "–" if x is None else f"{100 * x:.0f}%"
 
@@ -139,6 +170,8 @@ CHOICES = (  # (parameter, what it decides): our choices, in README's order
     ("separate_goal", "small goals kept apart in recognition"),
     ("recognition_prior", "how Eq. 1's prior is read"),
     ("unseen_outcomes", "Eq. 6's weight for outcomes not seen yet"),
+    ("unseen_share", "how Eq. 6's unseen share is estimated"),
+    ("p_goal_unseen", "Eq. 8's P(goal) counts the unseen share as failure"),
     ("stall_outcomes", "an E_timeout without a change is an outcome"),
     ("explore_after_stall", "a stalled follow is followed by exploring"),
 )

@@ -27,7 +27,7 @@ from expnet.studies.setup import Budget, SaveState, State
 
 SCHEMA = "expnet/checkpoint-v1"
 FILE = "checkpoint.json"
-STAGES = ("study 1", "random control", "study 2", "study 3")
+STAGES = ("study 1", "random control", "bounds", "study 2", "study 3")
 HEADER = {"schema", "version", "code", "seed", "quick", "params", "budget", "complete", "stages"}
 
 T = TypeVar("T")

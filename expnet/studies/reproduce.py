@@ -15,11 +15,13 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from expnet.core.params import Params
+from expnet.core.state import FIELDS
 from expnet.io.network_file import network_from_dict, save
 from expnet.robot.observer import Observer
+from expnet.studies.bounds import run_bounds
 from expnet.studies.checkpoint import Checkpoints
 from expnet.studies.controls import run_random_control
-from expnet.studies.results import assemble, write_results
+from expnet.studies.results import assemble, check_bounds, write_results
 from expnet.studies.setup import Budget
 from expnet.studies.study1 import GOAL as HAPTIC
 from expnet.studies.study1 import run_study1
@@ -34,6 +36,7 @@ def stages(budget: Budget) -> list[tuple[str, int]]:
     return [
         ("study 1", budget.runs),
         ("random control", budget.random_trials),
+        ("bounds", 2 * budget.runs),
         ("study 2", 2 * budget.runs),
         ("study 3", 2 * budget.trials),
     ]
@@ -89,10 +92,11 @@ def reproduce(
         save(network_from_dict(data), out / "networks" / f"study1_run{run:02d}.json")
     save(net1, out / "networks" / "study1.json")
     study1["random"] = stage("random control", partial(run_random_control, seed, params, budget))
+    bounds = stage("bounds", partial(_bounds, seed, params, budget))
     study2, net2 = stage("study 2", partial(run_study2, seed, params, budget, net1), "study2")
     save(net2, out / "networks" / "study2.json")
     study3 = stage("study 3", partial(run_study3, seed, params, budget, net2), "study3")
-    results = assemble(seed, quick, params, study1=study1, study2=study2, study3=study3)
+    results = assemble(seed, quick, params, study1=study1, study2=study2, study3=study3, bounds=bounds)
     write_results(results, out / "results.json")
     if figures:
         from expnet.report.report import write_report
@@ -101,6 +105,23 @@ def reproduce(
         write_report(results, names, out / "report.md", elapsed_s=time.perf_counter() - start)
     ck.finish()
     return results
+
+
+def _bounds(
+    seed: int,
+    params: Params,
+    budget: Budget,
+    *,
+    progress: Callable[[int], None] | None,
+    state: dict[str, Any] | None,
+    checkpoint: Callable[[dict[str, Any]], None],
+) -> dict[str, Any]:
+    """The bounds' stage: run once, then re-read from the checkpoint."""
+    if state is not None:
+        return check_bounds(FIELDS.get(state, "bounds", "state"), "bounds")
+    bounds = run_bounds(seed, params, budget, progress=progress)
+    checkpoint({"bounds": bounds})
+    return bounds
 
 
 def draw_figures(results: dict[str, Any], snapshots: dict[int, dict[str, Any]], out: Path) -> dict[str, str]:

@@ -171,6 +171,24 @@ def check_study1(value: Any, at: str) -> list[dict[str, Any]]:
     return runs
 
 
+def check_bounds(value: Any, at: str) -> dict[str, Any]:
+    """The bounds' section (``expnet.studies.bounds``): each study's runs and their mean."""
+    for study in F.keys(value, {"study1", "study2"}, at):
+        part = F.keys(value[study], {"runs", "mean_time_s"}, f"{at}.{study}")
+        runs = F.list(part["runs"], f"{at}.{study}.runs")
+        if not runs:
+            raise ResultsFileError(f"{at}.{study}.runs: no runs")
+        for k, r in enumerate(runs):
+            where = f"{at}.{study}.runs[{k}]"
+            F.keys(r, {"run", "time_s", "reached"}, where)
+            F.integer(r["run"], f"{where}.run", k + 1, k + 2)
+            F.number(r["time_s"], f"{where}.time_s", 0.0)
+            F.boolean(r["reached"], f"{where}.reached")
+        mean = F.number(part["mean_time_s"], f"{at}.{study}.mean_time_s", 0.0)
+        _agrees(_mean([r["time_s"] for r in runs]), mean, f"{at}.{study}.mean_time_s", "the runs")
+    return dict(value)
+
+
 def check_study2(value: Any, at: str) -> tuple[list[dict[str, Any]], dict[str, Any]]:
     """Study 2's section; returns the pre-grounded runs and the pre-grounded part."""
     s2 = F.keys(value, {"goal_box", "pregrounded", "fresh"}, at)
@@ -208,8 +226,10 @@ def check_study3(value: Any, at: str) -> None:
         raise ResultsFileError(f"{at}: {len(sides['en'])} EN trials but {len(sides['wander'])} wander trials")
 
 
-def _header(data: Any, where: str, sections: set[str]) -> None:
-    F.keys(data, {"schema", "version", "seed", "quick", "params"} | sections, where)
+def _header(data: Any, where: str, sections: set[str], optional: set[str] | None = None) -> None:
+    F.keys(
+        data, {"schema", "version", "seed", "quick", "params"} | sections, where, optional=optional or set()
+    )
     F.string(data["version"], f"{where}: version")
     F.integer(data["seed"], f"{where}: seed")
     F.boolean(data["quick"], f"{where}: quick")
@@ -228,7 +248,7 @@ def check_results(data: Any, where: str = "results") -> dict[str, Any]:
         return check_study(data, where)
     if schema != SCHEMA:
         raise ResultsFileError(f"{where}: not an {SCHEMA} or {STUDY_SCHEMA} file (schema {schema!r})")
-    _header(data, where, {"study1", "study2", "study3"})
+    _header(data, where, {"study1", "study2", "study3"}, optional={"bounds"})
     runs1 = check_study1(data["study1"], f"{where}: study1")
     at = f"{where}: study2"
     runs2, pre = check_study2(data["study2"], at)
@@ -239,6 +259,8 @@ def check_results(data: Any, where: str = "results") -> dict[str, Any]:
             f"{at}: {len(runs2)} pre-grounded and fresh runs, but study 1 has {len(runs1)}"
         )
     check_study3(data["study3"], f"{where}: study3")
+    if "bounds" in data:  # since 0.5
+        check_bounds(data["bounds"], f"{where}: bounds")
     return data
 
 

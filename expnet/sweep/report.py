@@ -37,6 +37,16 @@ LABELS = {
     "study2_fresh_minus_pre_s": ("Study 2: fresh first 10 − pre-grounded, paired (s)", "> 0"),
     "study3_collisions_en_minus_wander": ("Study 3: collisions, EN − wander, paired", "< 0"),
     "grounded_runs_following_over_120s": ("Grounded runs following for over 120 s, per seed", ""),
+    "study1_over_bound": (
+        "Study 1: grounded EN / bound (hand-written controller), per seed",
+        PAPER["study1_over_bound"],
+    ),
+    "study2_over_bound": ("Study 2: pre-grounded EN / bound, per seed", PAPER["study2_over_bound"]),
+    "study1_following_last5": ("Study 1: time following, last 5 runs (share)", PAPER["study1_following"]),
+    "study2_pregrounded_following": (
+        "Study 2: time following, pre-grounded runs (share)",
+        PAPER["study2_following"],
+    ),
     "study1_short_link_share": ("Study 1 network: traversals on links of ≤ 2 frames (share)", ""),
     "study3_nearest_edge_share": (
         "Study 3: best action at an edge leaves by the nearest edge (share)",

@@ -23,6 +23,11 @@ def _ratio(a: float, b: float) -> float:
     return a / b if b > 0 else math.nan
 
 
+def _following(runs: list[dict[str, Any]]) -> float:
+    """The share of the runs' time spent following (NaN for no time)."""
+    return _ratio(sum(r["follow_s"] for r in runs), sum(r["time_s"] for r in runs))
+
+
 def headlines(results: dict[str, Any]) -> dict[str, float]:
     """One seed's headline numbers from its ``results.json`` (the rows of the report)."""
     s1, s2, s3 = results["study1"], results["study2"], results["study3"]
@@ -57,6 +62,8 @@ def paired(results: dict[str, Any]) -> dict[str, float]:
     """Per seed, the comparisons the paper's claims rest on, and the networks' health.
 
     The study-2 ratio is pre-grounded time per run over that seed's study-1 grounded time; the
+    bound ratios divide study 1's grounded time and study 2's pre-grounded time by the hand-written
+    controllers' on the same set-up (``expnet.studies.bounds``; NaN for files before 0.5); the
     differences pair a seed's two conditions; a long follow is a grounded run (study 1 after run 5,
     study 2 pre-grounded) that followed for over 120 s. The shares come from the diagnostics of
     results.json (NaN where an older file has none).
@@ -65,6 +72,7 @@ def paired(results: dict[str, Any]) -> dict[str, float]:
     pre = _mean_time(s2["pregrounded"]["runs"])
     grounded_runs = s1["runs"][GROUNDED_AFTER:] + s2["pregrounded"]["runs"]
     d1, d3 = s1.get("diagnostics") or {}, s3["en"].get("diagnostics") or {}
+    bounds = results.get("bounds") or {}  # since 0.5
     edge = d3.get("nearest_edge_share")
     return {
         "study2_pre_over_study1": _ratio(pre, s1["grounded_time_s"]),
@@ -75,6 +83,12 @@ def paired(results: dict[str, Any]) -> dict[str, float]:
         ),
         "grounded_runs_following_over_120s": float(sum(r["follow_s"] > LONG_FOLLOW_S for r in grounded_runs)),
         "study1_short_link_share": float(d1.get("short_link_share", math.nan)),
+        "study1_following_last5": _following(s1["runs"][-5:]),
+        "study2_pregrounded_following": _following(s2["pregrounded"]["runs"]),
+        "study1_over_bound": _ratio(
+            s1["grounded_time_s"], bounds.get("study1", {}).get("mean_time_s", math.nan)
+        ),
+        "study2_over_bound": _ratio(pre, bounds.get("study2", {}).get("mean_time_s", math.nan)),
         "study3_nearest_edge_share": math.nan if edge is None else float(edge),
     }
 
