@@ -31,6 +31,7 @@ CHOICES = {
     "motor_source": ("commanded", "measured"),
     "recognition_prior": ("uniform", "transition"),
     "unseen_share": ("prior", "good-turing"),
+    "p_goal_unseen": ("every step", "first step", "none"),
 }
 POSITIVE = {
     "position_variance", "v_variance", "w_variance", "experience_prior", "experience_timeout_s",
@@ -105,9 +106,12 @@ class Params:
             after n traversals that repeated. ``"good-turing"``: the Good–Turing missing mass, the
             share of the action's traversals whose outcome was seen only once (0 once every
             outcome repeated; ``unseen_outcomes`` is then unused).
-        p_goal_unseen: whether Eq. 8's P(goal) counts the unseen share as a failure. ``False``:
-            Eq. 8 with the paper's Eq. 6 (the outcomes seen), while Eq. 5's time keeps the unseen
-            share's cost F.
+        p_goal_unseen: where Eq. 8's P(goal) counts the unseen share as a failure. ``"every
+            step"``: at every step of the path (0.4), so the shares multiply along it; ``"first
+            step"``: only for the action about to be taken, Eq. 8's sum from its outcomes on being
+            over the outcomes seen (the behaviour draws again at every experience on the way, so a
+            share counted at every step would count each later draw twice); ``"none"``: Eq. 8 with
+            the paper's Eq. 6 throughout. Eq. 5's time keeps the unseen share's cost F in all three.
         goal_centre: a goal with a centre (a box) also counts the experience that Eq. 1 would
             recognise its centre as among its goal experiences, so that a network grounded for
             another goal plans towards the new one at once; the run still ends only inside the
@@ -194,7 +198,7 @@ class Params:
     recognition_prior: str = "transition"
     unseen_outcomes: float = 1.0
     unseen_share: str = "prior"
-    p_goal_unseen: bool = True
+    p_goal_unseen: str = "every step"
     goal_centre: bool = False
     stall_outcomes: bool = True
     # perception

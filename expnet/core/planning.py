@@ -158,15 +158,21 @@ def solve(
 
     # Eq. 8 under a*: P(goal | i) = Σ_l P_l(a*_i) P(goal | dst(l)); P = 1 at goals.
     to_goal = is_goal[out.dst_l].astype(np.float64)
-    paper = not p.p_goal_unseen
+    paper = p.p_goal_unseen != "every step"
+    probability: NDArray[np.float64] | None
     if paper:  # only experiences from which a* can reach a goal have P > 0: the rest would be singular
         plannable_p = plannable & _reach_under(out, best, is_goal)
-        probability = out.evaluate(best, plannable_p, to_goal, paper=True) if exact else None
+        if not plannable_p.any():
+            probability = np.zeros(n)
+        else:
+            probability = out.evaluate(best, plannable_p, to_goal, paper=True) if exact else None
     else:
         probability = out.evaluate(best, plannable, to_goal) if exact else None
     if probability is None:
         probability = _iterate_probability(out, best, plannable, is_goal, p.plan_max_sweeps, paper)
     probability = np.where(is_goal, 1.0, np.where(plannable, probability, 0.0))
+    if p.p_goal_unseen == "first step":
+        probability = np.where(plannable, _first_step(out, best, probability), probability)
     T = np.where(plannable, out.q(T)[np.maximum(best, 0)], T)
     result = Plan(g, is_goal, T, np.clip(probability, 0.0, 1.0), best, best_motors(a["motor"], best), sweeps)
     return result, out, reach
@@ -303,9 +309,25 @@ def least_per_source(
     return best
 
 
+def _first_step(out: Outcomes, best: NDArray[np.int64], after: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Eq. 8's sum for the action about to be taken, with its unseen share, over ``after`` (P(goal)
+    from each outcome on, over the outcomes seen): Σ_l (1 − m) P_l(a*_i) P(goal | dst(l))."""
+    on = best[out.src[out.k]] == out.k
+    weights = out.prob[on] * after[out.dst_l[on]]
+    return np.bincount(out.src[out.k[on]], weights=weights, minlength=out.n).astype(np.float64)
+
+
+NEGLIGIBLE = 1e-9
+"""An outcome less likely than this under its action is no way to the goal when Eq. 8 counts the
+outcomes seen only: Eq. 3 gives another action's links a similarity of about e⁻³⁰ (Table 4's
+variances), which would otherwise be the only exit of a loop a* never leaves, after some 10¹³
+steps, and make Eq. 8's system singular to working precision."""
+
+
 def _reach_under(out: Outcomes, best: NDArray[np.int64], is_goal: NDArray[np.bool_]) -> NDArray[np.bool_]:
-    """The experiences from which following a* (its seen outcomes) reaches a goal with P > 0."""
-    on = (best[out.src[out.k]] == out.k) & (out.paper > 0)
+    """The experiences from which following a* (its seen outcomes) reaches a goal: those whose P
+    is not 0 in Eq. 8 over the outcomes seen."""
+    on = (best[out.src[out.k]] == out.k) & (out.paper > NEGLIGIBLE)
     source, target = out.src[out.k[on]], out.dst_l[on]
     return hops_to_goal(out.n, source, target, is_goal) >= 0
 

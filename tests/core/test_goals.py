@@ -58,3 +58,38 @@ def test_the_separated_goal_mask_follows_consolidation():
         x, y = rng.uniform(0, 120, size=2)
         net.observe({"detected": True, "x": x, "y": y, "haptic": False}, (0.0, 0.0), separate=target)
         np.testing.assert_array_equal(net._goal_mask(target), target.mask(net.columns()))
+
+
+def test_a_boxs_centre_as_eq1_recognises_it_is_a_goal_experience_with_goal_centre():
+    # study 2's box (50 ± 15, 80 ± 15): no experience inside it; (80, 80) is 30 px from the centre,
+    # inside the recognition radius (34.3 px), (120, 80) is not. With goal_centre, the plan's goal
+    # experiences are the box's and (80, 80), so the robot can plan towards the box at once
+    box = goal_box(50, 80, 15)
+    assert box.centre == {"detected": True, "x": 50, "y": 80}
+    for centre, expected in ((True, [False, True, False]), (False, [False, False, False])):
+        net = ExperienceNetwork.pioneer(expnet.Params(goal_centre=centre, unseen_outcomes=0.0))
+        for x in (160.0, 80.0, 120.0):
+            net.add_experience({"detected": True, "x": x, "y": 80.0, "haptic": False})
+        net.add_link(0, 2, (0.0, 5.0), 4.0)
+        net.add_link(2, 1, (0.0, 5.0), 4.0)
+        plan = expnet.plan(net, box)
+        assert plan.is_goal.tolist() == expected
+        assert plan.time_to_goal(0) == (8.0 if centre else math.inf)
+    assert net.recognised({"detected": True, "x": 50.0, "y": 80.0}) == 1  # the nearest, within E_t
+    assert net.recognised({"detected": True, "x": 300.0, "y": 200.0}) is None
+    assert net.n_experiences == 3  # recognising changed nothing
+
+
+def test_the_kept_plan_follows_the_centres_experience():
+    from expnet import Planner
+
+    box = goal_box(50, 80, 15)
+    net = ExperienceNetwork.pioneer(expnet.Params(goal_centre=True))
+    for x in (160.0, 120.0):
+        net.add_experience({"detected": True, "x": x, "y": 80.0, "haptic": False})
+    net.add_link(0, 1, (0.0, 5.0), 4.0)
+    planner = Planner(net, box)
+    assert planner.plan().is_goal.tolist() == [False, False]
+    near = net.observe({"detected": True, "x": 78.0, "y": 82.0, "haptic": False}, (0.0, 0.0))  # a new one
+    assert planner.plan().is_goal.tolist() == [False, False, True] and near == 2
+    assert planner.how == "full"

@@ -274,3 +274,46 @@ def test_ranges_concatenates_aranges():
     starts, counts = np.array([5, 0, 9, 2]), np.array([2, 0, 3, 1])
     assert ranges(starts, counts).tolist() == [5, 6, 9, 10, 11, 2]
     assert ranges(np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)).size == 0
+
+
+def test_good_turing_keeps_the_share_of_outcomes_seen_once():
+    # one action from 0 with three outcomes seen 3, 1 and 1 times: W = 5, W₁ = 2, so m = 0.4 and
+    # each outcome keeps (1 − 0.4) n / 5: 0.36, 0.12, 0.12; Q = 0.36 · 4 + 0.12 · 6 + 0.12 · (8 + F)
+    # + 0.4 · F with F = 600 (node 3 has no path: it is a failure)
+    links = [(0, 1, FWD, 4, 3), (0, 2, FWD, 6, 1), (0, 3, FWD, 8, 1), (2, 1, LEFT, 1, 2)]
+    params = Params(unseen_share="good-turing")
+    plan = planning.plan(net_of(4, links, params, goal_nodes={1}), HAPTIC)
+    assert plan.time_to_goal(0) == pytest.approx(0.36 * 4 + 0.12 * (6 + 1) + 0.12 * (8 + 600) + 0.4 * 600)
+    assert plan.p_goal(0) == pytest.approx(0.36 + 0.12)  # the unseen share and node 3 fail
+    # node 2's one action was seen twice, always to the goal: nothing unseen is left
+    assert plan.time_to_goal(2) == pytest.approx(1.0) and plan.p_goal(2) == pytest.approx(1.0)
+    # P(goal) over the outcomes seen (the paper's Eq. 6 for Eq. 8): 3/5 + 1/5, node 3 still fails
+    seen = planning.plan(net_of(4, links, params.replace(p_goal_unseen="none"), goal_nodes={1}), HAPTIC)
+    assert seen.p_goal(0) == pytest.approx(0.8) and seen.time_to_goal(0) == pytest.approx(
+        plan.time_to_goal(0)
+    )
+
+
+def test_the_prior_share_and_p_goal_over_the_outcomes_seen():
+    # 0 --FWD--> goal, seen twice; a weight of 1 for the unseen: share 1/3, so
+    # T = 2/3 · 5 + 1/3 · 600 and P(goal) = 2/3; over the outcomes seen, P(goal) = 1, T the same
+    links = [(0, 1, FWD, 5, 2)]
+    counted = planning.plan(net_of(2, links, Params(), goal_nodes={1}), HAPTIC)
+    seen = planning.plan(net_of(2, links, Params(p_goal_unseen="none"), goal_nodes={1}), HAPTIC)
+    assert counted.time_to_goal(0) == pytest.approx(2 / 3 * 5 + 600 / 3)
+    assert counted.p_goal(0) == pytest.approx(2 / 3)
+    assert seen.p_goal(0) == pytest.approx(1.0) and seen.time_to_goal(0) == counted.time_to_goal(0)
+
+
+def test_over_the_outcomes_seen_a_loop_that_never_reaches_the_goal_has_p_zero():
+    # FWD cycles 0 → 1 → 0 (t 1, seen 50 times each); 0's LEFT reaches the goal in 2000 half the
+    # time, else a dead end. With a unit prior for the unseen, the loop leaks 1/51 a step into F:
+    # T_0 = a(1 + T_1) + (1 − a)F, T_1 = a(1 + T_0) + (1 − a)F, a = 50/51, so T_0 = 650.5, against
+    # Q(LEFT) = ⅓ 2000 + ⅓ (2000 + F) + ⅓ F ≈ 1733: a* is the loop. Over the outcomes seen, Eq. 8 on
+    # the loop is singular; following a* never reaches the goal, so P(goal) = 0 there
+    links = [(0, 1, FWD, 1, 50), (1, 0, FWD, 1, 50), (0, 2, LEFT, 2000, 1), (0, 3, LEFT, 2000, 1)]
+    plan = planning.plan(net_of(4, links, Params(p_goal_unseen="none"), goal_nodes={2}), HAPTIC)
+    a = 50 / 51
+    assert plan.best_action(0) == FWD
+    assert plan.time_to_goal(0) == pytest.approx((a + a * a + (1 - a) * 600 * (1 + a)) / (1 - a * a))
+    assert plan.p_goal(0) == 0.0 and plan.p_goal(1) == 0.0

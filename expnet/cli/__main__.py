@@ -1,0 +1,5 @@
+"""``python -m expnet.cli``: the same as the ``expnet`` command."""
+
+from expnet.cli import main
+
+main()

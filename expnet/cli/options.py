@@ -1,0 +1,105 @@
+"""What several commands share: progress bars, the output folder, the recording and video options,
+the parameters file."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+
+from expnet.cli.app import console
+from expnet.core.errors import ExpnetError
+from expnet.core.params import Params
+
+
+def progress_bars(stages: list[tuple[str, int]]) -> tuple[Any, Callable[[str, int], None]]:
+    """A rich progress display with one bar per stage, and the callback that advances them."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    bars = Progress(
+        TextColumn("{task.description:<16}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+        console=Console(stderr=True), transient=False,
+    )  # fmt: skip
+    tasks = {name: bars.add_task(name, total=total) for name, total in stages}
+    return bars, lambda stage, n: bars.advance(tasks[stage], n)
+
+
+def out_dir(out: Path) -> Path:
+    if out.exists() and not out.is_dir():
+        raise ExpnetError(f"--out {out} exists and is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ExpnetError(f"cannot create --out {out}: {err.strerror or err}") from None
+    probe = out / ".expnet-write-test"
+    try:
+        probe.write_text("")
+        probe.unlink()
+    except OSError as err:
+        raise ExpnetError(f"cannot write in --out {out}: {err.strerror or err}") from None
+    return out
+
+
+def record_path(record: Path | None) -> Path | None:
+    if record is None:
+        return None
+    if record.suffix != ".rrd":
+        raise ExpnetError(f"--record {record}: must be a .rrd file")
+    if not record.parent.is_dir():
+        raise ExpnetError(f"--record {record}: folder {record.parent} does not exist")
+    need_viz("--record", "rerun")
+    return record
+
+
+def need_viz(option: str, module: str) -> None:
+    import importlib.util
+
+    if importlib.util.find_spec(module) is None:
+        raise ExpnetError(f"{option} needs the viz extra: pip install 'expnet[viz]'")
+
+
+def video_path(video: Path | None) -> Path | None:
+    if video is None:
+        return None
+    if video.suffix != ".mp4":
+        raise ExpnetError(f"--video {video}: must be a .mp4 file")
+    if not video.parent.is_dir():
+        raise ExpnetError(f"--video {video}: folder {video.parent} does not exist")
+    need_viz("--video", "imageio_ffmpeg")
+    return video
+
+
+def study_watch(out: Path, record: Path | None, clips: bool, last_run: int) -> Any:
+    """``reproduce``'s observers: a recording per study (``record`` already checked by
+    ``record_path``) and the clips (skipped, with a note, when the viz extra is not installed)."""
+    import importlib.util
+
+    if clips and importlib.util.find_spec("imageio_ffmpeg") is None:
+        console.print("no clips: install the viz extra (pip install 'expnet[viz]') for report.md's clips")
+        clips = False
+    if record is None and not clips:
+        return None
+    from expnet.viz.watch import StudyWatch
+
+    return StudyWatch(out, record, clips=clips, last_run=last_run)
+
+
+def observers(record: Path | None, video: Path | None, speed: float, name: str) -> list[Any]:
+    """The observers of ``--record`` and ``--video`` for one run or study."""
+    observers: list[Any] = []
+    if record is not None:
+        from expnet.viz.record import RerunRecording
+
+        observers.append(RerunRecording(record, recording_id=name))
+    if video is not None:
+        from expnet.viz.video import VideoClip
+
+        observers.append(VideoClip(video, speed=speed))
+    return observers
+
+
+def load_params(path: Path | None) -> Params:
+
+    return Params() if path is None else Params.from_toml(path)

@@ -1,0 +1,323 @@
+"""The commands that run the paper: ``demo``, ``reproduce``, ``sweep``, ``study``, ``show``."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from expnet.cli.app import app, console
+from expnet.cli.options import (
+    load_params,
+    observers,
+    out_dir,
+    progress_bars,
+    record_path,
+    study_watch,
+    video_path,
+)
+from expnet.core.errors import ExpnetError
+
+
+@app.command()
+def demo(
+    seed: Annotated[int, typer.Option(help="Seed of the run's random generator.")] = 0,
+    goals: Annotated[int, typer.Option(min=1, help="Reach the goal this many times.")] = 10,
+    save: Annotated[Path | None, typer.Option(help="Save the grown network to this JSON file.")] = None,
+) -> None:
+    """Grow an EN on a synthetic stream (numpy only) and print the network and its plan."""
+    from expnet.io.network_file import save as save_network
+    from expnet.synthetic.demo import run_demo
+
+    result = run_demo(seed=seed, goals=goals)
+    net, plan = result.network, result.plan
+    console.print(
+        f"[bold]{net}[/bold] after {goals} runs to goal haptic=True "
+        f"(frames per run: {', '.join(map(str, result.run_frames))})"
+    )
+    table = Table("id", "count", "detected", "x", "y", "haptic", "T (s)", "P(goal)", "a* (v, w)")
+    hz = net.params.frame_rate_hz
+    for e in net.experiences:
+        f = e.features
+        t = plan.time_to_goal(e.id)
+        action = plan.best_action(e.id)
+        table.add_row(
+            str(e.id),
+            str(e.count),
+            str(f["detected"]),
+            "" if math.isnan(f["x"]) else f"{f['x']:.0f}",
+            "" if math.isnan(f["y"]) else f"{f['y']:.0f}",
+            str(f["haptic"]),
+            "∞" if math.isinf(t) else f"{t / hz:.1f}",
+            f"{plan.p_goal(e.id):.2f}",
+            "" if action is None else f"({action[0]:.0f}, {action[1]:.1f})",
+        )
+    console.print(table)
+    if save is not None:
+        save_network(net, save)
+        console.print(f"saved {save}")
+
+
+@app.command()
+def reproduce(
+    seed: Annotated[
+        int | None, typer.Option(help="Seed of every random generator of the run \\[default: 0].")
+    ] = None,
+    quick: Annotated[
+        bool, typer.Option("--quick", help="Few, short runs: a smoke test of the pipeline.")
+    ] = False,
+    out: Annotated[
+        Path | None,
+        typer.Option(help="Folder for results.json, networks, figures and report.md \\[default: results]."),
+    ] = None,
+    params: Annotated[Path | None, typer.Option(help="TOML file of parameters (see expnet.Params).")] = None,
+    resume: Annotated[
+        Path | None,
+        typer.Option(
+            help="Continue the run saved in this folder's checkpoint.json (after a crash or a kill)."
+        ),
+    ] = None,
+    record: Annotated[
+        Path | None,
+        typer.Option(help="Record every frame to Rerun: FILE-study1.rrd, FILE-study2.rrd, FILE-study3.rrd."),
+    ] = None,
+    clips: Annotated[
+        bool, typer.Option("--clips/--no-clips", help="Write a short MP4 clip per study for report.md.")
+    ] = True,
+) -> None:
+    """Run the paper's studies 1–3 and controls; write results.json, the figures and report.md.
+
+    A checkpoint is saved after every run; --resume DIR continues a run that was stopped, with the
+    seed, mode and parameters it was started with, and ends with the same results.
+    """
+    from expnet.studies.checkpoint import Checkpoints
+    from expnet.studies.reproduce import reproduce as run
+    from expnet.studies.reproduce import stages
+    from expnet.studies.setup import Budget
+
+    if resume is not None:
+        given = [
+            name for name, v in (("--seed", seed), ("--out", out), ("--params", params)) if v is not None
+        ]
+        if quick:
+            given.append("--quick")
+        if given:
+            raise ExpnetError(
+                f"--resume takes the run's settings from its checkpoint; drop {', '.join(given)}"
+            )
+        if not resume.is_dir():
+            raise ExpnetError(f"--resume {resume}: no such folder")
+        out = resume
+        ck = Checkpoints.load(out)
+        seed, quick, budget = ck.seed, ck.quick, ck.budget
+        p = ck.params
+    else:
+        out = out_dir(out or Path("results"))
+        seed = 0 if seed is None else seed
+        p = load_params(params)
+        budget = Budget.quick() if quick else Budget()
+    record = record_path(record)  # refused before anything is touched
+    if resume is None:
+        from expnet.viz.watch import clear
+
+        clear(out)  # an earlier run's clips and stories are not this run's
+    watch = study_watch(out, record, clips, budget.runs)
+    bars, advance = progress_bars(stages(budget))
+    with bars:
+        results = run(
+            out, seed=seed, quick=quick, params=p, progress=advance, resume=resume is not None, watch=watch
+        )
+    from expnet.report.report import comparison_rows
+
+    table = Table(
+        "quantity", "paper", "ours", title=f"expnet reproduce (seed {seed}{', quick' if quick else ''})"
+    )
+    for row in comparison_rows(results):
+        table.add_row(*row)
+    console.print(table)
+    console.print(f"wrote {out / 'results.json'}, {out / 'report.md'} and the figures")
+
+
+@app.command()
+def sweep(
+    seeds: Annotated[str, typer.Option(help="Seeds: a range like 0-29 or a list like 1,4,9.")] = "0-29",
+    quick: Annotated[bool, typer.Option("--quick", help="Few, short runs per seed.")] = False,
+    out: Annotated[Path, typer.Option(help="Folder for seed-NNN/ results, sweep.json and sweep.md.")] = Path(
+        "sweep"
+    ),
+    scheduler: Annotated[
+        str | None, typer.Option(help="Address of a running Dask scheduler (default: a local cluster).")
+    ] = None,
+    workers: Annotated[int, typer.Option(min=1, help="Worker processes of the local cluster.")] = 2,
+    params: Annotated[Path | None, typer.Option(help="TOML file of parameters (see expnet.Params).")] = None,
+    baseline: Annotated[
+        bool, typer.Option("--baseline/--no-baseline", help="Also run the Q-learning baseline per seed.")
+    ] = True,
+) -> None:
+    """Reproduce every seed on Dask; write per-seed results and the statistics over seeds."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from expnet.sweep.run import parse_seeds
+    from expnet.sweep.run import sweep as run
+
+    chosen = parse_seeds(seeds)
+    out = out_dir(out)
+    p = load_params(params)
+    err = Console(stderr=True)
+    bars = Progress(
+        TextColumn("{task.description:<8}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=err,
+    )
+    with bars:
+        task = bars.add_task("seeds", total=len(chosen))
+
+        def progress(seed: int, status: str) -> None:
+            if status == "done":
+                bars.advance(task)
+            else:
+                bars.console.print(f"seed {seed}: {status}")
+                if status == "failed":
+                    bars.advance(task)
+
+        summary = run(
+            chosen, out, quick=quick, params=p, baseline=baseline, scheduler=scheduler, workers=workers,
+            progress=progress,
+        )  # fmt: skip
+    h = summary["headlines"]
+    table = Table("quantity", "mean", "95% CI", title=f"expnet sweep ({len(summary['seeds'])} seeds)")
+    for key in ("study1_random_s", "study1_grounded_s", "study2_pregrounded_s", "study2_fresh_first10_s",
+                "study3_in_view_ratio", "q_study1_last5_s", "q_study2_switched_s"):  # fmt: skip
+        if key in h and h[key]["mean"] is not None:
+            table.add_row(key, f"{h[key]['mean']:.3g}", f"[{h[key]['ci_low']:.3g}, {h[key]['ci_high']:.3g}]")
+    console.print(table)
+    console.print(f"wrote {out / 'sweep.json'} and {out / 'sweep.md'}")
+    if summary["failed"]:
+        seeds_failed = ", ".join(str(f["seed"]) for f in summary["failed"])
+        raise ExpnetError(
+            f"{len(summary['failed'])} seed(s) failed twice: {seeds_failed} (see {out / 'sweep.json'})"
+        )
+
+
+@app.command()
+def study(
+    number: Annotated[int, typer.Argument(help="Which study: 1, 2 or 3.")],
+    network: Annotated[
+        Path | None, typer.Option(help="Start from this saved network (needed by studies 2 and 3).")
+    ] = None,
+    save_network: Annotated[Path | None, typer.Option(help="Save the network after the study here.")] = None,
+    runs: Annotated[int, typer.Option(min=1, help="Runs to the goal (studies 1 and 2).")] = 20,
+    trials: Annotated[
+        int, typer.Option(min=1, help="Trials per condition (study 1's random control, study 3).")
+    ] = 3,
+    duration: Annotated[float, typer.Option(min=1.0, help="Seconds per study-3 trial.")] = 300.0,
+    time_limit: Annotated[
+        float, typer.Option(min=1.0, help="Seconds of robot time before a run gives up.")
+    ] = 600.0,
+    seed: Annotated[int, typer.Option(help="Seed.")] = 0,
+    out: Annotated[Path, typer.Option(help="Folder for the study's results.json and figures.")] = Path(
+        "results"
+    ),
+    goal: Annotated[
+        str, typer.Option(help="Study 2's goal, as in run and show: box:X,Y,HALF in pixels.")
+    ] = "box:50,80,15",
+    params: Annotated[Path | None, typer.Option(help="TOML file of parameters.")] = None,
+    record: Annotated[
+        Path | None,
+        typer.Option(help="Record the study's runs (in study 3 the wander's too) to this Rerun .rrd file."),
+    ] = None,
+    video: Annotated[
+        Path | None,
+        typer.Option(help="Write the study's runs (in study 3 the wander's too) as an MP4 video."),
+    ] = None,
+    speed: Annotated[float, typer.Option(min=0.1, help="--video: playback speed (× robot time).")] = 1.0,
+) -> None:
+    """Run one study on its own."""
+    from expnet.core.goals import parse_box
+
+    if number not in (1, 2, 3):
+        raise ExpnetError(f"unknown study {number}; expected 1, 2 or 3")
+    from expnet.core.network import ExperienceNetwork
+    from expnet.io.network_file import load, save
+    from expnet.report import figures
+    from expnet.studies.results import assemble_study, write_results
+    from expnet.studies.setup import Budget
+
+    if number != 2 and goal != "box:50,80,15":
+        raise ExpnetError(
+            f"--goal is study 2's; study {number}'s goal is fixed ({'haptic' if number == 1 else 'undetected'})"
+        )
+    goal_box = parse_box(goal)
+    record, video = record_path(record), video_path(video)
+    p = load_params(params)
+    start = load(network, p) if network is not None else None
+    grounded = start if start is not None else ExperienceNetwork.pioneer(p)
+    if number in (2, 3) and start is None:
+        raise ExpnetError(
+            f"study {number} starts from a grounded network: give --network FILE (e.g. from study 1)"
+        )
+    out = out_dir(out)
+    budget = Budget(
+        runs=runs, random_trials=trials, trials=trials, duration_s=duration, run_limit_s=time_limit
+    )
+    total = {1: runs + trials, 2: 2 * runs, 3: 2 * trials}[number]
+    bars, advance = progress_bars([(f"study {number}", total)])
+    tick = lambda n: advance(f"study {number}", n)  # noqa: E731
+    from expnet.viz.watch import watching
+
+    with bars, watching(observers(record, video, speed, f"study{number}")) as observer:
+        if number == 1:
+            from expnet.studies.controls import run_random_control
+            from expnet.studies.study1 import run_study1
+
+            section, net, _ = run_study1(seed, p, budget, network=start, progress=tick, observer=observer)
+            section["random"] = run_random_control(seed, p, budget, progress=tick)
+            figures.time_per_run(section["runs"], "Study 1: goal haptic", out / "fig6_study1.png")
+        elif number == 2:
+            from expnet.studies.study2 import run_study2
+
+            section, net = run_study2(
+                seed, p, budget, grounded, box=goal_box, progress=tick, observer=observer
+            )
+            figures.time_per_run(
+                section["pregrounded"]["runs"],
+                "Study 2, pre-grounded EN",
+                out / "fig7_study2_pregrounded.png",
+            )
+            figures.time_per_run(section["fresh"]["runs"], "Study 2, fresh EN", out / "fig8_study2_fresh.png")
+        else:
+            from expnet.studies.study3 import run_study3
+
+            section = run_study3(seed, p, budget, grounded, progress=tick, observer=observer)
+            net = grounded
+    write_results(assemble_study(seed, p, number, section), out / "results.json")
+    if save_network is not None and net is not None:
+        save(net, save_network)
+    console.print(f"wrote {out / 'results.json'}")
+
+
+@app.command()
+def show(
+    network: Annotated[Path, typer.Argument(help="A saved network (expnet/network-v1 JSON).")],
+    out: Annotated[Path, typer.Option(help="PNG file to write.")],
+    goal: Annotated[str, typer.Option(help="'haptic', 'undetected', or 'box:X,Y,HALF'.")] = "haptic",
+) -> None:
+    """Draw Figure 5 for any saved network."""
+    from expnet.core.goals import parse_goal
+    from expnet.io.network_file import load
+    from expnet.report.figures import figure5
+
+    net = load(network)
+    target = parse_goal(goal)
+    if out.suffix.lower() != ".png":
+        raise ExpnetError(f"--out {out}: must be a .png file")
+    if not out.parent.is_dir():
+        raise ExpnetError(f"--out {out}: folder {out.parent} does not exist")
+    figure5([(network.name, net)], target, out)
+    console.print(f"wrote {out}")

@@ -1,0 +1,198 @@
+"""The robot commands: ``run`` (the EN live on a robot) and ``sim-robot`` (a simulated one to run it on)."""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from expnet.cli.app import app, console
+from expnet.cli.options import load_params, observers, record_path, video_path
+from expnet.core.errors import ExpnetError
+from expnet.core.params import Params
+
+
+def _speed_pair(text: str | None) -> tuple[float, float] | None:
+    if text is None:
+        return None
+    try:
+        v, w = (float(x) for x in text.split(","))
+    except ValueError:
+        raise ExpnetError(f"--max-speed {text!r}: expected V,W (mm/s, deg/s), e.g. 200,20") from None
+    if not (v > 0 and w > 0 and math.isfinite(v) and math.isfinite(w)):
+        raise ExpnetError(f"--max-speed {text!r}: both speeds must be finite and > 0")
+    return v, w
+
+
+def _robot_config(path: Path | None, endpoint: str | None) -> Any:
+    from expnet.ros2.config import RobotConfig
+
+    config = RobotConfig.from_toml(path) if path is not None else RobotConfig()
+    return config.with_endpoint(endpoint)
+
+
+def _staged(scene: str, seed: int, p: Params) -> Any:
+    from expnet.core.seeds import generators
+    from expnet.sim.staged import SCENES, StagedPioneer
+
+    if scene not in SCENES:
+        raise ExpnetError(f"--scene {scene!r}: expected one of {', '.join(SCENES)}")
+    return StagedPioneer(scene, generators(seed, "live", 4)[:3], p)
+
+
+@app.command()
+def run(
+    robot: Annotated[
+        str, typer.Option(help="'sim' (in this process) or 'ros2' (topics over Zenoh).")
+    ] = "sim",
+    goal: Annotated[str, typer.Option(help="'haptic', 'undetected', or 'box:X,Y,HALF'.")] = "haptic",
+    network: Annotated[Path | None, typer.Option(help="Start from this saved network.")] = None,
+    save_network: Annotated[
+        Path | None, typer.Option(help="Save the network here every 30 s and at the end.")
+    ] = None,
+    duration: Annotated[float, typer.Option(min=0.1, help="Seconds of robot time at most.")] = 300.0,
+    reaches: Annotated[int, typer.Option(min=1, help="Stop after reaching the goal this many times.")] = 1,
+    robot_config: Annotated[
+        Path | None, typer.Option(help="TOML robot config: topics, keys, Zenoh (docs/ros2.md).")
+    ] = None,
+    endpoint: Annotated[
+        str | None, typer.Option(help="Zenoh endpoint to connect to (default tcp/127.0.0.1:7447).")
+    ] = None,
+    max_speed: Annotated[str | None, typer.Option(help="Cap every command: V,W in mm/s and deg/s.")] = None,
+    scene: Annotated[str, typer.Option(help="--robot sim: 'open_floor' or 'arena'.")] = "open_floor",
+    seed: Annotated[int, typer.Option(help="Seed (the behaviour's; with --robot sim, the world's too).")] = 0,
+    params: Annotated[Path | None, typer.Option(help="TOML file of parameters.")] = None,
+    ready_timeout: Annotated[
+        float, typer.Option(min=0.1, help="--robot ros2: seconds to wait for the robot's topics.")
+    ] = 10.0,
+    record: Annotated[Path | None, typer.Option(help="Record every frame to this Rerun .rrd file.")] = None,
+    video: Annotated[Path | None, typer.Option(help="Write the run as an MP4 video.")] = None,
+    speed: Annotated[float, typer.Option(min=0.1, help="--video: playback speed (× robot time).")] = 1.0,
+) -> None:
+    """Run the EN live on a robot towards a goal, grounding as it goes."""
+    from expnet.core.behaviour import Behaviour
+    from expnet.core.goals import parse_goal
+    from expnet.core.network import ExperienceNetwork
+    from expnet.core.seeds import generators
+    from expnet.io.network_file import load
+    from expnet.live import run_live
+    from expnet.robot.agent import Agent
+    from expnet.robot.perception import BlobDetector
+
+    target = parse_goal(goal)
+    cap = _speed_pair(max_speed)
+    record, video = record_path(record), video_path(video)
+    if robot not in ("sim", "ros2"):
+        raise ExpnetError(f"--robot {robot!r}: expected 'sim' or 'ros2'")
+    if save_network is not None and not save_network.parent.is_dir():
+        raise ExpnetError(f"--save-network {save_network}: folder {save_network.parent} does not exist")
+    p = load_params(params)
+    net = load(network, p) if network is not None else ExperienceNetwork.pioneer(p)
+    if robot == "sim":
+        body: Any = _staged(scene, seed, p)
+    else:
+        from expnet.ros2.robot import Ros2Robot
+
+        body = Ros2Robot(_robot_config(robot_config, endpoint), max_speed=cap)
+    try:
+        if robot == "ros2":
+            body.wait_ready(ready_timeout)
+        elif cap is not None:
+            body = _Capped(body, cap)
+        behaviour = Behaviour(net, target, generators(seed, "live", 4)[3], p)
+        agent = Agent(body, net, behaviour, BlobDetector.from_params(p))
+        show = _status_line() if sys.stderr.isatty() else None
+        from expnet.viz.watch import watching
+
+        world = getattr(body, "world", None)  # the simulator's, for the top-down view
+        with watching(observers(record, video, speed, "run")) as observer:
+            outcome = run_live(
+                agent, target, max_frames=max(1, round(duration * p.frame_rate_hz)), reaches=reaches,
+                save_to=None if save_network is None else str(save_network), status=show,
+                observer=observer, world=world,
+            )  # fmt: skip
+    finally:
+        body.close()
+    if sys.stderr.isatty():
+        print(file=sys.stderr)
+    seconds = outcome.frames / p.frame_rate_hz
+    console.print(
+        f"reached {goal} {outcome.reaches} time(s) in {outcome.frames} frames ({seconds:.1f} s); "
+        f"network: {net.n_experiences} experiences, {net.n_links} links"
+        + (f", saved to {save_network}" if save_network is not None else "")
+    )
+
+
+class _Capped:
+    """A robot whose commands are capped (``--max-speed`` for the simulator)."""
+
+    def __init__(self, robot: Any, cap: tuple[float, float]) -> None:
+        self.robot, self.cap = robot, cap
+
+    def __getattr__(self, name: str) -> Any:  # placements, world, laser: the robot's own
+        return getattr(self.robot, name)
+
+    def sense(self) -> Any:
+        return self.robot.sense()
+
+    def act(self, v: float, w: float) -> None:
+        (vm, wm) = self.cap
+        self.robot.act(max(-vm, min(vm, v)), max(-wm, min(wm, w)))
+
+    def pause(self) -> None:
+        self.robot.pause()
+
+    def close(self) -> None:
+        self.robot.close()
+
+
+def _status_line() -> Callable[[Any], None]:
+    import time
+
+    last = [0.0]
+
+    def show(status: Any) -> None:
+        now = time.monotonic()
+        if now - last[0] >= 0.2:
+            last[0] = now
+            print("\r" + status.line(), end="", file=sys.stderr, flush=True)
+
+    return show
+
+
+@app.command("sim-robot")
+def sim_robot(
+    scene: Annotated[
+        str, typer.Option(help="'open_floor' (the experimenter re-places) or 'arena'.")
+    ] = "open_floor",
+    seed: Annotated[int, typer.Option(help="Seed of the world, sensors and experimenter.")] = 0,
+    lockstep: Annotated[bool, typer.Option(help="One 10 Hz frame per cmd_vel (deterministic).")] = False,
+    listen: Annotated[str, typer.Option(help="Zenoh endpoint to listen on.")] = "tcp/127.0.0.1:7447",
+    robot_config: Annotated[Path | None, typer.Option(help="TOML robot config: topics and keys.")] = None,
+    duration: Annotated[float, typer.Option(min=0.1, help="Wall clock: seconds to serve.")] = 3600.0,
+    idle_timeout: Annotated[
+        float, typer.Option(min=0.5, help="Lockstep: stop after this many seconds without a command.")
+    ] = 30.0,
+    params: Annotated[Path | None, typer.Option(help="TOML file of parameters.")] = None,
+) -> None:
+    """Serve the simulated Pioneer as a ROS 2 robot over Zenoh (p2os2's topics)."""
+    from expnet.ros2.config import open_session
+    from expnet.ros2.server import SimRobotServer
+
+    p = load_params(params)
+    config = _robot_config(robot_config, listen)
+    staged = _staged(scene, seed, p)
+    session = open_session(config, listen=True)
+    server = SimRobotServer(staged, config, session)
+    console.print(f"sim-robot: {scene}, seed {seed}, {'lockstep' if lockstep else 'wall clock'}, on {listen}")
+    try:
+        frames = server.serve_lockstep(idle_timeout) if lockstep else server.serve_clock(duration)
+    finally:
+        server.close()
+        session.close()
+        staged.close()
+    console.print(f"sim-robot: served {frames} frames")
