@@ -132,6 +132,7 @@ class Outcomes:
         failure_time: float,
         unseen: float = 0.0,
         good_turing: bool = False,
+        in_time: bool = True,
     ) -> None:
         a = network.arrays()
         self.n = network.n_experiences
@@ -140,7 +141,11 @@ class Outcomes:
         k, l, self.paper, self.pair_count, share = outcome_probabilities(
             self.src, a["motor"], a["link_counts"], network.motor.variances, self.n, unseen, good_turing
         )
-        prob = with_unseen(k, self.paper, share)
+        self.with_share = with_unseen(k, self.paper, share)  # each outcome's P once the unseen keep theirs
+        if not in_time:  # Eq. 5 over the outcomes seen: the paper's
+            share = np.zeros_like(share)
+            unseen, good_turing = 0.0, False
+        prob = self.with_share if in_time else self.paper
         self.indptr = np.r_[0, np.cumsum(self.pair_count)]
         self.pair_start = self.indptr[:-1]
         self.k, self.prob = k, prob

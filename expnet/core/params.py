@@ -112,6 +112,8 @@ class Params:
             over the outcomes seen (the behaviour draws again at every experience on the way, so a
             share counted at every step would count each later draw twice); ``"none"``: Eq. 8 with
             the paper's Eq. 6 throughout. Eq. 5's time keeps the unseen share's cost F in all three.
+        unseen_in_time: whether Eq. 5's time counts the unseen share (at F each). ``False``: Eq. 5
+            over the outcomes seen (the paper's Eq. 6), the unseen share left to P(goal).
         goal_centre: a goal with a centre (a box) also counts the experience that Eq. 1 would
             recognise its centre as among its goal experiences, so that a network grounded for
             another goal plans towards the new one at once; the run still ends only inside the
@@ -200,6 +202,7 @@ class Params:
     unseen_share: str = "prior"
     p_goal_unseen: str = "every step"
     goal_centre: bool = False
+    unseen_in_time: bool = True
     stall_outcomes: bool = True
     # perception
     hue_tolerance: float = 14.0

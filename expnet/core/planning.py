@@ -145,7 +145,9 @@ def solve(
             reach,
         )
 
-    out = Outcomes(network, reach, p.failure_time, p.unseen_outcomes, p.unseen_share == "good-turing")
+    out = Outcomes(
+        network, reach, p.failure_time, p.unseen_outcomes, p.unseen_share == "good-turing", p.unseen_in_time
+    )
     exact = int(plannable.sum()) <= solvers.DENSE_LIMIT or (solvers.SPARSE and solvers.sparse_available())
     if exact:
         descending = first = _descending(out, hops)
@@ -313,7 +315,7 @@ def _first_step(out: Outcomes, best: NDArray[np.int64], after: NDArray[np.float6
     """Eq. 8's sum for the action about to be taken, with its unseen share, over ``after`` (P(goal)
     from each outcome on, over the outcomes seen): Σ_l (1 − m) P_l(a*_i) P(goal | dst(l))."""
     on = best[out.src[out.k]] == out.k
-    weights = out.prob[on] * after[out.dst_l[on]]
+    weights = out.with_share[on] * after[out.dst_l[on]]
     return np.bincount(out.src[out.k[on]], weights=weights, minlength=out.n).astype(np.float64)
 
 

@@ -108,7 +108,7 @@ class Planner:
         self._centre = centre_experience(self.network, self.goal)
         plannable = int((reach & ~plan.is_goal).sum())
         p = self.network.params
-        incremental = p.p_goal_unseen == "every step" and p.unseen_share == "prior"  # what updates implement
+        incremental = p.p_goal_unseen == "every step" and p.unseen_share == "prior" and p.unseen_in_time
         self._state = (
             _State(self.network, plan, outcomes, reach)
             if outcomes is not None and plannable > INCREMENTAL_FROM and incremental

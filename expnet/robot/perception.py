@@ -64,12 +64,14 @@ class BlobDetector:
 
     def _near(self, hsv: NDArray[np.uint8]) -> NDArray[np.uint8]:
         """255 where OpenCV's hue, saturation and value may be the feature's (a superset of the mask)."""
-        spans = self._windows[0]
-        out: NDArray[np.uint8] = np.zeros(hsv.shape[:2], dtype=np.uint8)
-        for a, b in spans:
-            part = cv2.inRange(hsv, (a, self.min_saturation, self.min_value), (b, 255, 255))
-            out = np.asarray(part if len(spans) == 1 else cv2.bitwise_or(out, part), dtype=np.uint8)
-        return out
+        parts = [
+            cv2.inRange(hsv, (a, self.min_saturation, self.min_value), (b, 255, 255))
+            for a, b in self._windows[0]
+        ]
+        out = parts[0]
+        for part in parts[1:]:  # a window across hue 0 is two spans
+            out = cv2.bitwise_or(out, part)
+        return np.asarray(out, dtype=np.uint8)
 
     def _exact(self, near: NDArray[np.uint8], image: NDArray[np.uint8], hsv: NDArray[np.uint8]) -> None:
         """Clear, in place, the pixels of ``near`` in the window's edge units whose exact hue lies

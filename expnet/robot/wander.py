@@ -21,19 +21,33 @@ if TYPE_CHECKING:
     from expnet.robot.agent import Perceived
 
 
-def avoid_walls(scan: NDArray[np.float64], angles: NDArray[np.float64], p: Params) -> tuple[float, float]:
+def sectors(
+    angles: NDArray[np.float64], p: Params
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_]]:
+    """The rays of the sector ahead (±``avoid_sector_deg``), and of its left and right halves."""
+    front = np.abs(angles) <= math.radians(p.avoid_sector_deg)
+    return front, front & (angles > 0), front & (angles < 0)
+
+
+def avoid_walls(
+    scan: NDArray[np.float64],
+    angles: NDArray[np.float64],
+    p: Params,
+    masks: tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_]] | None = None,
+) -> tuple[float, float]:
     """(speed factor in [0, 1], turn in deg/s) away from the nearest wall ahead; (1, 0) when clear.
 
     The nearest range within ±``avoid_sector_deg`` sets the speed: 1 beyond ``avoid_slow_m``, 0 at
     ``avoid_stop_m``. The turn goes towards the side (left: angle > 0) whose half-sector has more room.
+    ``masks`` are ``sectors(angles, p)``, made once by a caller that reads many scans.
     """
-    front = np.abs(angles) <= math.radians(p.avoid_sector_deg)
+    front, left, right = masks if masks is not None else sectors(angles, p)
     nearest = float(scan[front].min())
     if nearest >= p.avoid_slow_m:
         return 1.0, 0.0
     factor = min(1.0, max(0.0, (nearest - p.avoid_stop_m) / (p.avoid_slow_m - p.avoid_stop_m)))
-    left_room = float(scan[front & (angles > 0)].mean())
-    right_room = float(scan[front & (angles < 0)].mean())
+    left_room = float(scan[left].mean())
+    right_room = float(scan[right].mean())
     return factor, p.avoid_turn_deg_s if left_room >= right_room else -p.avoid_turn_deg_s
 
 
@@ -68,6 +82,7 @@ class Wander:
         self._left = 0  # frames until the wander's next change of direction
         self._was_seen = False
         self._ahead = np.abs(angles) <= math.radians(params.avoid_clear_sector_deg)
+        self._sectors = sectors(angles, params)
 
     def begin(self) -> None:
         self._was_seen = False
@@ -99,7 +114,7 @@ class Wander:
             elif self._was_seen:
                 self.steer.end(True)  # study 3's goal: the object out of view
         self._was_seen = detected
-        factor, away = avoid_walls(scan, self.angles, p)
+        factor, away = avoid_walls(scan, self.angles, p, self._sectors)
         if self.hold > 0:
             self.hold -= 1
             steered = None  # drive away from the wall first

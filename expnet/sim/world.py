@@ -52,6 +52,7 @@ class World:
         m = self.model
         self.substeps = max(1, round(1.0 / (control_hz * m.opt.timestep)))
         self.dt = self.substeps * m.opt.timestep
+        self._ramp = ACCELERATION / WHEEL_RADIUS * m.opt.timestep  # rad/s per physics step
         self.robot_body = m.body("pioneer").id
         self.marker_body = m.body("marker").id
         self.marker_geom = m.geom("marker").id
@@ -106,7 +107,7 @@ class World:
     def step(self) -> None:
         """Advance one control period (``substeps`` physics steps); record the wheels' travel."""
         before = self.data.qpos[self._wheel_qpos].copy()
-        ramp = ACCELERATION / WHEEL_RADIUS * self.model.opt.timestep  # rad/s per physics step
+        ramp = self._ramp
         ctrl = self.data.ctrl
         for k in range(self.substeps):
             current = ctrl[self._wheel_act]
@@ -181,12 +182,14 @@ class World:
         ``FRONT`` ahead of the axle: the chassis' front face and the gripper), i.e. front-on collisions.
         """
         d = self.data
-        x, y, yaw = self.robot_pose()
-        heading = np.array([math.cos(yaw), math.sin(yaw)])
         for i in range(d.ncon):
             g1, g2 = d.contact.geom1[i], d.contact.geom2[i]
-            touching = self.marker_geom in (g1, g2) and (g1 in self._robot_geoms or g2 in self._robot_geoms)
-            if touching and (not front_only or (d.contact.pos[i, :2] - (x, y)) @ heading >= FRONT):
+            if not (self.marker_geom in (g1, g2) and (g1 in self._robot_geoms or g2 in self._robot_geoms)):
+                continue
+            if not front_only:
+                return True
+            x, y, yaw = self.robot_pose()  # only once a contact needs it
+            if (d.contact.pos[i, :2] - (x, y)) @ np.array([math.cos(yaw), math.sin(yaw)]) >= FRONT:
                 return True
         return False
 

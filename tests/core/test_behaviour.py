@@ -127,3 +127,54 @@ def test_the_behaviour_plans_again_only_when_links_or_goals_change():
         plans.append(behaviour.plan())
     assert hows == ["full", "kept", "kept", "updated", "full"]
     assert plans[0] is plans[1] is plans[2] and plans[3] is not plans[2]
+
+
+def corridor(params, arrivals=20, seed=0):
+    """A deterministic corridor: one continuous position (variance 20) and a ``home`` flag at 100;
+    each frame moves ±3. Every run starts at 10 (a walk of 30 frames) and ends at home. Returns
+    the network, the plan and each run's frames."""
+    from expnet.core.spec import Continuous, MotorSpec, SensorSpec
+
+    sensor = SensorSpec(flags=("home",), continuous=(Continuous("position", 20.0),))
+    net = ExperienceNetwork(sensor, MotorSpec((Continuous("v", 1.0),)), params)
+    behaviour = Behaviour(
+        net, goal(home=True), np.random.default_rng(seed), params, actions=((3.0,), (-3.0,))
+    )
+    frames = []
+    for _ in range(arrivals):
+        position, motor, t = 10.0, (0.0,), 0
+        net.break_chain()
+        behaviour.reset()
+        while True:
+            e = net.observe({"home": position >= 100.0, "position": position}, motor)
+            if position >= 100.0:
+                break
+            motor = behaviour.step(e).motor
+            position = min(max(position + motor[0], 0.0), 100.0)
+            t += 1
+        frames.append(t)
+    return net, behaviour.plan(), frames
+
+
+def start_of(net):
+    return net.recognised({"home": False, "position": 10.0})
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_in_a_world_whose_outcomes_repeat_a_well_trodden_path_is_followed(seed):
+    # Good–Turing's unseen share vanishes once every outcome has repeated, and P(goal) counts it
+    # for the action about to be taken only: P(goal) → 1 and T → the walk's 30 frames
+    params = Params(unseen_share="good-turing", p_goal_unseen="first step")
+    net, plan, frames = corridor(params, seed=seed)
+    assert frames[-5:] == [30] * 5  # the last runs walk straight home
+    assert plan.p_goal(start_of(net)) == pytest.approx(1.0)
+    assert plan.time_to_goal(start_of(net)) == pytest.approx(30.0, abs=1.5)
+
+
+def test_a_share_counted_at_every_step_keeps_a_well_trodden_path_in_doubt():
+    # 0.4's reading: a unit prior at every one of the 30 steps multiplies; the walk is known, yet
+    # P(goal) stays near one half and T counts F for the unseen shares
+    net, plan, frames = corridor(Params(unseen_share="prior", p_goal_unseen="every step"))
+    assert plan.p_goal(start_of(net)) < 0.7 and plan.time_to_goal(start_of(net)) > 200
+    net, plan, _ = corridor(Params(unseen_share="prior", p_goal_unseen="first step"))
+    assert plan.p_goal(start_of(net)) > 0.9  # counted once, for the first step: near 1

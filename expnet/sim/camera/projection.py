@@ -294,6 +294,8 @@ class ProjectionRenderer:
         self._offset = np.zeros((m.ngeom, 3))
         self._radius = np.linalg.norm(m.geom_size, axis=1)
         self._always = m.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
+        half_w, half_h = (WIDTH / 2 + 1) / self.pinhole.f, (HEIGHT / 2 + 1) / self.pinhole.f
+        self._frustum = ((half_w, math.hypot(1.0, half_w)), (half_h, math.hypot(1.0, half_h)))
         self._background = np.full((HEIGHT, WIDTH, 3), np.clip(self.floor_rgb * 0.55, 0, 255), dtype=np.uint8)
         rng = np.random.default_rng(seed)
         pad = 16
@@ -336,11 +338,11 @@ class ProjectionRenderer:
         centres = (self.world.data.geom_xpos - origin) @ R.T
         r = self._radius
         z = centres[:, 2]
-        half_w, half_h = (WIDTH / 2 + 1) / self.pinhole.f, (HEIGHT / 2 + 1) / self.pinhole.f
+        (half_w, norm_w), (half_h, norm_h) = self._frustum
         # distance from the centre to each side plane of the frustum (planes through the origin)
         side = [
-            (np.abs(centres[:, 0]) - half_w * z) / math.hypot(1.0, half_w),
-            (np.abs(centres[:, 1]) - half_h * z) / math.hypot(1.0, half_h),
+            (np.abs(centres[:, 0]) - half_w * z) / norm_w,
+            (np.abs(centres[:, 1]) - half_h * z) / norm_h,
         ]
         return self._always | ((z > NEAR - r) & (side[0] < r) & (side[1] < r))
 
