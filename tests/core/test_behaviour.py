@@ -174,7 +174,7 @@ def test_in_a_world_whose_outcomes_repeat_a_well_trodden_path_is_followed(seed):
 def test_a_share_counted_at_every_step_keeps_a_well_trodden_path_in_doubt():
     # 0.4's reading: a unit prior at every one of the 30 steps multiplies; the walk is known, yet
     # P(goal) stays near one half and T counts F for the unseen shares
-    net, plan, frames = corridor(Params(unseen_share="prior", p_goal_unseen="every step"))
+    net, plan, _ = corridor(Params(unseen_share="prior", p_goal_unseen="every step"))
     assert plan.p_goal(start_of(net)) < 0.7 and plan.time_to_goal(start_of(net)) > 200
     net, plan, _ = corridor(Params(unseen_share="prior", p_goal_unseen="first step"))
     assert plan.p_goal(start_of(net)) > 0.9  # counted once, for the first step: near 1
