@@ -110,8 +110,13 @@ class BlobDetector:
         return spans, table
 
     def detect(self, image: NDArray[np.uint8]) -> Blob:
-        """The largest 8-connected blob of the feature's colour (``mask``), or ``NO_BLOB`` if none
-        reaches ``min_area``. Ties go to the blob met first in raster order.
+        """The largest 8-connected blob of the feature's colour, or ``NO_BLOB`` if none reaches
+        ``min_area``. Ties go to the blob met first in raster order.
+
+        A pixel has the feature's colour when its hue lies within ``hue_tolerance`` degrees of
+        ``hue`` (the hue computed from its RGB, not OpenCV's 8-bit hue, which is rounded to 2°
+        steps), its saturation is at least ``min_saturation`` and its value at least ``min_value``
+        (OpenCV's 8-bit HSV).
 
         Notes:
             Exact, and cheaper than the mask of the whole image: OpenCV's hue finds the components
