@@ -200,9 +200,9 @@ class Params:
     recognition_prior: str = "transition"
     unseen_outcomes: float = 1.0
     unseen_share: str = "prior"
-    p_goal_unseen: str = "every step"
-    goal_centre: bool = False
-    unseen_in_time: bool = True
+    p_goal_unseen: str = "first step"
+    goal_centre: bool = True
+    unseen_in_time: bool = False
     stall_outcomes: bool = True
     # perception
     hue_tolerance: float = 14.0

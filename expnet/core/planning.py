@@ -126,9 +126,11 @@ def plan(network: ExperienceNetwork, target: GoalLike, previous: Plan | None = N
 
 def solve(
     network: ExperienceNetwork, g: Goal, previous: Plan | None = None
-) -> tuple[Plan, Outcomes | None, NDArray[np.bool_]]:
+) -> tuple[Plan, Outcomes | None, NDArray[np.bool_], NDArray[np.float64]]:
     """``plan``, with what it was computed from: Eq. 6's pairs (``None`` when nothing is
-    plannable) and which experiences reach the goal (``expnet.core.replan`` keeps both)."""
+    plannable), which experiences reach the goal, and Eq. 8's P(goal) before the first step's
+    unseen share (the plan's own where ``p_goal_unseen`` is not ``"first step"``); ``expnet.core.replan``
+    keeps them."""
     p = network.params
     n = network.n_experiences
     is_goal = goal_experiences(network, g)
@@ -143,6 +145,7 @@ def solve(
             Plan(g, is_goal, T, is_goal.astype(np.float64), best, best_motors(a["motor"], best), 0),
             None,
             reach,
+            is_goal.astype(np.float64),
         )
 
     out = Outcomes(
@@ -173,11 +176,12 @@ def solve(
     if probability is None:
         probability = _iterate_probability(out, best, plannable, is_goal, p.plan_max_sweeps, paper)
     probability = np.where(is_goal, 1.0, np.where(plannable, probability, 0.0))
+    seen = np.clip(probability, 0.0, 1.0)
     if p.p_goal_unseen == "first step":
         probability = np.where(plannable, _first_step(out, best, probability), probability)
     T = np.where(plannable, out.q(T)[np.maximum(best, 0)], T)
     result = Plan(g, is_goal, T, np.clip(probability, 0.0, 1.0), best, best_motors(a["motor"], best), sweeps)
-    return result, out, reach
+    return result, out, reach, seen
 
 
 def goal_experiences(network: ExperienceNetwork, g: Goal) -> NDArray[np.bool_]:

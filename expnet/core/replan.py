@@ -37,6 +37,7 @@ from numpy.typing import NDArray
 from expnet.core.column import Column
 from expnet.core.goals import Goal, GoalLike, as_goal
 from expnet.core.outcomes import Outcomes, link_costs, outcome_probabilities, ranges, with_unseen
+from expnet.core.params import Params
 from expnet.core.planning import Plan, best_motors, centre_experience, solve
 
 if TYPE_CHECKING:
@@ -103,18 +104,25 @@ class Planner:
         if updated is not None:
             self._plan, self.how = updated, "updated"
             return updated
-        plan, outcomes, reach = solve(self.network, self.goal, self._plan)
+        plan, outcomes, reach, seen = solve(self.network, self.goal, self._plan)
         self._plan, self.how = plan, "full"
         self._centre = centre_experience(self.network, self.goal)
         plannable = int((reach & ~plan.is_goal).sum())
-        p = self.network.params
-        incremental = p.p_goal_unseen == "every step" and p.unseen_share == "prior" and p.unseen_in_time
         self._state = (
-            _State(self.network, plan, outcomes, reach)
-            if outcomes is not None and plannable > INCREMENTAL_FROM and incremental
+            _State(self.network, plan, outcomes, reach, seen)
+            if outcomes is not None and plannable > INCREMENTAL_FROM and updatable(self.network.params)
             else None
         )
         return plan
+
+
+def updatable(p: Params) -> bool:
+    """Whether plans under ``p`` are updated (else solved again after every change): Eq. 5 with the
+    unseen share and Eq. 8 with it at every step (0.4's), or both over the outcomes seen, Eq. 8 with
+    or without the first step's share (0.5's default)."""
+    if p.unseen_share != "prior":
+        return False
+    return p.p_goal_unseen == "every step" if p.unseen_in_time else p.p_goal_unseen in ("first step", "none")
 
 
 def _column(values: NDArray[np.generic]) -> Column:
@@ -128,14 +136,23 @@ class _State:
     and the links out of and into every experience; all growable."""
 
     def __init__(
-        self, network: ExperienceNetwork, plan: Plan, out: Outcomes, reach: NDArray[np.bool_]
+        self,
+        network: ExperienceNetwork,
+        plan: Plan,
+        out: Outcomes,
+        reach: NDArray[np.bool_],
+        seen: NDArray[np.float64],
     ) -> None:
         p = network.params
-        self.failure, self.unseen, self.variances = p.failure_time, p.unseen_outcomes, network.motor.variances
+        self.failure, self.variances = p.failure_time, network.motor.variances
+        self.unseen = p.unseen_outcomes
+        self.in_time = p.unseen_in_time  # else Eq. 5 and 8 over the outcomes seen
+        self.first_step = p.p_goal_unseen == "first step"
         n, links = out.n, out.n_links
         self.n, self.n_links = n, links
         self.T = _column(np.where(reach, plan.time, math.inf))
-        self.P = _column(plan.probability.copy())
+        self.P = _column(seen.copy())  # Eq. 8 before the first step's share
+        self.P_first = _column(plan.probability.copy())  # the plan's P(goal)
         self.best = _column(plan.best_link.copy())
         self.is_goal = _column(plan.is_goal.copy())
         self.reach = _column(reach.copy())
@@ -154,7 +171,8 @@ class _State:
         self.extra_source = Column((), np.int64)  # links added since, for predecessors
         self.extra_target = Column((), np.int64)
         self.pair_dst = _column(out.dst_l.astype(np.int64))
-        self.pair_prob = _column(out.prob)
+        self.pair_prob = _column(out.prob)  # Eq. 5's and Eq. 8's
+        self.pair_share = _column(out.with_share)  # each pair's P with the unseen share (first step)
         self.pair_start = _column(out.pair_start.copy())
         self.pair_count = _column(out.pair_count.copy())
         self.base = _column(out.base)
@@ -181,6 +199,7 @@ class _State:
             extra = n - self.n
             self.T.extend(np.full(extra, math.inf))
             self.P.extend(np.zeros(extra))
+            self.P_first.extend(np.zeros(extra))
             self.best.extend(np.full(extra, -1, dtype=np.int64))
             self.is_goal.extend(np.zeros(extra, dtype=bool))
             self.reach.extend(np.zeros(extra, dtype=bool))
@@ -230,13 +249,16 @@ class _State:
         k, l, paper, pairs, share = outcome_probabilities(
             local, a["motor"][links], a["link_counts"][links], self.variances, len(nodes), self.unseen
         )
-        prob = with_unseen(k, paper, share)
+        with_share = with_unseen(k, paper, share)
+        prob = with_share if self.in_time else paper
         dst = a["target"][links][l]
         _, _, base = link_costs(
-            k, prob, a["time"][links][l], self.reach.view[dst], len(links), self.failure, self.unseen > 0
-        )
+            k, prob, a["time"][links][l], self.reach.view[dst], len(links), self.failure,
+            self.in_time and self.unseen > 0,
+        )  # fmt: skip
         first = self.pair_dst.extend(dst)
         self.pair_prob.extend(prob)
+        self.pair_share.extend(with_share)
         self.pair_start.view[links] = first + pairs.cumsum() - pairs
         self.live_pairs += int(pairs.sum()) - int(self.pair_count.view[links].sum())
         self.pair_count.view[links] = pairs
@@ -299,13 +321,17 @@ class _State:
         renewed = self._greedy(region)
         if renewed.size:
             starts = np.union1d(renewed, starts)
-        waves += self._propagate_probability(starts, plannable)
+        more, changed_p = self._propagate_probability(starts, plannable)
+        waves += more
         self.best_motor.view[starts] = best_motors(a["motor"], self.best.view[starts])
+        if self.first_step:  # the first step's sum wherever its pairs, its a* or an outcome's P changed
+            again = np.union1d(starts, self.predecessors(changed_p)) if changed_p.size else starts
+            self._first_step(again[plannable[again]])
         return Plan(
             goal,
             self.is_goal.view.copy(),
             self.T.view.copy(),
-            self.P.view.copy(),
+            (self.P_first if self.first_step else self.P).view.copy(),
             self.best.view.copy(),
             self.best_motor.view.copy(),
             waves,
@@ -317,6 +343,7 @@ class _State:
         live = ranges(self.pair_start.view, count)
         self.pair_dst = _column(self.pair_dst.view[live])
         self.pair_prob = _column(self.pair_prob.view[live])
+        self.pair_share = _column(self.pair_share.view[live])
         self.pair_start.view[:] = count.cumsum() - count
         self.live_pairs = len(live)
 
@@ -395,11 +422,28 @@ class _State:
         renewed: NDArray[np.int64] = nodes[changed]
         return renewed
 
-    def _propagate_probability(self, frontier: NDArray[np.int64], plannable: NDArray[np.bool_]) -> int:
-        """Eq. 8 backwards from ``frontier`` under the best actions; returns the number of waves.
-        (P is 1 at goals and 0 where the goal is out of reach, as kept.)"""
+    def _first_step(self, nodes: NDArray[np.int64]) -> None:
+        """P(goal) at ``nodes`` with the unseen share of the action about to be taken:
+        Σ_l (1 − m) P_l(a*_i) P(goal | dst(l)), over Eq. 8's P from each outcome on."""
+        if nodes.size == 0:
+            return
+        links = self.best.view[nodes]
+        pairs_count = self.pair_count.view[links]
+        pairs = ranges(self.pair_start.view[links], pairs_count)
+        which = np.arange(len(nodes)).repeat(pairs_count)
+        after = self.P.view[self.pair_dst.view[pairs]]
+        summed = np.bincount(which, weights=self.pair_share.view[pairs] * after, minlength=len(nodes))
+        self.P_first.view[nodes] = np.clip(summed, 0.0, 1.0)
+
+    def _propagate_probability(
+        self, frontier: NDArray[np.int64], plannable: NDArray[np.bool_]
+    ) -> tuple[int, NDArray[np.int64]]:
+        """Eq. 8 backwards from ``frontier`` under the best actions; returns the number of waves
+        and the experiences whose P changed. (P is 1 at goals and 0 where the goal is out of
+        reach, as kept.)"""
         P = self.P.view
         waves = 0
+        changed = [frontier[:0]]
         while frontier.size:
             waves += 1
             links = self.best.view[frontier]
@@ -420,6 +464,7 @@ class _State:
             P[frontier] = new
             if not moved.any():
                 break
+            changed.append(frontier[moved])
             up = self.predecessors(frontier[moved])
             frontier = up[plannable[up]]
-        return waves
+        return waves, np.unique(np.concatenate(changed))

@@ -8,6 +8,7 @@ validate their finished runs with the same checks (``check_run``, ``check_trial`
 from __future__ import annotations
 
 import json
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -138,9 +139,13 @@ def check_diagnostics(value: Any, where: str, edge: bool = False) -> dict[str, A
     return value
 
 
-def check_trial(entry: Any, where: str) -> dict[str, Any]:
-    """One study-3 trial: time with the object in view (s) and front-on collisions."""
-    F.keys(entry, TRIAL_KEYS, where, optional={"diagnostics"})
+def check_trial(entry: Any, where: str, steered: bool | None = None) -> dict[str, Any]:
+    """One study-3 trial: time with the object in view (s) and front-on collisions; an EN trial
+    (``steered``) has its diagnostics, a wander-only one none (``None``: either)."""
+    extra = {"diagnostics"}
+    F.keys(
+        entry, TRIAL_KEYS | (extra if steered else set()), where, optional=extra if steered is None else set()
+    )
     if "diagnostics" in entry:
         check_diagnostics(entry["diagnostics"], f"{where}.diagnostics")
     in_view = F.number(entry["time_in_view_s"], f"{where}.time_in_view_s", 0.0)
@@ -216,7 +221,8 @@ def check_study3(value: Any, at: str) -> None:
     sides = {}
     for side in ("en", "wander"):
         part = F.keys(s3[side], {"trials"} | ({"diagnostics"} if side == "en" else set()), f"{at}.{side}")
-        sides[side] = _items(part["trials"], f"{at}.{side}.trials", check_trial)
+        check = partial(check_trial, steered=side == "en")
+        sides[side] = _items(part["trials"], f"{at}.{side}.trials", check)
         if side == "en":
             check_diagnostics(part["diagnostics"], f"{at}.en.diagnostics", edge=True)
         for k, t in enumerate(sides[side]):

@@ -162,19 +162,25 @@ def start_of(net):
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_in_a_world_whose_outcomes_repeat_a_well_trodden_path_is_followed(seed):
-    # Good–Turing's unseen share vanishes once every outcome has repeated, and P(goal) counts it
-    # for the action about to be taken only: P(goal) → 1 and T → the walk's 30 frames
-    params = Params(unseen_share="good-turing", p_goal_unseen="first step")
-    net, plan, frames = corridor(params, seed=seed)
-    assert frames[-5:] == [30] * 5  # the last runs walk straight home
-    assert plan.p_goal(start_of(net)) == pytest.approx(1.0)
+    # the defaults: T over the outcomes seen is the walk's 30 frames, and P(goal) keeps only the
+    # first step's unseen share, 1/(n + 1) after n traversals: near 1 after 20 arrivals
+    net, plan, frames = corridor(Params(), seed=seed)
+    assert (
+        max(frames[-5:]) <= 36 and sum(frames[-5:]) <= 5 * 33
+    )  # the last runs walk home (a step aside at most)
+    assert plan.p_goal(start_of(net)) > 0.9
     assert plan.time_to_goal(start_of(net)) == pytest.approx(30.0, abs=1.5)
+    # with Good–Turing's share (0 once every outcome has repeated), P(goal) is 1 and every walk straight
+    net, plan, frames = corridor(Params(unseen_share="good-turing"), seed=seed)
+    assert frames[-5:] == [30] * 5 and plan.p_goal(start_of(net)) == pytest.approx(1.0)
 
 
 def test_a_share_counted_at_every_step_keeps_a_well_trodden_path_in_doubt():
     # 0.4's reading: a unit prior at every one of the 30 steps multiplies; the walk is known, yet
     # P(goal) stays near one half and T counts F for the unseen shares
-    net, plan, _ = corridor(Params(unseen_share="prior", p_goal_unseen="every step"))
+    net, plan, _ = corridor(Params(unseen_share="prior", p_goal_unseen="every step", unseen_in_time=True))
     assert plan.p_goal(start_of(net)) < 0.7 and plan.time_to_goal(start_of(net)) > 200
-    net, plan, _ = corridor(Params(unseen_share="prior", p_goal_unseen="first step"))
-    assert plan.p_goal(start_of(net)) > 0.9  # counted once, for the first step: near 1
+    net, plan, _ = corridor(Params())  # 0.5: counted once, for the first step; T over what was seen
+    assert plan.p_goal(start_of(net)) > 0.9 and plan.time_to_goal(start_of(net)) == pytest.approx(
+        30.0, abs=1.5
+    )

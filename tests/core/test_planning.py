@@ -13,6 +13,7 @@ HAPTIC = goal(haptic=True)
 
 
 PAPER = Params(unseen_outcomes=0.0)  # Eq. 6 as printed: the hand-computed cases below are of it
+EVERY = {"p_goal_unseen": "every step", "unseen_in_time": True}  # 0.4's reading of the unseen share
 
 
 def net_of(n, links, params=None, goal_nodes=()):
@@ -188,8 +189,15 @@ def two_step(links, params):
     ],
 )
 def test_a_share_for_unseen_outcomes_lowers_p_goal_and_costs_the_failure_time(count, unseen, T, P):
-    plan = two_step([(0, 1, 10.0, count)], Params(unseen_outcomes=unseen, failure_time=600.0))
+    plan = two_step([(0, 1, 10.0, count)], Params(unseen_outcomes=unseen, failure_time=600.0, **EVERY))
     assert plan.time_to_goal(0) == pytest.approx(T) and plan.p_goal(0) == pytest.approx(P)
+
+
+@pytest.mark.parametrize(("count", "P"), [(1, 0.5), (3, 0.75)])
+def test_the_default_counts_the_unseen_share_in_the_first_steps_p_goal_only(count, P):
+    # Eq. 5 over the outcomes seen: T is the link's 10 frames; P(goal) keeps the share n / (n + 1)
+    plan = two_step([(0, 1, 10.0, count)], Params())
+    assert plan.time_to_goal(0) == pytest.approx(10.0) and plan.p_goal(0) == pytest.approx(P)
 
 
 @pytest.mark.parametrize(("unseen", "T", "P"), [(0.0, 60.0, 1.0), (1.0, 330.0, 0.5)])
@@ -197,9 +205,15 @@ def test_a_stall_outcome_costs_its_frames_and_loops_back(unseen, T, P):
     """Forward from 0 stayed put for 50 frames once and reached the goal in 10 once: each 1/2
     (1/3 with one unseen). T = ½(50 + T) + ½·10 → 60; with the unseen: T = ⅓(50 + T) + ⅓·10 + ⅓·600
     → 330, P = ⅓ P + ⅓ → ½."""
-    plan = two_step([(0, 0, 50.0, 1), (0, 1, 10.0, 1)], Params(unseen_outcomes=unseen, failure_time=600.0))
+    plan = two_step(
+        [(0, 0, 50.0, 1), (0, 1, 10.0, 1)], Params(unseen_outcomes=unseen, failure_time=600.0, **EVERY)
+    )
     assert plan.time_to_goal(0) == pytest.approx(T) and plan.p_goal(0) == pytest.approx(P)
     assert plan.best_action(0) == FWD
+    # the default: T over the outcomes seen (60), and P(goal) = ⅓ · 1 + ⅓ · 1 from the first step on,
+    # over the outcomes seen P = 1 from both outcomes
+    plan = two_step([(0, 0, 50.0, 1), (0, 1, 10.0, 1)], Params(failure_time=600.0))
+    assert plan.time_to_goal(0) == pytest.approx(60.0) and plan.p_goal(0) == pytest.approx(2 / 3)
 
 
 def test_ground_stall_links_the_experience_to_itself_with_the_frames_it_ran():
@@ -281,7 +295,7 @@ def test_good_turing_keeps_the_share_of_outcomes_seen_once():
     # each outcome keeps (1 − 0.4) n / 5: 0.36, 0.12, 0.12; Q = 0.36 · 4 + 0.12 · 6 + 0.12 · (8 + F)
     # + 0.4 · F with F = 600 (node 3 has no path: it is a failure)
     links = [(0, 1, FWD, 4, 3), (0, 2, FWD, 6, 1), (0, 3, FWD, 8, 1), (2, 1, LEFT, 1, 2)]
-    params = Params(unseen_share="good-turing")
+    params = Params(unseen_share="good-turing", **EVERY)
     plan = planning.plan(net_of(4, links, params, goal_nodes={1}), HAPTIC)
     assert plan.time_to_goal(0) == pytest.approx(0.36 * 4 + 0.12 * (6 + 1) + 0.12 * (8 + 600) + 0.4 * 600)
     assert plan.p_goal(0) == pytest.approx(0.36 + 0.12)  # the unseen share and node 3 fail
@@ -298,8 +312,10 @@ def test_the_prior_share_and_p_goal_over_the_outcomes_seen():
     # 0 --FWD--> goal, seen twice; a weight of 1 for the unseen: share 1/3, so
     # T = 2/3 · 5 + 1/3 · 600 and P(goal) = 2/3; over the outcomes seen, P(goal) = 1, T the same
     links = [(0, 1, FWD, 5, 2)]
-    counted = planning.plan(net_of(2, links, Params(), goal_nodes={1}), HAPTIC)
-    seen = planning.plan(net_of(2, links, Params(p_goal_unseen="none"), goal_nodes={1}), HAPTIC)
+    counted = planning.plan(net_of(2, links, Params(**EVERY), goal_nodes={1}), HAPTIC)
+    seen = planning.plan(
+        net_of(2, links, Params(p_goal_unseen="none", unseen_in_time=True), goal_nodes={1}), HAPTIC
+    )
     assert counted.time_to_goal(0) == pytest.approx(2 / 3 * 5 + 600 / 3)
     assert counted.p_goal(0) == pytest.approx(2 / 3)
     assert seen.p_goal(0) == pytest.approx(1.0) and seen.time_to_goal(0) == counted.time_to_goal(0)
@@ -312,7 +328,9 @@ def test_over_the_outcomes_seen_a_loop_that_never_reaches_the_goal_has_p_zero():
     # Q(LEFT) = ⅓ 2000 + ⅓ (2000 + F) + ⅓ F ≈ 1733: a* is the loop. Over the outcomes seen, Eq. 8 on
     # the loop is singular; following a* never reaches the goal, so P(goal) = 0 there
     links = [(0, 1, FWD, 1, 50), (1, 0, FWD, 1, 50), (0, 2, LEFT, 2000, 1), (0, 3, LEFT, 2000, 1)]
-    plan = planning.plan(net_of(4, links, Params(p_goal_unseen="none"), goal_nodes={2}), HAPTIC)
+    plan = planning.plan(
+        net_of(4, links, Params(p_goal_unseen="none", unseen_in_time=True), goal_nodes={2}), HAPTIC
+    )
     a = 50 / 51
     assert plan.best_action(0) == FWD
     assert plan.time_to_goal(0) == pytest.approx((a + a * a + (1 - a) * 600 * (1 + a)) / (1 - a * a))

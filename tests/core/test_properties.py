@@ -50,22 +50,26 @@ def test_counts_add_up_and_links_are_sane(frames):
 
 def bellman(net, plan, i, a):
     """Eq. 5's Q_i(a) and Eq. 8's sum for action ``a`` at ``i``, from the network's links one by
-    one (Eq. 6 with the unseen weight, an outcome with no path costing F), with T and P read from
+    one (Eq. 6 with the unseen weight where the reading counts it, an outcome with no path costing
+    F), with T and P read from
     ``plan`` (0 and 1 at goals): an independent statement of the equations the plan must satisfy."""
     p = net.params
-    F, unseen = p.failure_time, p.unseen_outcomes
+    F = p.failure_time
+    in_time = p.unseen_in_time  # Eq. 5 with the unseen share (0.4), or over the outcomes seen
+    in_p = p.p_goal_unseen == "every step"  # Eq. 8 likewise ("none": over the outcomes seen)
     out = [link for link in net.links if link.source == i]
     weights = [
         float(expnet.link_similarity(np.array(a), np.array(link.motor), net.motor.variances)) * link.count
         for link in out
     ]
-    norm = sum(weights) + unseen
-    q, p_goal = unseen / norm * F, 0.0
+    norm_t = sum(weights) + (p.unseen_outcomes if in_time else 0.0)
+    norm_p = sum(weights) + (p.unseen_outcomes if in_p else 0.0)
+    q, p_goal = (norm_t - sum(weights)) / norm_t * F, 0.0
     for link, w in zip(out, weights, strict=True):
         at_goal = plan.is_goal[link.target]  # T = 0 and P = 1 there, whatever the plan says
         T = 0.0 if at_goal else plan.time[link.target]
-        q += w / norm * (link.time + (T if math.isfinite(T) else F))
-        p_goal += w / norm * (1.0 if at_goal else plan.probability[link.target])
+        q += w / norm_t * (link.time + (T if math.isfinite(T) else F))
+        p_goal += w / norm_p * (1.0 if at_goal else plan.probability[link.target])
     return q, p_goal
 
 
@@ -90,6 +94,10 @@ def check_plan(net, target):
     return checked
 
 
+READINGS = (  # Eq. 8 recurses as Eq. 5 does in both; the default's first-step P is tested by hand
+    {"p_goal_unseen": "every step", "unseen_in_time": True},  # 0.4's
+    {"p_goal_unseen": "none", "unseen_in_time": False},  # the paper's Eq. 6 in both
+)
 TARGETS = {"haptic": goal(haptic=True), "box": goal_box(80, 80, 30), "unseen": goal(detected=False)}
 grid_frame = st.tuples(  # blobs on a 40 px grid, so that experiences are revisited and linked
     st.booleans(),
@@ -108,8 +116,9 @@ grid_frame = st.tuples(  # blobs on a 40 px grid, so that experiences are revisi
     st.sampled_from([0.0, 1.0]),
 )
 def test_plans_satisfy_eq_5_to_8_at_every_experience(frames, which, unseen):
-    net, _ = replay(frames, Params(unseen_outcomes=unseen))
-    check_plan(net, TARGETS[which])
+    for reading in READINGS:
+        net, _ = replay(frames, Params(unseen_outcomes=unseen, **reading))
+        check_plan(net, TARGETS[which])
 
 
 def test_the_equations_hold_on_a_long_stream_at_many_experiences():
@@ -121,5 +130,6 @@ def test_the_equations_hold_on_a_long_stream_at_many_experiences():
         for _ in range(600)
     ]  # fmt: skip
     for unseen in (0.0, 1.0):
-        net, _ = replay(frames, Params(unseen_outcomes=unseen))
-        assert sum(check_plan(net, t) for t in TARGETS.values()) > 60
+        for reading in READINGS:
+            net, _ = replay(frames, Params(unseen_outcomes=unseen, **reading))
+            assert sum(check_plan(net, t) for t in TARGETS.values()) > 60

@@ -56,13 +56,22 @@ def assert_same_plan(kept, cold, net):
         assert q[kept.best_link[i]] == pytest.approx(q[cold.best_link[i]], rel=1e-9, abs=1e-6)  # ties only
 
 
-@pytest.mark.parametrize("unseen", [0.0, 1.0])
+READINGS = {  # the readings of the unseen share that plans are updated under (``replan.updatable``)
+    "0.5": {},  # Eq. 5 and 8 over the outcomes seen, the first step's share in P(goal)
+    "seen only": {"p_goal_unseen": "none"},
+    "0.4": {"p_goal_unseen": "every step", "unseen_in_time": True},
+    "literal": {"p_goal_unseen": "every step", "unseen_in_time": True, "unseen_outcomes": 0.0},
+}
+
+
+@pytest.mark.parametrize("reading", sorted(READINGS))
 @pytest.mark.parametrize("seed", range(6))
-def test_the_updated_plan_is_the_plan_from_scratch(seed, unseen, monkeypatch):
+def test_the_updated_plan_is_the_plan_from_scratch(seed, reading, monkeypatch):
     monkeypatch.setattr(replan, "EXTRA_LINKS", 8)  # fold new links into the adjacency often
     monkeypatch.setattr(replan, "SLACK_PAIRS", 0)  # and compact the pairs often
     rng = np.random.default_rng(seed)
-    net = random_network(rng, n=30, m=110, params=Params(unseen_outcomes=unseen))
+    net = random_network(rng, n=30, m=110, params=Params(**READINGS[reading]))
+    assert replan.updatable(net.params)
     planner = Planner(net, HAPTIC)
     planner.plan()
     hows = []

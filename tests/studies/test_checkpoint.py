@@ -30,9 +30,10 @@ def results_of(out):
 
 def test_resuming_from_any_checkpoint_gives_the_same_results(reference, tmp_path):
     ref = reference(3)
-    assert len(ref.checkpoints) == 11  # the start, 2 + 1 + 2 + 2 runs, 2 trials, and the finish
-    # every stage boundary and mid-stage point: after runs 1 and 2 of study 1, mid study 2, mid study 3
-    for k in (1, 2, 5, 8):
+    assert len(ref.checkpoints) == 12  # the start, 2 + 1 runs, the bounds, 2 + 2 runs, 2 trials, the finish
+    # every stage boundary and mid-stage point: after runs 1 and 2 of study 1, the bounds, mid study
+    # 2, mid study 3
+    for k in (1, 2, 4, 6, 9):
         out = tmp_path / f"from{k}"
         out.mkdir()
         (out / "checkpoint.json").write_text(ref.checkpoints[k])

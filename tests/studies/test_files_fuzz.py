@@ -78,7 +78,7 @@ def test_damaged_results_are_refused(results, data, value, delete):
     path = data.draw(st.sampled_from([p for p in paths(doc) if p]))
     old = damage(doc, path, value, delete)
     if not refused(lambda: check_results(doc)):
-        assert not delete, f"deleting {path} was accepted"
+        assert not delete or path == ("bounds",), f"deleting {path} was accepted"  # bounds: since 0.5
         nullable = path[-1] == "nearest_edge_share"  # null where no edge experience has an action
         assert same_kind(old, value) or (old is None) == (value is None) or (nullable and value is None), (
             f"{path}: {old!r} → {value!r}"
