@@ -51,9 +51,11 @@ def test_agent_reaches_the_goal_and_grounds_commanded_motors():
     record = run_to_goal(agent, EnController(agent, goal(haptic=True)), place, max_frames=5000)
     assert record.reached and record.frames == record.explore_frames + record.follow_frames
     assert {tuple(m) for m in net.arrays()["motor"]} <= set(params.actions)  # commanded, exactly
-    # a second run from the top follows the grounded path: 21 frames of forward motion
-    record = run_to_goal(agent, EnController(agent, goal(haptic=True)), place, max_frames=5000)
-    assert record.reached and record.follow_frames > 0
+    # the grounded path is 21 frames of forward motion (205 px at 10 px a frame); a few runs more
+    # and it is followed all the way, every frame
+    for _ in range(5):
+        record = run_to_goal(agent, EnController(agent, goal(haptic=True)), place, max_frames=5000)
+    assert record.reached and record.frames == record.follow_frames == 21
 
 
 def test_restart_link_on_a_timeout_with_a_new_action():

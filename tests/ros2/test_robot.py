@@ -162,7 +162,12 @@ def test_run_over_ros2_against_sim_robot_gives_the_network_run_sim_gives(tmp_pat
     assert said(over) == said(local)
     ros2, sim = (json.loads((tmp_path / f).read_text()) for f in ("ros2.json", "sim.json"))
     assert ros2 == sim
-    assert len(sim["experiences"]) > len(json.loads(grounded.read_text())["experiences"]) - 1
+    # the runs went on grounding the loaded network: its experiences kept, visited again, links traversed
+    before = json.loads(grounded.read_text())
+    n = len(before["experiences"])
+    assert [e["id"] for e in sim["experiences"][:n]] == [e["id"] for e in before["experiences"]]
+    assert sum(e["count"] for e in sim["experiences"][:n]) > sum(e["count"] for e in before["experiences"])
+    assert sum(link["count"] for link in sim["links"]) > sum(link["count"] for link in before["links"])
     assert server.returncode == 0, err
 
 
