@@ -12,12 +12,13 @@ from importlib.metadata import PackageNotFoundError, version
 from expnet.core.behaviour import Behaviour, Decision, Mode, exploration_weights
 from expnet.core.errors import ExpnetError
 from expnet.core.goals import Goal, GoalError, goal, goal_box, parse_goal
-from expnet.core.network import Experience, ExperienceNetwork, Link
+from expnet.core.network import ExperienceNetwork
 from expnet.core.params import Params, ParamsError
 from expnet.core.planning import Plan, plan
 from expnet.core.replan import Planner
 from expnet.core.similarity import link_similarity, recognition_radius, recognition_score
 from expnet.core.spec import Continuous, MotorSpec, SensorSpec, SpecError, pioneer_specs
+from expnet.core.views import Experience, Link
 from expnet.io.graph import to_networkx, write_graphml
 from expnet.io.network_file import NetworkFileError, load, save
 

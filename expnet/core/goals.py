@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from expnet.core.column import Column
 from expnet.core.errors import ExpnetError
 
 Columns = Mapping[str, NDArray[Any]]
@@ -77,6 +78,28 @@ class Goal:
 
 
 GoalLike = Goal | Callable[[Mapping[str, Any]], bool]
+
+
+class KeptMask:
+    """Which experiences of a growing table satisfy one goal, kept up to date one experience at a
+    time (``update``) rather than evaluated again over every experience."""
+
+    def __init__(self, goal: Goal, columns: Columns) -> None:
+        self.goal = goal
+        self._mask = Column((), np.bool_)
+        self._mask.extend(goal.mask(columns))
+
+    @property
+    def view(self) -> NDArray[np.bool_]:
+        return self._mask.view
+
+    def update(self, i: int, features: Mapping[str, Any]) -> None:
+        """Experience ``i`` was added (``i`` is the next row) or changed: its features now."""
+        value = self.goal(features)
+        if i == self._mask.size:
+            self._mask.append(value)
+        else:
+            self._mask.view[i] = value
 
 
 def goal(**equal: Any) -> Goal:

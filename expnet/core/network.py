@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 import weakref
 from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
@@ -20,32 +19,12 @@ from numpy.typing import NDArray
 from expnet.core.chains import LinkChains
 from expnet.core.changes import Changes
 from expnet.core.column import Column as _Column
-from expnet.core.goals import Goal, GoalLike, as_goal
+from expnet.core.goals import Goal, GoalLike, KeptMask, as_goal
 from expnet.core.index import Group
 from expnet.core.params import Params
 from expnet.core.similarity import weighted_squared_distance
 from expnet.core.spec import MotorSpec, SensorSpec, SpecError, pioneer_specs
-
-
-@dataclass(frozen=True)
-class Experience:
-    """A read-only view of one experience node: e_i = <features, count n>."""
-
-    id: int
-    count: int
-    features: Mapping[str, bool | float]
-
-
-@dataclass(frozen=True)
-class Link:
-    """A read-only view of one link: l_i = <motor m, time t (frames), traversal count n>."""
-
-    id: int
-    source: int
-    target: int
-    motor: tuple[float, ...]
-    time: float
-    count: int
+from expnet.core.views import Experience, Link
 
 
 class ExperienceNetwork:
@@ -91,7 +70,7 @@ class ExperienceNetwork:
         self._chained = False
         self._frames = 0
         self._motor_sum = [0.0] * nm  # Python floats: a few values summed every frame
-        self._separated: tuple[Goal, _Column] | None = None  # the separate= goal and its mask
+        self._separated: KeptMask | None = None  # the separate= goal and its mask
         self._link_version = 0
         self._readers: list[weakref.ref[Changes]] = []  # the change logs handed out (``changes``)
         self._arrays: tuple[tuple[int, int], dict[str, NDArray[Any]]] | None = None  # arrays()
@@ -209,17 +188,12 @@ class ExperienceNetwork:
         self._readers.append(weakref.ref(log))
         return log
 
-    def _links_changed(self, i: int) -> None:
+    def _logged(self, what: str, i: int) -> None:
+        """Experience ``i`` goes into every change log's ``what`` (``touched`` or ``moved``)."""
         for ref in self._readers:
             log = ref()
             if log is not None:
-                log.touched.add(i)
-
-    def _experience_changed(self, i: int) -> None:
-        for ref in self._readers:
-            log = ref()
-            if log is not None:
-                log.moved.add(i)
+                getattr(log, what).add(i)
 
     def __repr__(self) -> str:
         return f"ExperienceNetwork({self.n_experiences} experiences, {self.n_links} links)"
@@ -422,21 +396,13 @@ class ExperienceNetwork:
     def _goal_mask(self, target: Goal) -> NDArray[np.bool_]:
         """Which experiences satisfy ``target``: computed once per goal, then kept up to date as
         experiences are added and consolidated (one predicate call per change, not N per frame)."""
-        if self._separated is None or self._separated[0] is not target:
-            mask = _Column((), np.bool_)
-            for value in target.mask(self.columns()).tolist():
-                mask.append(value)
-            self._separated = (target, mask)
-        return self._separated[1].view
+        if self._separated is None or self._separated.goal is not target:
+            self._separated = KeptMask(target, self.columns())
+        return self._separated.view
 
     def _goal_changed(self, i: int) -> None:
         if self._separated is not None:
-            target, mask = self._separated
-            value = target(self.features(i))
-            if i == mask.size:
-                mask.append(value)
-            else:
-                mask.view[i] = value
+            self._separated.update(i, self.features(i))
 
     def _add_experience(self, flags: tuple[bool, ...], values: NDArray[np.float64], count: int) -> int:
         group = self._groups.get(flags)
@@ -451,7 +417,7 @@ class ExperienceNetwork:
         group.add(values[group.active])
         self._goal_changed(i)
         if self._readers:
-            self._experience_changed(i)
+            self._logged("moved", i)
         return i
 
     def _consolidate(self, j: int, flags: tuple[bool, ...], values: NDArray[np.float64]) -> None:
@@ -468,7 +434,7 @@ class ExperienceNetwork:
         group.moved(slot)
         self._goal_changed(j)
         if self._readers:
-            self._experience_changed(j)
+            self._logged("moved", j)
 
     def _ground_link(self, i: int, j: int, motor: NDArray[np.float64], frames: int) -> int:
         """Eq. 3–4: consolidate the most similar i→j link above L_t, else add a new one."""
@@ -492,7 +458,7 @@ class ExperienceNetwork:
                 self._time.view[k] = t + (frames - t) / n
                 self._link_version += 1
                 if self._readers:
-                    self._links_changed(i)
+                    self._logged("touched", i)
                 return k
         return self._new_link(i, j, motor, float(frames), 1)
 
@@ -506,7 +472,7 @@ class ExperienceNetwork:
         self._chains.add_link(k, i)
         self._link_version += 1
         if self._readers:
-            self._links_changed(i)
+            self._logged("touched", i)
         return k
 
     def _links_between(self, i: int, j: int) -> list[int]:
