@@ -79,6 +79,7 @@ def test_the_shipped_literal_reading_loads():
         "explore_after_stall": False,
         "unseen_outcomes": 0.0,
         "stall_outcomes": False,
+        "goal_centre": False,
     }
     assert {name: getattr(p, name) for name in literal} == literal
     changed = {k for k, v in p.to_dict().items() if v != Params().to_dict()[k]}
