@@ -154,8 +154,11 @@ def solve(
     exact = int(plannable.sum()) <= solvers.DENSE_LIMIT or (solvers.SPARSE and solvers.sparse_available())
     if exact:
         descending = first = _descending(out, hops)
-        if previous is not None and int(plannable.sum()) > solvers.DENSE_LIMIT and previous.goal is g:
-            first = _warm_start(out, descending, previous.best_link, plannable, reach)
+        large = int(plannable.sum()) > solvers.DENSE_LIMIT
+        if large and not p.unseen_in_time and solvers.SPARSE and solvers.sparse_available():
+            first = _quickest(out, is_goal)  # nothing leaks: a start near the fixed point saves steps
+        if previous is not None and large and previous.goal is g:
+            first = _warm_start(out, first, previous.best_link, plannable, reach)
         best, T, sweeps, exact = _policy_iteration(out, first, T, plannable, p, fallback=descending)
     else:
         T, sweeps = _value_iteration(out, T, plannable, p.plan_tolerance, p.plan_max_sweeps)
@@ -301,6 +304,28 @@ def _descending(out: Outcomes, hops: NDArray[np.int64]) -> NDArray[np.int64]:
     src, dst = out.src, out.dst
     down = np.flatnonzero((hops[src] > 0) & (hops[dst] == hops[src] - 1))
     return least_per_source(down, out.time, src, out.n)
+
+
+def _quickest(out: Outcomes, is_goal: NDArray[np.bool_]) -> NDArray[np.int64]:
+    """A proper first policy for large networks: from each experience, the link on its quickest
+    chain of links to a goal (Dijkstra over the links' times, SciPy's ``csgraph``).
+
+    The chosen link's target is nearer the goal by the link's time (> 0), so, as with
+    ``_descending``, every experience descends with positive probability. Over the outcomes seen
+    nothing leaks and policy iteration from ``_descending`` took 31 steps on a 20,000-experience
+    grid; from here, fewer (``bench/bench_readings.py``).
+    """
+    import scipy.sparse as sparse
+    from scipy.sparse.csgraph import dijkstra
+
+    n, src, dst, time = out.n, out.src, out.dst, out.time
+    pair = dst * n + src  # the quickest of the links between two experiences (csgraph would sum them)
+    order = np.lexsort((time, pair))
+    keep = order[np.r_[True, pair[order][1:] != pair[order][:-1]]]
+    backwards = sparse.csr_matrix((time[keep], (dst[keep], src[keep])), shape=(n, n))
+    dist = dijkstra(backwards, indices=np.flatnonzero(is_goal), min_only=True)
+    links = np.flatnonzero(np.isfinite(dist[dst]) & ~is_goal[src] & (src != dst))
+    return least_per_source(links, time + dist[dst], src, n)
 
 
 def least_per_source(
