@@ -67,6 +67,7 @@ class ExperienceNetwork:
         self._link_counts = _Column((), np.int64)
         self._chains = LinkChains()  # the links out of each experience (Eq. 3's candidates)
         self._current: int | None = None
+        self._held = False  # whether the last recognition kept the current experience by the prior alone
         self._chained = False
         self._frames = 0
         self._motor_sum = [0.0] * nm  # Python floats: a few values summed every frame
@@ -221,11 +222,12 @@ class ExperienceNetwork:
         """
         flags, values = self.sensor.encode(sensation)
         m = self.motor.floats(motor)
+        self._held = False
         j = self._recognise(flags, values, separate, sensation)
         if j is None:
             j = self._add_experience(flags, values, 1)
         else:
-            self._consolidate(j, flags, values)
+            self._consolidate(j, flags, values, move=not self._held or self.params.consolidate_held)
         if self._chained and self._current is not None:
             self._frames += 1
             ms = self._motor_sum
@@ -332,9 +334,8 @@ class ExperienceNetwork:
     # --- the equations, applied -------------------------------------------------------------------
 
     def recognised(self, features: Mapping[str, Any]) -> int | None:
-        """The experience that Eq. 1 recognises ``features`` as, with the same prior for every
-        candidate (the best match, if it reaches E_t), or ``None``; the network is not changed.
-        Flags that ``features`` does not name are false."""
+        """The experience Eq. 1 recognises ``features`` as with a uniform prior (the best match, if
+        it reaches E_t), or ``None``; nothing changes. Flags ``features`` does not name are false."""
         full = {name: False for name in self.sensor.flags} | dict(features)
         flags, values = self.sensor.encode(full)
         return self._recognise(flags, values, stay=False)
@@ -390,6 +391,7 @@ class ExperienceNetwork:
                 if at < d2.size and (slots is None or slots[at] == slot) and d2[at] <= self._max_d2:
                     p = self.params.experience_prior
                     if p * math.exp(-d2[at]) >= (1.0 - p) * math.exp(-d2[best]):
+                        self._held = True
                         return self._current
         return j
 
@@ -420,11 +422,15 @@ class ExperienceNetwork:
             self._logged("moved", i)
         return i
 
-    def _consolidate(self, j: int, flags: tuple[bool, ...], values: NDArray[np.float64]) -> None:
-        """Eq. 2: n ← n + 1; e_g ← e_g + (s_g − e_g)/n for the active continuous elements."""
+    def _consolidate(
+        self, j: int, flags: tuple[bool, ...], values: NDArray[np.float64], move: bool = True
+    ) -> None:
+        """Eq. 2: n ← n + 1; e_g ← e_g + (s_g − e_g)/n (active elements; without ``move``, n only)."""
         counts = self._counts.view
         n = int(counts[j]) + 1
         counts[j] = n
+        if not move:
+            return
         group = self._groups[flags]
         slot = int(self._slot.view[j])
         centre, row = group.centres.view[slot], self._values.view[j]

@@ -112,6 +112,12 @@ class Params:
             over the outcomes seen (the behaviour draws again at every experience on the way, so a
             share counted at every step would count each later draw twice); ``"none"``: Eq. 8 with
             the paper's Eq. 6 throughout. Eq. 5's time keeps the unseen share's cost F in all three.
+        consolidate_held: whether Eq. 2 also consolidates the current experience when the
+            transition prior holds it against a nearer match (0.3–0.4: true). ``False``: such a
+            frame counts as a visit (n + 1) but does not move the centre, which the sensation does
+            not resemble best; with ``True`` the centres of held experiences drift towards their
+            neighbours (3–7 pairs of experiences within 10 px in a study-1 network, none with the
+            uniform prior). Ours.
         unseen_in_time: whether Eq. 5's time counts the unseen share (at F each). ``False``: Eq. 5
             over the outcomes seen (the paper's Eq. 6), the unseen share left to P(goal).
         goal_centre: a goal with a centre (a box) also counts the experience that Eq. 1 would
@@ -203,6 +209,7 @@ class Params:
     p_goal_unseen: str = "first step"
     goal_centre: bool = True
     unseen_in_time: bool = False
+    consolidate_held: bool = False
     stall_outcomes: bool = True
     # perception
     hue_tolerance: float = 14.0

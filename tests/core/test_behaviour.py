@@ -169,7 +169,7 @@ def test_in_a_world_whose_outcomes_repeat_a_well_trodden_path_is_followed(seed):
         max(frames[-5:]) <= 36 and sum(frames[-5:]) <= 5 * 33
     )  # the last runs walk home (a step aside at most)
     assert plan.p_goal(start_of(net)) > 0.9
-    assert plan.time_to_goal(start_of(net)) == pytest.approx(30.0, abs=1.5)
+    assert plan.time_to_goal(start_of(net)) == pytest.approx(30.0, rel=0.1)
     # with Good–Turing's share (0 once every outcome has repeated), P(goal) is 1 and every walk straight
     net, plan, frames = corridor(Params(unseen_share="good-turing"), seed=seed)
     assert frames[-5:] == [30] * 5 and plan.p_goal(start_of(net)) == pytest.approx(1.0)

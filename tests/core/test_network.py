@@ -198,3 +198,18 @@ def test_the_transition_prior_lets_go_when_the_current_no_longer_matches_or_the_
     net.observe(seen_at(150), (100.0, 0.0))  # back in B (its centre now 150)
     net.break_chain()  # the object was moved: no transition from B
     assert net.observe(seen_at(120), (0.0, 0.0)) == 0
+
+
+@pytest.mark.parametrize(("held", "x_after"), [(False, 100.0), (True, 100.0 + (125.0 - 100.0) / 3)])
+def test_an_experience_held_by_the_transition_prior_is_not_pulled_towards_its_neighbour(held, x_after):
+    # A at x = 100 and B at x = 130 both match a sensation at 125 (d² 0.31 and 0.01); the prior
+    # keeps the robot in A (0.9 e^−0.31 ≥ 0.1 e^−0.01). The frame counts as a visit of A; by
+    # default A's centre does not move towards B, which the sensation resembles best
+    net = ExperienceNetwork.pioneer(Params(consolidate_held=held))
+    seen = {"detected": True, "y": 80.0, "haptic": False}
+    a = net.add_experience({**seen, "x": 100.0})
+    net.add_experience({**seen, "x": 130.0})
+    net.observe({**seen, "x": 100.0}, (0.0, 0.0))  # in A: A's count 2, its centre stays at 100
+    assert net.observe({**seen, "x": 125.0}, (0.0, 5.0)) == a  # held in A by the prior
+    assert net.experience(a).count == 3
+    assert net.features(a)["x"] == pytest.approx(x_after)  # with consolidate_held: 100 + 25/3
