@@ -348,12 +348,9 @@ class ExperienceNetwork:
         sensation: Mapping[str, Any] | None = None,
         stay: bool = True,
     ) -> int | None:
-        """Eq. 1 over the experiences with the same flags; the best if its score reaches E_t.
-
-        The prior is the same for every candidate, so the best score is the least d² = Σ_g ν_g (s_g − e_g)²
-        and it reaches E_t exactly when d² ≤ ln(prior / E_t). With ``recognition_prior =
-        "transition"`` the prior weighs staying against moving (see the code).
-        """
+        """Eq. 1 over the experiences with the same flags; the best if its score reaches E_t: the
+        least d² = Σ_g ν_g (s_g − e_g)², matching when d² ≤ ln(prior / E_t). With the transition
+        prior (and ``stay``), staying is weighed against moving (see the code)."""
         group = self._groups.get(flags)
         if group is None:
             return None
