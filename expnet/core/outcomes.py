@@ -142,18 +142,16 @@ class Outcomes:
             self.src, a["motor"], a["link_counts"], network.motor.variances, self.n, unseen, good_turing
         )
         self.with_share = with_unseen(k, self.paper, share)  # each outcome's P once the unseen keep theirs
-        if not in_time:  # Eq. 5 over the outcomes seen: the paper's
-            share = np.zeros_like(share)
-            unseen, good_turing = 0.0, False
-        prob = self.with_share if in_time else self.paper
+        prob = self.with_share if in_time else self.paper  # else Eq. 5 over the outcomes seen: the paper's
         self.indptr = np.r_[0, np.cumsum(self.pair_count)]
         self.pair_start = self.indptr[:-1]
         self.k, self.prob = k, prob
         self.dst_l = self.dst[l]
         self.reach = reach
         self.pair_cost, self.unseen_cost, self.base = link_costs(
-            k, prob, self.time[l], reach[self.dst_l], self.n_links, failure_time, unseen > 0 or good_turing
-        )
+            k, prob, self.time[l], reach[self.dst_l], self.n_links, failure_time,
+            in_time and (unseen > 0 or good_turing),
+        )  # fmt: skip
         self._by_source: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.bool_]] | None = None
         self._W: dict[bool, Any] = {}
 
@@ -161,6 +159,7 @@ class Outcomes:
         """Eq. 6 as a SciPy CSR matrix W (links × experiences): W[k, j] = Σ P_l(a_k) over the
         outcomes l of k that end in j, with the unseen share kept (or ``paper``: the paper's Eq. 6,
         over the outcomes seen). Built on first use (large networks only)."""
+        paper = paper or self.prob is self.paper  # Eq. 5 over the outcomes seen: one matrix for both
         if paper not in self._W:
             import scipy.sparse as sparse
 

@@ -77,29 +77,28 @@ class Planner:
         self._state: _State | None = None
         self._centre: int | None = None  # the goal's centre experience in the last full solve
 
-    def _goals_moved(self) -> bool:
-        """Whether the experiences added or consolidated since may have changed goal status."""
+    def _goals_moved(self, centre: int | None) -> bool:
+        """Whether the experiences added or consolidated since may have changed goal status
+        (``centre``: the goal's centre experience now)."""
         moved = self.changes.moved
         if not moved:
             return False
-        if centre_experience(self.network, self.goal) != self._centre:
+        if centre != self._centre:
             return True
-        return self._state is None or self._state.goals_changed(self.network, self.goal, moved, self._centre)
+        return self._state is None or self._state.goals_changed(self.network, self.goal, moved, centre)
 
     def plan(self) -> Plan:
         """The plan to the goal over the network as it is now."""
         log = self.changes
-        if self._plan is not None and not (log.reloaded or log.touched) and not self._goals_moved():
+        # only an added or consolidated experience can change which one the centre is recognised as
+        centre = centre_experience(self.network, self.goal) if log.moved or log.reloaded else self._centre
+        if self._plan is not None and not (log.reloaded or log.touched) and not self._goals_moved(centre):
             log.moved.clear()  # consolidations that changed no goal: the plan stands
             self.how = "kept"
             return self._plan
         updated = None
-        if (
-            self._state is not None
-            and not log.reloaded
-            and centre_experience(self.network, self.goal) == self._centre
-        ):
-            updated = self._state.update(self.network, self.goal, log.touched, log.moved, self._centre)
+        if self._state is not None and not log.reloaded and centre == self._centre:
+            updated = self._state.update(self.network, self.goal, log.touched, log.moved, centre)
         log.clear()
         if updated is not None:
             self._plan, self.how = updated, "updated"
