@@ -26,6 +26,43 @@ def progress_bars(stages: list[tuple[str, int]]) -> tuple[Any, Callable[[str, in
     return bars, lambda stage, n: bars.advance(tasks[stage], n)
 
 
+class PartBars:
+    """``expnet reproduce``'s display: a bar per running part, and a line per part as it ends."""
+
+    def __init__(self) -> None:
+        import time
+
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        self.bars = Progress(
+            TextColumn("{task.description:<22}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+            console=Console(stderr=True), transient=False,
+        )  # fmt: skip
+        self._tasks: dict[str, Any] = {}
+        self._began: dict[str, float] = {}
+        self._clock = time.perf_counter
+
+    def __enter__(self) -> PartBars:
+        self.bars.__enter__()
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.bars.__exit__(*exc)
+
+    def started(self, part: str, steps: int) -> None:
+        self._tasks[part] = self.bars.add_task(part, total=steps)
+        self._began[part] = self._clock()
+
+    def advanced(self, part: str, n: int) -> None:
+        if part in self._tasks:
+            self.bars.advance(self._tasks[part], n)
+
+    def ended(self, part: str, line: str) -> None:
+        self.bars.remove_task(self._tasks.pop(part))
+        seconds = self._clock() - self._began.pop(part)
+        self.bars.console.print(f"[green]done[/] {part:<22} {line} ({seconds:.1f} s)")
+
+
 def out_dir(out: Path) -> Path:
     if out.exists() and not out.is_dir():
         raise ExpnetError(f"--out {out} exists and is not a folder")

@@ -12,6 +12,7 @@ from rich.table import Table
 
 from expnet.cli.app import app, console
 from expnet.cli.options import (
+    PartBars,
     load_params,
     observers,
     out_dir,
@@ -88,16 +89,25 @@ def reproduce(
     clips: Annotated[
         bool, typer.Option("--clips/--no-clips", help="Write a short MP4 clip per study for report.md.")
     ] = True,
+    workers: Annotated[
+        int | None,
+        typer.Option(
+            min=1,
+            help="Processes that run the studies' parts side by side \\[default: the cores, at most 8].",
+        ),
+    ] = None,
 ) -> None:
     """Run the paper's studies 1–3 and controls; write results.json, the figures and report.md.
 
-    A checkpoint is saved after every run; --resume DIR continues a run that was stopped, with the
-    seed, mode and parameters it was started with, and ends with the same results.
+    The parts that do not wait for each other run side by side (--workers), with the same results
+    for any number of workers. A checkpoint is saved after every run; --resume DIR continues a run
+    that was stopped, with the seed, mode and parameters it was started with, and ends with the same
+    results.
     """
     from expnet.studies.checkpoint import Checkpoints
     from expnet.studies.reproduce import reproduce as run
-    from expnet.studies.reproduce import stages
     from expnet.studies.setup import Budget
+    from expnet.studies.workers import default_workers
 
     if resume is not None:
         given = [
@@ -126,11 +136,15 @@ def reproduce(
 
         clear(out)  # an earlier run's clips and stories are not this run's
     watch = study_watch(out, record, clips, budget.runs)
-    bars, advance = progress_bars(stages(budget))
-    with bars:
+    n = default_workers() if workers is None else workers
+    if record is not None and n > 1:
+        console.print("--record: one worker (each study's runs go to one recording)")
+        n = 1
+    with PartBars() as bars:
         results = run(
-            out, seed=seed, quick=quick, params=p, progress=advance, resume=resume is not None, watch=watch
-        )
+            out, seed=seed, quick=quick, params=p, progress=bars, resume=resume is not None, watch=watch,
+            workers=n,
+        )  # fmt: skip
     from expnet.report.report import comparison_rows
 
     table = Table(

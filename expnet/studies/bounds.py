@@ -109,6 +109,26 @@ def _bound(
     return {"runs": runs, "mean_time_s": sum(r["time_s"] for r in runs) / len(runs)}
 
 
+def bound(
+    seed: int,
+    study: str,
+    params: Params,
+    budget: Budget,
+    *,
+    box: tuple[float, float, float] = GOAL_BOX,
+    progress: Progress | None = None,
+) -> dict[str, Any]:
+    """One study's bound (``study``: ``"study1"`` or ``"study2"``), with that study's placements."""
+    if study == "study1":
+        return _bound(seed, "study1", params, budget, HAPTIC, CentreThenForward(params), progress)
+    if study == "study2":
+        target = goal_box(*box)
+        return _bound(
+            seed, "study2-pregrounded", params, budget, target, RowThenColumn(params, box), progress
+        )
+    raise ValueError(f"no bound for {study!r}: 'study1' or 'study2'")
+
+
 def run_bounds(
     seed: int,
     params: Params,
@@ -119,8 +139,6 @@ def run_bounds(
 ) -> dict[str, Any]:
     """Both bounds for one seed: results.json's ``bounds`` section."""
     return {
-        "study1": _bound(seed, "study1", params, budget, HAPTIC, CentreThenForward(params), progress),
-        "study2": _bound(
-            seed, "study2-pregrounded", params, budget, goal_box(*box), RowThenColumn(params, box), progress
-        ),
+        study: bound(seed, study, params, budget, box=box, progress=progress)
+        for study in ("study1", "study2")
     }

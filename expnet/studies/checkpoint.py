@@ -1,10 +1,10 @@
-"""``checkpoint.json`` (schema ``expnet/checkpoint-v1``): ``expnet reproduce``'s progress, written
-atomically after every run, so that ``expnet reproduce --resume DIR`` continues a killed run and ends
-with the same ``results.json`` as an uninterrupted one.
+"""``checkpoint.json`` (schema ``expnet/checkpoint-v2``): ``expnet reproduce``'s progress, written
+atomically after every run of every part, so that ``expnet reproduce --resume DIR`` continues a
+killed run and ends with the same ``results.json`` as an uninterrupted one.
 
-It holds the header of the run (seed, mode, parameters, budget) and each stage's checkpoint state
-(``expnet.studies.setup``); a stage whose runs are all done holds its final state, from which its
-results and networks are rebuilt without running anything again.
+It holds the header of the run (seed, mode, parameters, budget) and each part's checkpoint state
+(``expnet.studies.parts``), by the part's name; a part whose runs are all done holds its final
+state, from which its output is rebuilt without running anything again.
 """
 
 from __future__ import annotations
@@ -25,9 +25,9 @@ from expnet.io.network_file import NetworkFileError
 from expnet.studies.results import ResultsFileError
 from expnet.studies.setup import Budget, SaveState, State
 
-SCHEMA = "expnet/checkpoint-v1"
+SCHEMA = "expnet/checkpoint-v2"
 FILE = "checkpoint.json"
-STAGES = ("study 1", "random control", "bounds", "study 2", "study 3")
+STATE_ERRORS = (StateError, NetworkFileError, ResultsFileError)  # a saved state that does not fit
 HEADER = {"schema", "version", "code", "seed", "quick", "params", "budget", "complete", "stages"}
 
 T = TypeVar("T")
@@ -99,7 +99,10 @@ class Checkpoints:
         seed = F.integer(data["seed"], f"{where}: seed")
         checkpoints = cls(path, seed, F.boolean(data["quick"], f"{where}: quick"), params, budget)
         checkpoints.complete = F.boolean(data["complete"], f"{where}: complete")
-        stages = F.keys(data["stages"], set(), f"{where}: stages", optional=set(STAGES))
+        from expnet.studies.parts import parts
+
+        names = {part.name for part in parts(budget)}
+        stages = F.keys(data["stages"], set(), f"{where}: stages", optional=names)
         for name, state in stages.items():
             if not isinstance(state, dict):
                 raise CheckpointError(f"{where}: stages.{name}: expected an object")
@@ -107,17 +110,21 @@ class Checkpoints:
         return checkpoints
 
     def stage(self, name: str, run: Callable[[State | None, SaveState], T]) -> T:
-        """Run (or resume, or rebuild) one stage: ``run(state, save)`` gets the stage's saved state
+        """Run (or resume, or rebuild) one part: ``run(state, save)`` gets the part's saved state
         (``None`` at first) and the function that checkpoints it."""
-
-        def save(state: State) -> None:
-            self.stages[name] = state
-            self.write()
-
         try:
-            return run(self.stages.get(name), save)
-        except (StateError, NetworkFileError, ResultsFileError) as err:  # a saved state that does not fit
-            raise CheckpointError(f"{self.path}: stages.{name}: {err}") from None
+            return run(self.stages.get(name), lambda state: self.save(name, state))
+        except STATE_ERRORS as err:
+            raise self.refused(name, err) from None
+
+    def save(self, name: str, state: State) -> None:
+        """Checkpoint one part's state."""
+        self.stages[name] = state
+        self.write()
+
+    def refused(self, name: str, err: Exception) -> CheckpointError:
+        """The error of a part's saved state that does not fit (one of ``STATE_ERRORS``)."""
+        return CheckpointError(f"{self.path}: stages.{name}: {err}")
 
     def finish(self) -> None:
         self.complete = True

@@ -179,18 +179,24 @@ def check_study1(value: Any, at: str) -> list[dict[str, Any]]:
 def check_bounds(value: Any, at: str) -> dict[str, Any]:
     """The bounds' section (``expnet.studies.bounds``): each study's runs and their mean."""
     for study in F.keys(value, {"study1", "study2"}, at):
-        part = F.keys(value[study], {"runs", "mean_time_s"}, f"{at}.{study}")
-        runs = F.list(part["runs"], f"{at}.{study}.runs")
-        if not runs:
-            raise ResultsFileError(f"{at}.{study}.runs: no runs")
-        for k, r in enumerate(runs):
-            where = f"{at}.{study}.runs[{k}]"
-            F.keys(r, {"run", "time_s", "reached"}, where)
-            F.integer(r["run"], f"{where}.run", k + 1, k + 2)
-            F.number(r["time_s"], f"{where}.time_s", 0.0)
-            F.boolean(r["reached"], f"{where}.reached")
-        mean = F.number(part["mean_time_s"], f"{at}.{study}.mean_time_s", 0.0)
-        _agrees(_mean([r["time_s"] for r in runs]), mean, f"{at}.{study}.mean_time_s", "the runs")
+        check_bound(value[study], f"{at}.{study}")
+    return dict(value)
+
+
+def check_bound(value: Any, at: str) -> dict[str, Any]:
+    """One study's bound: its runs and their mean."""
+    part = F.keys(value, {"runs", "mean_time_s"}, at)
+    runs = F.list(part["runs"], f"{at}.runs")
+    if not runs:
+        raise ResultsFileError(f"{at}.runs: no runs")
+    for k, r in enumerate(runs):
+        where = f"{at}.runs[{k}]"
+        F.keys(r, {"run", "time_s", "reached"}, where)
+        F.integer(r["run"], f"{where}.run", k + 1, k + 2)
+        F.number(r["time_s"], f"{where}.time_s", 0.0)
+        F.boolean(r["reached"], f"{where}.reached")
+    mean = F.number(part["mean_time_s"], f"{at}.mean_time_s", 0.0)
+    _agrees(_mean([r["time_s"] for r in runs]), mean, f"{at}.mean_time_s", "the runs")
     return dict(value)
 
 

@@ -20,7 +20,7 @@ from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, netw
 GOAL_BOX = (50.0, 80.0, 15.0)
 
 
-def _runs(
+def run_part(
     seed: int,
     name: str,
     net: ExperienceNetwork,
@@ -32,6 +32,9 @@ def _runs(
     checkpoint: SaveState | None,
     observer: Observer | None,
 ) -> tuple[list[dict[str, Any]], ExperienceNetwork, dict[str, Any]]:
+    """One part of study 2 (``name``: ``"study2-pregrounded"`` or ``"study2-fresh"``): its runs to
+    ``box`` with ``net``, resumed from ``state``; returns (the runs, the network after them, its
+    diagnostics)."""
     target = goal_box(*box)
     setup = Setup(seed, name, params, observer=observer)
     net = network_of(state, net)
@@ -77,24 +80,37 @@ def run_study2(
 
     before = (pregrounded.n_experiences, pregrounded.n_links)
     net = network_from_dict(network_to_dict(pregrounded))
-    grounded_runs, net, grounded_health = _runs(
+    grounded_runs, net, grounded_health = run_part(
         seed, "study2-pregrounded", net, params, budget, box, progress,
         saved.get("pregrounded"), save_part("pregrounded"), observer,
     )  # fmt: skip
-    fresh_runs, _, fresh_health = _runs(
+    fresh_runs, _, fresh_health = run_part(
         seed, "study2-fresh", ExperienceNetwork.pioneer(params), params, budget, box, progress,
         saved.get("fresh"), save_part("fresh"), observer,
     )  # fmt: skip
-    section = {
+    pre = {"runs": grounded_runs, "diagnostics": grounded_health}
+    fresh = {"runs": fresh_runs, "diagnostics": fresh_health}
+    return section(box, before, (net.n_experiences, net.n_links), pre, fresh), net
+
+
+def section(
+    box: tuple[float, float, float],
+    before: tuple[int, int],
+    after: tuple[int, int],
+    pregrounded: dict[str, Any],
+    fresh: dict[str, Any],
+) -> dict[str, Any]:
+    """Study 2's results.json section from its two parts (each ``{"runs", "diagnostics"}``) and the
+    pre-grounded network's (experiences, links) before and after them."""
+    return {
         "goal_box": list(box),
         "pregrounded": {
-            "runs": grounded_runs,
+            "runs": pregrounded["runs"],
             "experiences_before": before[0],
-            "experiences_after": net.n_experiences,
+            "experiences_after": after[0],
             "links_before": before[1],
-            "links_after": net.n_links,
-            "diagnostics": grounded_health,
+            "links_after": after[1],
+            "diagnostics": pregrounded["diagnostics"],
         },
-        "fresh": {"runs": fresh_runs, "diagnostics": fresh_health},
+        "fresh": {"runs": fresh["runs"], "diagnostics": fresh["diagnostics"]},
     }
-    return section, net

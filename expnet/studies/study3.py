@@ -77,16 +77,28 @@ def run_study3(
             if len(done[side]) > trial:
                 continue
             net = network_from_dict(network_to_dict(network)) if side == "en" else None
-            name = f"study3-{side}-{trial}"
+            name = trial_name(side, trial)
             done[side].append(run_trial(seed, name, params, budget.duration_s, net, observer))
             if checkpoint:
                 checkpoint({k: list(v) for k, v in done.items()})
             if progress:
                 progress(1)
+    return section(budget.duration_s, done["en"], done["wander"], network)
+
+
+def trial_name(side: str, trial: int) -> str:
+    """The name that seeds a trial's generators: ``"study3-en-0"``, ``"study3-wander-2"``."""
+    return f"study3-{side}-{trial}"
+
+
+def section(
+    duration_s: float, en: list[dict[str, Any]], wander: list[dict[str, Any]], network: ExperienceNetwork
+) -> dict[str, Any]:
+    """Study 3's results.json section from its trials and the network they started from."""
     return {
-        "duration_s": budget.duration_s,
-        "en": {"trials": done["en"], "diagnostics": combined(done["en"], network)},
-        "wander": {"trials": done["wander"]},
+        "duration_s": duration_s,
+        "en": {"trials": en, "diagnostics": combined(en, network)},
+        "wander": {"trials": wander},
     }
 
 

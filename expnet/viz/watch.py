@@ -97,6 +97,30 @@ class StudyWatch:
         return self._watch(study)
 
     @contextlib.contextmanager
+    def part(self, study: str, label: str) -> Iterator[Tee | None]:
+        """One part of a study run in a worker process (``label``: the name its runs start with):
+        the study's clip, if the clip's run is this part's. No recording (one file per study)."""
+        if self.record is not None:
+            raise ValueError("a study's recording cannot be split between processes: use one worker")
+        with watching(self._clip(study, label)) as observer:
+            yield observer
+
+    def _clip(self, study: str, label: str = "") -> list[Any]:
+        """The study's clip (as a list of observers: none when clips are off), if its run's name
+        starts with ``label``."""
+        if not self.clips or study not in CLIPS:
+            return []
+        from expnet.viz.video import VideoClip
+
+        name, run, frames = CLIPS[study]
+        wanted_run = f"study1 run {self.last_run}" if run == "last" else run
+        if label and not (wanted_run == label or wanted_run.startswith(label + " ")):
+            return []
+        return [
+            VideoClip(self.out / name, speed=self.speed, wanted=lambda n: n == wanted_run, max_frames=frames)
+        ]
+
+    @contextlib.contextmanager
     def _watch(self, study: str) -> Iterator[Tee | None]:
         observers: list[Any] = []
         recording = None
@@ -106,13 +130,7 @@ class StudyWatch:
             path = recording_path(self.record, study)
             recording = RerunRecording(path, recording_id=f"{self.out.name}-{study}")
             observers.append(recording)
-        if self.clips and study in CLIPS:
-            from expnet.viz.video import VideoClip
-
-            name, run, frames = CLIPS[study]
-            wanted_run = f"study1 run {self.last_run}" if run == "last" else run
-            observers.append(VideoClip(self.out / name, speed=self.speed, wanted=lambda n: n == wanted_run,
-                                       max_frames=frames))  # fmt: skip
+        observers.extend(self._clip(study))
         with watching(observers) as observer:
             yield observer
         if recording is not None and recording.frames > 0:

@@ -20,7 +20,7 @@ from pathlib import Path
 from expnet.studies.reproduce import reproduce
 from expnet.studies.setup import Budget
 reproduce(Path(sys.argv[1]), seed=int(sys.argv[2]), quick=True,
-          budget=Budget(runs=2, random_trials=1, trials=1, duration_s=8.0, run_limit_s=40.0))
+          budget=Budget(runs=2, random_trials=1, trials=1, duration_s=8.0, run_limit_s=40.0), workers=2)
 """
 
 
@@ -30,10 +30,11 @@ def results_of(out):
 
 def test_resuming_from_any_checkpoint_gives_the_same_results(reference, tmp_path):
     ref = reference(3)
-    assert len(ref.checkpoints) == 12  # the start, 2 + 1 runs, the bounds, 2 + 2 runs, 2 trials, the finish
-    # every stage boundary and mid-stage point: after runs 1 and 2 of study 1, the bounds, mid study
-    # 2, mid study 3
-    for k in (1, 2, 4, 6, 9):
+    # the start, 2 + 1 runs, the two bounds, 2 + 2 runs, 2 trials, the finish
+    assert len(ref.checkpoints) == 13
+    # every part's boundary and mid-part point: after runs 1 and 2 of study 1, each bound, mid
+    # study 2's parts, between the trials of study 3
+    for k in (1, 2, 4, 5, 7, 9, 10):
         out = tmp_path / f"from{k}"
         out.mkdir()
         (out / "checkpoint.json").write_text(ref.checkpoints[k])
