@@ -138,7 +138,7 @@ class Agent:
         frame = self.robot.sense() if frame is None else frame
         check_frame(frame)
         if frame.image is not None:
-            blob = self.blob = self.detector.detect(frame.image)
+            blob = self.blob = self.detector.detect(frame.image, checked=True)  # by check_frame
             self._view, self._held = (blob.detected, blob.x, blob.y), 0
         else:
             if self._held >= self.params.max_held_frames:

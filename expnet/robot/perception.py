@@ -109,7 +109,7 @@ class BlobDetector:
                 spans.append((u, u))
         return spans, table
 
-    def detect(self, image: NDArray[np.uint8]) -> Blob:
+    def detect(self, image: NDArray[np.uint8], *, checked: bool = False) -> Blob:
         """The largest 8-connected blob of the feature's colour, or ``NO_BLOB`` if none reaches
         ``min_area``. Ties go to the blob met first in raster order.
 
@@ -123,8 +123,10 @@ class BlobDetector:
             that may hold feature pixels (``_near``, a superset of the mask). Each blob lies within
             one of them, inside its bounding box, so only components whose box could hold
             ``min_area`` pixels are looked at, and the exact hue is computed within their boxes.
+            ``checked``: the caller has refused bad images already (``check_image``).
         """
-        check_image(image)
+        if not checked:
+            check_image(image)
         hsv = np.asarray(cv2.cvtColor(image, cv2.COLOR_RGB2HSV), dtype=np.uint8)
         near = self._near(hsv)
         best, rank = NO_BLOB, (0, 0, 0)

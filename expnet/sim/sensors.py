@@ -38,7 +38,7 @@ class BreakBeam:
         d = self.world.data
         start, end = d.site_xpos[self._left], d.site_xpos[self._right]
         span = end - start
-        length = float(np.linalg.norm(span))
+        length = math.sqrt(span.dot(span))  # np.linalg.norm's own arithmetic, without its checks
         hit = mujoco.mj_ray(self.world.model, d, start, span / length, self._mask, 1, -1, self._geom)
         return 0.0 <= hit <= length
 
@@ -65,6 +65,7 @@ class Laser:
         self._dist = np.zeros(n)
         # a scene with nothing the laser can see (the open floor) needs no rays: every one misses
         self._anything = bool((self.world.model.geom_group == GROUP_WALLS).any())
+        self._nothing = np.full(n, self.max_range)
 
     def read(self, rng: np.random.Generator | None = None) -> NDArray[np.float64]:
         """Ranges in metres, one per angle (right to left); ``max_range`` where nothing is seen."""
@@ -78,10 +79,12 @@ class Laser:
             )  # fmt: skip
             ranges = np.where(self._dist < 0, self.max_range, self._dist)
         else:
-            ranges = np.full(len(self.angles), self.max_range)
+            ranges = self._nothing
         if rng is not None and self.noise > 0:
             ranges = ranges + rng.normal(0.0, self.noise, ranges.shape)
-        return np.clip(ranges, self.min_range, self.max_range)
+        else:
+            ranges = ranges.copy()
+        return np.minimum(np.maximum(ranges, self.min_range, out=ranges), self.max_range, out=ranges)
 
 
 @dataclass

@@ -106,18 +106,20 @@ class World:
 
     def step(self) -> None:
         """Advance one control period (``substeps`` physics steps); record the wheels' travel."""
-        before = self.data.qpos[self._wheel_qpos].copy()
-        ramp = self._ramp
-        ctrl = self.data.ctrl
-        for k in range(self.substeps):
-            current = ctrl[self._wheel_act]
-            if (current == self._target).all():  # the set-points have arrived: step the rest at once
-                mujoco.mj_step(self.model, self.data, self.substeps - k)
+        m, d = self.model, self.data
+        before = d.qpos[self._wheel_qpos]  # a copy (fancy indexing)
+        ramp, (left, right), (a, b) = self._ramp, self._target.tolist(), self._wheel_act.tolist()
+        ctrl = d.ctrl
+        for k in range(self.substeps):  # in Python floats: the same IEEE arithmetic as numpy's
+            cl, cr = float(ctrl[a]), float(ctrl[b])
+            if cl == left and cr == right:  # the set-points have arrived: step the rest at once
+                mujoco.mj_step(m, d, self.substeps - k)
                 break
-            ctrl[self._wheel_act] = current + np.clip(self._target - current, -ramp, ramp)
-            mujoco.mj_step(self.model, self.data)
-        mujoco.mj_forward(self.model, self.data)  # poses and contacts of the state now, for the sensors
-        self.wheel_travel = self.data.qpos[self._wheel_qpos] - before
+            ctrl[a] = cl + min(max(left - cl, -ramp), ramp)
+            ctrl[b] = cr + min(max(right - cr, -ramp), ramp)
+            mujoco.mj_step(m, d)
+        mujoco.mj_forward(m, d)  # poses and contacts of the state now, for the sensors
+        self.wheel_travel = d.qpos[self._wheel_qpos] - before
 
     def get_state(self) -> dict[str, Any]:
         """The whole simulation state (MuJoCo's integration state, the wheel set-points and the last

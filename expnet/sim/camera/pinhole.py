@@ -40,4 +40,8 @@ class Pinhole:
 def camera_frame(data: mujoco.MjData, cam_id: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(position, R) with R's rows the camera's right, down and forward axes in world coordinates."""
     xmat = data.cam_xmat[cam_id].reshape(3, 3)  # columns: camera x (right), y (up), z (backward)
-    return data.cam_xpos[cam_id].copy(), np.stack([xmat[:, 0], -xmat[:, 1], -xmat[:, 2]])
+    R = np.multiply(xmat.T, _FLIP, order="C")  # rows: right, down, forward
+    return data.cam_xpos[cam_id].copy(), R
+
+
+_FLIP = np.array([[1.0], [-1.0], [-1.0]])
