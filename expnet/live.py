@@ -45,6 +45,8 @@ class Status:
 
 @dataclass(frozen=True)
 class Outcome:
+    """How a live run ended: the frames it drove, the goal's arrivals, and the network."""
+
     frames: int
     reaches: int
     network: ExperienceNetwork

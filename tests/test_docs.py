@@ -28,7 +28,7 @@ def test_a_tutorial_runs(page, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     found = blocks(page)
     assert found, f"{page.name} has no python blocks"
-    namespace: dict = {"__name__": f"tutorial_{page.stem}"}
+    namespace: dict = {"__name__": "__main__"}  # as a reader's script would run
     for line, code in found:
         try:
             exec(compile(code, f"{page.name}:{line}", "exec"), namespace)

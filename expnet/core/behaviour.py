@@ -30,6 +30,8 @@ if TYPE_CHECKING:
 
 
 class Mode(str, Enum):
+    """What the behaviour does at a decision: explore (an exploratory action) or follow (a*)."""
+
     EXPLORE = "explore"
     FOLLOW = "follow"
 

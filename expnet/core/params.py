@@ -92,7 +92,7 @@ class Params:
         restart_links: restart a link's timing when E_timeout brings another action. Ours.
         separate_goal: keep the behaviour's goal apart in recognition (small goal boxes). Ours.
         explore_after_stall: explore after a followed action stalls for E_timeout. Ours; off by
-            default since 0.3: the stall and unseen outcomes below make it unnecessary (README).
+            default since 0.3: the stall and unseen outcomes below make it unnecessary (docs/paper.md).
         recognition_prior: how Eq. 1's prior is read. ``"uniform"``: the same P for every candidate.
             ``"transition"``: Table 4 writes it P(e_i,t | e_i,t−1): P to stay in the current
             experience, 1 − P to move to another. E_t still decides whether any experience matches;
@@ -128,8 +128,8 @@ class Params:
             that ran: a link from the experience to itself, its time the frames it ran (Eq. 3–4
             ground it like any other), so that an action that stalls costs what it costs.
 
-    These are our choices where the paper is silent or its literal reading fails (README, "Where we
-    differ"); ``examples/literal.toml`` gives the literal reading. The recognition prior's default,
+    These are our choices where the paper is silent or its literal reading fails (docs/paper.md,
+    "Where we differ"); ``examples/literal.toml`` gives the literal reading. The recognition prior's default,
     ``"transition"``, is Table 4's own P(e_i,t | e_i,t−1).
 
     **Perception** (the colour blob, §3.2.1):

@@ -437,9 +437,11 @@ class _State:
     def _propagate_probability(
         self, frontier: NDArray[np.int64], plannable: NDArray[np.bool_]
     ) -> tuple[int, NDArray[np.int64]]:
-        """Eq. 8 backwards from ``frontier`` under the best actions; returns the number of waves
-        and the experiences whose P changed. (P is 1 at goals and 0 where the goal is out of
-        reach, as kept.)"""
+        """Eq. 8 backwards from ``frontier`` under the best actions.
+
+        Returns the number of waves and the experiences whose P changed. (P is 1 at goals and 0
+        where the goal is out of reach, as kept.)
+        """
         P = self.P.view
         waves = 0
         changed = [frontier[:0]]

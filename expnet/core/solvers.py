@@ -24,6 +24,7 @@ SciPy: value iteration, as before 0.3."""
 
 
 def sparse_available() -> bool:
+    """Whether SciPy's sparse solvers can be imported (large plans need them)."""
     try:
         import scipy.sparse.linalg  # noqa: F401
     except ImportError:
@@ -40,7 +41,7 @@ def sparse_solve(
     guess: NDArray[np.float64] | None = None,
     rtol: float = EXACT,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """x with (I − P) x = c for the m×m sparse P given as CSR (data, indices, indptr); and the
+    """The x with (I − P) x = c for the m×m sparse P given as CSR (data, indices, indptr); and the
     residual.
 
     BiCGSTAB from ``guess``, unpreconditioned, to a relative residual of ``rtol``: P is

@@ -1,9 +1,9 @@
 """Element specifications: what an experience and a link are made of.
 
-An experience (the paper's e_i = <p, h, n>) is a set of *flags* (boolean elements that must be equal for
+An experience (the paper's e_i = ⟨p, h, n⟩) is a set of *flags* (boolean elements that must be equal for
 two experiences to be the same) and *continuous* elements compared by Gaussian similarity (Eq. 1).
 A continuous element may be *gated* by a flag: it is compared, consolidated and stored only while that
-flag is true (the blob's x and y mean nothing when no blob is detected). A link (l_i = <m, t, n>) holds
+flag is true (the blob's x and y mean nothing when no blob is detected). A link (l_i = ⟨m, t, n⟩) holds
 continuous motor elements compared by Eq. 3.
 
 The network is generic over these specs, so other sensors fit without code changes.

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Experience:
-    """A read-only view of one experience node: e_i = <features, count n>."""
+    """A read-only view of one experience node: e_i = ⟨features, count n⟩."""
 
     id: int
     count: int

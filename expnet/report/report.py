@@ -139,7 +139,7 @@ def write_report(
         "",
         "One seed, like the paper's one robot, is not evidence: rerun with other `--seed`s to see the spread.",
         "Where this run departs from the paper's literal text, or reads it where it is silent (each a",
-        'parameter, listed in full below; README, "Where we differ"):',
+        'parameter, listed in full below; docs/paper.md, "Where we differ"):',
         "",
         *(f"- {what}: `{name} = {results['params'].get(name)!r}`" for name, what in CHOICES),
     ]
@@ -163,7 +163,7 @@ def _share(x: float | None) -> str:
     return "–" if x is None else f"{100 * x:.0f}%"
 
 
-CHOICES = (  # (parameter, what it decides): our choices, in README's order
+CHOICES = (  # (parameter, what it decides): our choices, in docs/paper.md's order
     ("forward_speed", "Table 3's translational speed, mm/s (the paper prints 10)"),
     ("motor_source", "what links ground"),
     ("restart_links", "a link holds one action"),

@@ -41,7 +41,7 @@ class Agent:
         behaviour: explore or follow towards a goal.
         detector: the hue segmentation (Table 4's hue and minimum size by default).
 
-    Three choices come from the behaviour's ``Params`` (README, "Where we differ"):
+    Three choices come from the behaviour's ``Params`` (docs/paper.md, "Where we differ"):
     ``motor_source`` — links ground the (v, w) the agent sent over the frame (``"commanded"``) or the
     encoders' odometry (``"measured"``, whose transients at each change of action ground motors the
     robot never commanded); ``separate_goal`` — keep the behaviour's goal apart in recognition

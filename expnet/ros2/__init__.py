@@ -1,0 +1,1 @@
+"""The EN on a ROS 2 robot over Zenoh: messages, robot config, ``Ros2Robot``, ``sim-robot``."""

@@ -38,6 +38,8 @@ class ConfigError(ExpnetError, ValueError):
 
 @dataclass(frozen=True)
 class Topic:
+    """A ROS 2 topic: its name and its message type (e.g. ``geometry_msgs/msg/Twist``)."""
+
     name: str
     type: str
 

@@ -83,10 +83,12 @@ def stamp(seconds: float) -> Any:
 
 
 def seconds(time: Any) -> float:
+    """A ``builtin_interfaces/Time`` in seconds."""
     return float(time.sec) + float(time.nanosec) * 1e-9
 
 
 def header(time_s: float, frame_id: str) -> Any:
+    """A ``std_msgs/Header`` stamped ``time_s`` seconds, in frame ``frame_id``."""
     return T["std_msgs/msg/Header"](stamp=stamp(time_s), frame_id=frame_id)
 
 
@@ -121,6 +123,7 @@ def odometry(v_mm_s: float, w_deg_s: float, time_s: float, pose: tuple[float, fl
 
 
 def from_odometry(message: Any) -> tuple[float, float]:
+    """An ``Odometry``'s twist as (v mm/s, w deg/s)."""
     return from_twist(message.twist.twist)
 
 
@@ -183,6 +186,7 @@ def gripper_state(inner_beam: bool) -> Any:
 
 
 def from_gripper_state(message: Any) -> bool:
+    """A ``p2os_msgs/GripperState``'s inner break-beam."""
     return bool(message.grip.inner_beam)
 
 

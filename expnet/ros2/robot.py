@@ -35,6 +35,7 @@ DECODERS: dict[str, Callable[[Any], Any]] = {
 
 
 def stamp_of(message: Any) -> float | None:
+    """A message's header stamp in seconds, or ``None`` for a message without a header."""
     head = getattr(message, "header", None)
     return None if head is None else m.seconds(head.stamp)
 

@@ -28,6 +28,7 @@ from expnet.sim.staged import StagedPioneer
 
 
 def quantise(v: float, w: float) -> tuple[float, float]:
+    """A command rounded to 10⁻⁶ mm/s and deg/s, as a driver's integer units would (see above)."""
     return round(v, 6), round(w, 6)
 
 

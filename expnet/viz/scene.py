@@ -47,6 +47,7 @@ class Graph:
 
 
 def graph(network: ExperienceNetwork, route: Plan | None) -> Graph:
+    """The network as drawn: experiences at their blob's place, links, goals and the plan's route."""
     cols, arrays = network.columns(), network.arrays()
     n = network.n_experiences
     x, y = np.asarray(cols["x"][:n], dtype=float), np.asarray(cols["y"][:n], dtype=float)
@@ -81,6 +82,7 @@ ARENA_HALF_M = 1.25  # arena.xml: 2.5 m × 2.5 m inside the walls
 def top_down(
     world: Any, scan: NDArray[np.float64], angles: NDArray[np.float64] | None, max_range: float
 ) -> TopDown:
+    """The floor from above: the robot's pose, the object and the laser's returns."""
     x, y, yaw = world.robot_pose()
     marker = world.marker_position()
     hits = np.zeros((0, 2))

@@ -29,6 +29,7 @@ WHITE, GREY, YELLOW = (255, 255, 255), (120, 120, 120), (255, 230, 0)
 
 
 def camera_panel(seen: Perceived, agent: Agent, command: Command) -> NDArray[np.uint8]:
+    """The camera image with the blob, the experience, the mode and the command drawn on it."""
     image = seen.frame.image
     panel = np.zeros((PANEL, 320, 3), np.uint8) if image is None else cv2.resize(image, (320, PANEL))
     panel = np.ascontiguousarray(panel, dtype=np.uint8)
@@ -55,6 +56,7 @@ def camera_panel(seen: Perceived, agent: Agent, command: Command) -> NDArray[np.
 def world_panel(
     world: Any, agent: Agent, seen: Perceived, path: list[tuple[float, float]]
 ) -> NDArray[np.uint8]:
+    """The floor from above with the robot's path so far."""
     panel = np.full((PANEL, PANEL, 3), 40, np.uint8)
     if world is None:
         cv2.putText(panel, "no simulated world", (20, PANEL // 2), cv2.FONT_HERSHEY_SIMPLEX, 0.45, GREY, 1)
@@ -108,6 +110,7 @@ def network_base(agent: Agent) -> tuple[NDArray[np.uint8], NDArray[np.float64], 
 def network_panel(
     base: tuple[NDArray[np.uint8], NDArray[np.float64], Any], agent: Agent, seen: Perceived
 ) -> NDArray[np.uint8]:
+    """The network panel: ``base`` (drawn once per change of links) with the current experience ringed."""
     drawn, positions, route = base
     panel = drawn.copy()
     current = seen.experience

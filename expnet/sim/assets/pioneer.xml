@@ -6,7 +6,7 @@
     drive wheels 195 mm diameter (r = 0.0975; we use 0.095, worn tyres), track 0.316 m
     rear caster: frictionless sphere (condim 1), centre of mass behind the axle so it rests on it
     2-DOF gripper at the front: paddles 0.2 m apart (inner faces at y = +-0.10), break-beam between them
-  Our choices (no source found; calibrated, see README "The simulated robot"):
+  Our choices (no source found; calibrated, see docs/simulation.md):
     webcam (Logitech Pro 9000, 320x240) on a mast 0.55 m above the floor, 0.15 m ahead of the axle,
     pitched 42 deg down, fovy 50 deg: diagonal 75.7 deg, the Pro 9000's published ~75 deg. The bottom
     row sees the marker between the paddles (0.13 m up), the top row the floor 1.95 m ahead, and the

@@ -68,7 +68,7 @@ HIDDEN, SHOWN = 0, 1  # a face's status in a frame: culled, or drawn
 
 
 @njit(cache=True)
-def project_faces(
+def project_faces(  # noqa: D417 (its arguments are described in groups)
     vertices: NDArray[np.float64],
     count: NDArray[np.intp],
     geom: NDArray[np.intp],
@@ -334,7 +334,7 @@ class ProjectionRenderer:
         return self._add_noise(image, rng)
 
     def _in_frustum(self, origin: NDArray[np.float64], R: NDArray[np.float64]) -> NDArray[np.bool_]:
-        """Per geom: may its bounding sphere be in view? (A cheap, conservative first cull.)"""
+        """Per geom, whether its bounding sphere may be in view: a cheap, conservative first cull."""
         centres = (self.world.data.geom_xpos - origin) @ R.T
         r = self._radius
         z = centres[:, 2]
