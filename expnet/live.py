@@ -36,11 +36,14 @@ class Status:
     time_to_goal_s: float
     reaches: int
     frames_per_s: float
+    dropped: int = 0
+    gaps: int | None = None  # messages lost by their publishers' sequence numbers, where known
 
     def line(self) -> str:
         t = "∞" if math.isinf(self.time_to_goal_s) else f"{self.time_to_goal_s:.1f} s"
+        lost = f"  dropped {self.dropped}" + ("" if self.gaps is None else f"  gaps {self.gaps}")
         return (f"frame {self.frame}  experience {self.experience}  {self.mode:7s}  P(goal) {self.p_goal:.2f}  "
-                f"T {t}  reached {self.reaches}  {self.frames_per_s:.0f} frames/s")  # fmt: skip
+                f"T {t}  reached {self.reaches}  {self.frames_per_s:.0f} frames/s{lost}")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -97,8 +100,10 @@ def run_live(
             if status is not None:
                 elapsed = max(clock() - start, 1e-9)
                 route = agent.behaviour.plan()
+                gaps = getattr(agent.robot, "sequence_gaps", None)
                 status(Status(frames, seen.experience, decision.mode.value, route.p_goal(seen.experience),
-                              route.time_to_goal(seen.experience) / hz, reached, frames / elapsed))  # fmt: skip
+                              route.time_to_goal(seen.experience) / hz, reached, frames / elapsed,
+                              agent.dropped_frames, gaps))  # fmt: skip
             if save_to is not None and clock() - last_save >= save_every_s:
                 save(network, save_to)
                 last_save = clock()

@@ -28,11 +28,14 @@ def _speed_pair(text: str | None) -> tuple[float, float] | None:
     return v, w
 
 
-def _robot_config(path: Path | None, endpoint: str | None) -> Any:
+def _robot_config(path: Path | None, endpoint: str | None, keys: str | None) -> Any:
     from expnet.ros2.config import RobotConfig
 
     config = RobotConfig.from_toml(path) if path is not None else RobotConfig()
-    return config.with_endpoint(endpoint)
+    return config.with_endpoint(endpoint).with_keys(keys)
+
+
+KEYS_HELP = "Zenoh keys: 'bridge' (zenoh-bridge-ros2dds) or 'rmw_zenoh' (rmw_zenoh_cpp) [default: the config's, else bridge]."
 
 
 def _staged(scene: str, seed: int, p: Params) -> Any:
@@ -62,6 +65,7 @@ def run(
     endpoint: Annotated[
         str | None, typer.Option(help="Zenoh endpoint to connect to (default tcp/127.0.0.1:7447).")
     ] = None,
+    keys: Annotated[str | None, typer.Option(help=KEYS_HELP)] = None,
     max_speed: Annotated[str | None, typer.Option(help="Cap every command: V,W in mm/s and deg/s.")] = None,
     scene: Annotated[str, typer.Option(help="--robot sim: 'open_floor' or 'arena'.")] = "open_floor",
     seed: Annotated[int, typer.Option(help="Seed (the behaviour's; with --robot sim, the world's too).")] = 0,
@@ -97,7 +101,7 @@ def run(
     else:
         from expnet.ros2.robot import Ros2Robot
 
-        body = Ros2Robot(_robot_config(robot_config, endpoint), max_speed=cap)
+        body = Ros2Robot(_robot_config(robot_config, endpoint, keys), max_speed=cap)
     try:
         if robot == "ros2":
             body.wait_ready(ready_timeout)
@@ -125,6 +129,11 @@ def run(
         f"network: {net.n_experiences} experiences, {net.n_links} links"
         + (f", saved to {save_network}" if save_network is not None else "")
     )
+    if robot == "ros2":
+        console.print(
+            f"dropped frames {agent.dropped_frames}, sequence gaps {body.sequence_gaps}, "
+            f"damaged attachments {body.bad_attachments}"
+        )
 
 
 class _Capped:
@@ -173,6 +182,7 @@ def sim_robot(
     lockstep: Annotated[bool, typer.Option(help="One 10 Hz frame per cmd_vel (deterministic).")] = False,
     listen: Annotated[str, typer.Option(help="Zenoh endpoint to listen on.")] = "tcp/127.0.0.1:7447",
     robot_config: Annotated[Path | None, typer.Option(help="TOML robot config: topics and keys.")] = None,
+    keys: Annotated[str | None, typer.Option(help=KEYS_HELP)] = None,
     duration: Annotated[float, typer.Option(min=0.1, help="Wall clock: seconds to serve.")] = 3600.0,
     idle_timeout: Annotated[
         float, typer.Option(min=0.5, help="Lockstep: stop after this many seconds without a command.")
@@ -184,11 +194,13 @@ def sim_robot(
     from expnet.ros2.server import SimRobotServer
 
     p = load_params(params)
-    config = _robot_config(robot_config, listen)
+    config = _robot_config(robot_config, listen, keys)
     staged = _staged(scene, seed, p)
     session = open_session(config, listen=True)
     server = SimRobotServer(staged, config, session)
-    console.print(f"sim-robot: {scene}, seed {seed}, {'lockstep' if lockstep else 'wall clock'}, on {listen}")
+    console.print(
+        f"sim-robot: {scene}, seed {seed}, {'lockstep' if lockstep else 'wall clock'}, on {listen}, {config.keys} keys"
+    )
     try:
         frames = server.serve_lockstep(idle_timeout) if lockstep else server.serve_clock(duration)
     finally:

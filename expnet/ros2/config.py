@@ -1,7 +1,9 @@
 """A robot's ROS 2 topics and Zenoh connection, from a TOML robot config (docs/ros2.md).
 
-Keys follow ``zenoh-bridge-ros2dds``: a topic ``/pose`` is the key ``pose``, under an optional
-namespace (``robot1/pose``). The defaults are the ``p2os2`` Pioneer driver's topics and a standard
+Keys follow ``zenoh-bridge-ros2dds`` by default (``keys = "bridge"``): a topic ``/pose`` is the key
+``pose``, under an optional namespace (``robot1/pose``). With ``keys = "rmw_zenoh"`` they are those
+of a ROS 2 node on ``rmw_zenoh_cpp`` (``expnet.ros2.rmw``): ``0/pose/nav_msgs::msg::dds_::Odometry_/
+RIHS01_…``, in ``domain_id``, with the type hashes of ``distribution``'s definitions. The defaults are the ``p2os2`` Pioneer driver's topics and a standard
 camera driver's ``image_raw``. Multicast scouting stays off unless the robot config turns it on;
 without a Zenoh config file the session connects to (or, for ``sim-robot``, listens on)
 ``tcp/127.0.0.1:7447``.
@@ -18,8 +20,10 @@ import tomllib
 
 from expnet.core.errors import ExpnetError
 from expnet.ros2 import messages as m
+from expnet.ros2 import rmw
 
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
+KEYS = ("bridge", "rmw_zenoh")
 PIONEER_LIMITS = (1200.0, 300.0)  # the Pioneer 3-DX's top speeds: mm/s, deg/s
 
 ROLES: dict[str, tuple[str, tuple[str, ...]]] = {  # role: (default topic, the types it may have)
@@ -58,6 +62,9 @@ class RobotConfig:
         stale_s: odometry or break-beam older than this is refused.
         image_timeout_s: how long ``sense`` waits for a new camera image before counting it dropped.
         limits: (mm/s, deg/s): a command beyond them is refused.
+        keys: ``"bridge"`` (``zenoh-bridge-ros2dds``) or ``"rmw_zenoh"`` (``rmw_zenoh_cpp``).
+        domain_id: the ROS domain (``rmw_zenoh`` keys only).
+        distribution: whose message definitions give the type hashes (``rmw_zenoh`` keys only).
     """
 
     topics: dict[str, Topic] = field(
@@ -70,10 +77,16 @@ class RobotConfig:
     stale_s: float = 0.5
     image_timeout_s: float = 1.0
     limits: tuple[float, float] = PIONEER_LIMITS
+    keys: str = "bridge"
+    domain_id: int = 0
+    distribution: str = "jazzy"
 
     def key(self, role: str) -> str:
         """The Zenoh key expression of a role's topic."""
-        name = self.topics[role].name.strip("/")
+        topic = self.topics[role]
+        if self.keys == "rmw_zenoh":
+            return rmw.data_key(self.domain_id, self.namespace, topic.name, topic.type, self.distribution)
+        name = topic.name.strip("/")
         return f"{self.namespace.strip('/')}/{name}" if self.namespace.strip("/") else name
 
     @classmethod
@@ -92,7 +105,7 @@ class RobotConfig:
         cls, data: dict[str, Any], base: Path = Path("."), where: str = "robot config"
     ) -> RobotConfig:
         known = {"topics", "namespace", "zenoh_config", "endpoints", "multicast_scouting", "stale_s",
-                 "image_timeout_s", "limits"}  # fmt: skip
+                 "image_timeout_s", "limits", "keys", "domain_id", "distribution"}  # fmt: skip
         unknown = sorted(set(data) - known)
         if unknown:
             raise ConfigError(f"{where}: unknown key {unknown[0]!r} (known: {', '.join(sorted(known))})")
@@ -135,8 +148,19 @@ class RobotConfig:
         namespace = data.get("namespace", "")
         if not isinstance(namespace, str):
             raise ConfigError(f"{where}: namespace must be a string")
+        keys = data.get("keys", default.keys)
+        if keys not in KEYS:
+            raise ConfigError(f"{where}: keys must be one of {', '.join(map(repr, KEYS))}, got {keys!r}")
+        domain_id = data.get("domain_id", default.domain_id)
+        if isinstance(domain_id, bool) or not isinstance(domain_id, int) or not 0 <= domain_id <= 232:
+            raise ConfigError(f"{where}: domain_id must be an integer from 0 to 232, got {domain_id!r}")
+        distribution = data.get("distribution", default.distribution)
+        if distribution not in rmw.DISTRIBUTIONS:
+            raise ConfigError(
+                f"{where}: distribution must be one of {', '.join(rmw.DISTRIBUTIONS)}, got {distribution!r}"
+            )
         return cls(
-            topics=topics, namespace=namespace,
+            topics=topics, namespace=namespace, keys=keys, domain_id=domain_id, distribution=distribution,
             zenoh_config=None if zenoh_config is None else base / str(zenoh_config),
             endpoints=tuple(endpoints), multicast_scouting=scouting, limits=(float(limits[0]), float(limits[1])),
             **numbers,
@@ -147,6 +171,14 @@ class RobotConfig:
         if endpoint is None:
             return self
         return RobotConfig(**{**self.__dict__, "endpoints": (endpoint,)})
+
+    def with_keys(self, keys: str | None) -> RobotConfig:
+        """This config with other keys (``--keys``)."""
+        if keys is None:
+            return self
+        if keys not in KEYS:
+            raise ConfigError(f"--keys must be one of {', '.join(KEYS)}, got {keys!r}")
+        return RobotConfig(**{**self.__dict__, "keys": keys})
 
 
 def open_session(config: RobotConfig, *, listen: bool) -> Any:

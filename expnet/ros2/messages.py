@@ -50,12 +50,19 @@ class MessageError(ExpnetError, ValueError):
     """Bytes that are not the message they should be."""
 
 
-def _typestore() -> Any:
-    store = get_typestore(Stores.ROS2_HUMBLE)
+def _p2os_types() -> dict[str, Any]:
     types: dict[str, Any] = {}
     for name, text in (("GripState", GRIP_STATE), ("LiftState", LIFT_STATE), ("GripperState", GRIPPER_STATE)):
         types.update(get_types_from_msg(text, f"p2os_msgs/msg/{name}"))
-    store.register(types)
+    return types
+
+
+P2OS_TYPES = _p2os_types()  # p2os_msgs' definitions, for any distribution's typestore
+
+
+def _typestore() -> Any:
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    store.register(P2OS_TYPES)
     return store
 
 

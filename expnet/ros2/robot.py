@@ -22,7 +22,8 @@ from numpy.typing import NDArray
 from expnet.core.errors import ExpnetError
 from expnet.robot.protocol import Frame, FrameError
 from expnet.ros2 import messages as m
-from expnet.ros2.config import RobotConfig, declare_publisher, open_session
+from expnet.ros2.config import RobotConfig, open_session
+from expnet.ros2.node import Node
 
 DECODERS: dict[str, Callable[[Any], Any]] = {
     m.ODOMETRY: m.from_odometry,
@@ -69,29 +70,30 @@ class Ros2Robot:
         self._image_seen: float | None = None  # stamp (or arrival) of the last image returned
         self._start = clock()
         self.dropped = 0
-        self._publisher = declare_publisher(self.session, self.config.key("cmd_vel"))
-        self._roles = {
-            self.config.key(role): role for role in ("odometry", "gripper", "scan", "image", "placed")
-        }
-        # One subscriber for all inputs: its callback sees them in the order they were sent, so a
-        # frame's odometry and break-beam (sent before its image) are in when the image comes.
-        namespace = self.config.namespace.strip("/")
-        self._subscriber = self.session.declare_subscriber(
-            f"{namespace}/**" if namespace else "**", self._receive
-        )
+        self.node = Node(self.session, self.config, "expnet")
+        self._publish = self.node.publisher("cmd_vel")
+        # the inputs in the order they were sent, so a frame's odometry and break-beam (sent
+        # before its image) are in when the image comes
+        self.node.subscribe(["odometry", "gripper", "scan", "image", "placed"], self._receive)
 
-    def _receive(self, sample: Any) -> None:
-        key = str(sample.key_expr)
-        role = self._roles.get(key)
-        if role is None:
-            return  # a topic this robot does not read
+    @property
+    def sequence_gaps(self) -> int:
+        """Messages that never arrived, by their publishers' sequence numbers (``rmw_zenoh`` keys)."""
+        return self.node.sequence_gaps
+
+    @property
+    def bad_attachments(self) -> int:
+        """Samples dropped for a damaged attachment (``rmw_zenoh`` keys)."""
+        return self.node.bad_attachments
+
+    def _receive(self, role: str, data: bytes) -> None:
         topic = self.config.topics[role]
         try:
-            message = m.decode(sample.payload.to_bytes(), topic.type)
+            message = m.decode(data, topic.type)
             value, stamp = DECODERS[topic.type](message), stamp_of(message)
         except ExpnetError as err:
             with self._lock:
-                self._error = f"{key}: {err}"
+                self._error = f"{self.config.key(role)}: {err}"
                 self._lock.notify_all()
             return
         with self._lock:
@@ -132,6 +134,8 @@ class Ros2Robot:
         with self._lock:
             while not self._fresh_image() and self._error is None and self.clock() < end:
                 self._lock.wait(min(0.05, max(0.0, end - self.clock())))
+            if self._error is None and self.node.error is not None:
+                self._error = self.node.error
             if self._error is not None:
                 raise FrameError(self._error)
             now = self.clock()
@@ -168,18 +172,17 @@ class Ros2Robot:
         if self.max_speed is not None:
             v = max(-self.max_speed[0], min(self.max_speed[0], v))
             w = max(-self.max_speed[1], min(self.max_speed[1], w))
-        self._publisher.put(m.encode(m.twist(v, w), m.TWIST))
+        self._publish(m.encode(m.twist(v, w), m.TWIST))
 
     def pause(self) -> None:
         """Zero velocity."""
-        self._publisher.put(m.encode(m.twist(0.0, 0.0), m.TWIST))
+        self._publish(m.encode(m.twist(0.0, 0.0), m.TWIST))
 
     def close(self) -> None:
         """Send zero velocity, then let go of the topics (and the session, if opened here)."""
         try:
             self.pause()
         finally:
-            self._subscriber.undeclare()
-            self._publisher.undeclare()
+            self.node.close()
             if self._own:
                 self.session.close()

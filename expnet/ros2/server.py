@@ -23,7 +23,8 @@ from collections.abc import Callable
 from typing import Any
 
 from expnet.ros2 import messages as m
-from expnet.ros2.config import RobotConfig, declare_publisher
+from expnet.ros2.config import RobotConfig
+from expnet.ros2.node import Node
 from expnet.sim.staged import StagedPioneer
 
 
@@ -50,13 +51,15 @@ class SimRobotServer:
         self.refused = 0
         self._announced = 0
         self._sent: list[tuple[str, bytes]] = []
-        self._publishers = {role: declare_publisher(session, config.key(role))
-                            for role in ("placed", "odometry", "gripper", "scan", "image")}  # fmt: skip
-        self._subscriber = session.declare_subscriber(config.key("cmd_vel"), self._command)
+        self.node = Node(session, config, "expnet_sim_robot")
+        self._publishers = {
+            role: self.node.publisher(role) for role in ("placed", "odometry", "gripper", "scan", "image")
+        }
+        self.node.subscribe(["cmd_vel"], self._command)
 
-    def _command(self, sample: Any) -> None:
+    def _command(self, role: str, data: bytes) -> None:
         try:
-            v, w = m.from_twist(m.decode(sample.payload.to_bytes(), m.TWIST))
+            v, w = m.from_twist(m.decode(data, m.TWIST))
         except m.MessageError:
             self.refused += 1
             return
@@ -88,7 +91,7 @@ class SimRobotServer:
     def republish(self) -> None:
         """The last frame's messages again, unchanged (sensing again would draw new noise)."""
         for role, data in self._sent:
-            self._publishers[role].put(data)
+            self._publishers[role](data)
 
     def serve_lockstep(self, idle_timeout_s: float, max_frames: int | None = None) -> int:
         """Publish a frame, then one frame per command, until no command comes for
@@ -134,6 +137,4 @@ class SimRobotServer:
         return stepped
 
     def close(self) -> None:
-        self._subscriber.undeclare()
-        for publisher in self._publishers.values():
-            publisher.undeclare()
+        self.node.close()
