@@ -101,7 +101,7 @@ class QLearner:
         """The motor command for a frame in state ``s``, updating Q when a decision ends."""
         if self._state is None or s != self._state or self._frames >= self.timeout_frames:
             if self._state is not None:
-                q_update(self.q, self._state, self._action, -self._frames / self.hz, s, self.alpha)
+                self.learn(self._state, self._action, -self._frames / self.hz, s)
             self._state, self._action, self._frames = s, self.choose(s), 0
         self._frames += 1
         return self.actions[self._action]
@@ -110,5 +110,10 @@ class QLearner:
         """The episode ended in the goal (``reached``) or failed: the last decision's final update."""
         if self._state is not None:
             cost = -self._frames / self.hz - (0.0 if reached else self.failure_s)
-            q_update(self.q, self._state, self._action, cost, None, self.alpha)
+            self.learn(self._state, self._action, cost, None)
         self.reset()
+
+    def learn(self, s: int, a: int, reward: float, s_next: int | None) -> None:
+        """What one finished decision teaches: here, one Q-learning update (``s_next=None``: the
+        episode ended)."""
+        q_update(self.q, s, a, reward, s_next, self.alpha)
