@@ -36,6 +36,8 @@ nav:
       - expnet.sim: api/sim.md
       - expnet.ros2: api/ros2.md
       - expnet.viz: api/viz.md
+extra_css:
+  - css/extra.css
 markdown_extensions:
   - tables
   - admonition
