@@ -11,6 +11,7 @@ ends the run with one line that names it. Workers end when the process that star
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import itertools
 import multiprocessing
 import os
@@ -69,7 +70,10 @@ class Pool:
         method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
         context = multiprocessing.get_context(method)
         if method == "forkserver":  # each worker forks from a server that has imported the studies
-            context.set_forkserver_preload(["expnet.studies.parts", "expnet.studies.workers"])
+            preload = ["expnet.studies.parts", "expnet.studies.workers"]
+            if importlib.util.find_spec("matplotlib") is not None:
+                preload.append("expnet.report.figures")  # and the figures' matplotlib, once
+            context.set_forkserver_preload(preload)
         self.workers = workers
         self.queue: Any = context.Queue()
         self.stop: Any = context.Event()
