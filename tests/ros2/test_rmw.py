@@ -122,6 +122,10 @@ def test_tokens_are_parsed_by_the_sdk_as_ours(client):
     assert QosProfile.decode(parsed["qos"]) == QosProfile()  # reliable, volatile, keep last 10
 
 
+def _stamped(odometry):
+    return (odometry.header.stamp.sec, odometry.header.stamp.nanosec), odometry.twist.twist.linear.x
+
+
 def sim_robot(endpoint, *extra):
     return subprocess.Popen(
         [sys.executable, "-m", "expnet.cli", "sim-robot", "--keys", "rmw_zenoh", "--listen", endpoint, *extra],
@@ -159,11 +163,23 @@ def test_the_sdk_drives_sim_robot_reads_its_topics_and_sees_its_graph_come_and_g
             cmd.publish(linear=vector(x=0.2, y=0.0, z=0.0), angular=vector(x=0.0, y=0.0, z=0.0))
             time.sleep(0.05)
         assert odometry and beams, "no messages from sim-robot reached the SDK's subscribers"
+
         speeds = [o.twist.twist.linear.x for o in odometry[-10:]]
         assert min(speeds) > 0.15, speeds  # the robot moved at about the commanded 0.2 m/s
         xs = [o.pose.pose.position.x for o in odometry]
         assert xs[-1] - xs[0] > 0.2  # and went somewhere
         assert all(isinstance(b.grip.inner_beam, bool) for b in beams)
+        # the values we sent: sim-robot's own bytes, decoded by us, beside what the SDK decoded
+        sent = {}
+        raw = session.session.declare_subscriber(
+            rmw.data_key(0, "", "/pose", m.ODOMETRY),
+            lambda s: sent.setdefault(*_stamped(m.decode(s.payload.to_bytes(), m.ODOMETRY))),
+        )
+        assert wait_for(lambda: len(sent) >= 5, timeout=10)
+        raw.undeclare()
+        theirs = {(o.header.stamp.sec, o.header.stamp.nanosec): o.twist.twist.linear.x for o in odometry}
+        common = set(sent) & set(theirs)
+        assert len(common) >= 3 and all(theirs[t] == sent[t] for t in common)
         listed = dict(get_topic_names_and_types(router_port=port))
         for topic, msgtype in (("/pose", m.ODOMETRY), ("/gripper_state", m.GRIPPER), ("/scan", m.LASER_SCAN),
                                ("/image_raw", m.IMAGE), ("/cmd_vel", m.TWIST)):  # fmt: skip
