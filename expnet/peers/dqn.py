@@ -1,0 +1,151 @@
+"""DQN, one network per goal: model-free deep RL, the function estimator the paper argues against.
+
+``skrl``'s JAX DQN (``skrl.agents.jax.dqn``), driven frame by frame through its ``act``,
+``record_transition`` and ``post_interaction``, so that it runs in the studies' own loop.
+Settings: skrl's documented defaults (``DQN_CFG``: batch 64, learning rate 10⁻³, discount 0.99,
+Polyak 0.005, a target update every 10 updates) and its examples' Q-network (two hidden layers of
+64, ReLU), with what DQN usually adds on a robot: an update every ``update_interval`` frames after
+``learning_starts`` frames, and ε falling linearly from 1 to ``final_epsilon`` over the first
+``explore_fraction`` of the budget.
+
+**Observation**: the perceived blob and the break-beam, ``(detected, x / 320, y / 240, beam)``
+(``x`` and ``y`` 0 when nothing is detected). **Reward**: −1 a frame, 0 on reaching the goal, which
+ends the episode (``terminated``); an episode cut off (the object out of view, the run's time
+limit) is ``truncated``. **Actions**: indices into the caller's action list (Table 3's four).
+
+ε-greedy is ours, drawn from the ``rng`` passed in: skrl 2.1.1's own draws its random actions
+from a copy of the action space's generator made afresh for each draw
+(``gymnasium.vector.utils.batch_space``), so every "random" action is the same one. skrl samples
+its replay batches from numpy's global generator and its initial weights from its own JAX key:
+``seed`` sets both (``skrl.utils.set_seed``) when the learner is made, so a run is the same for
+the same seed provided nothing else in the process draws from numpy's global generator (nothing
+in expnet does).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+WIDTH, HEIGHT = 320.0, 240.0
+SIZE = 4
+
+
+def observation(sensation: Mapping[str, Any]) -> NDArray[np.float32]:
+    """What DQN sees of a sensation: ``(detected, x / 320, y / 240, beam)``."""
+    detected = bool(sensation["detected"])
+    x = float(sensation["x"]) / WIDTH if detected else 0.0
+    y = float(sensation["y"]) / HEIGHT if detected else 0.0
+    return np.array([float(detected), x, y, float(bool(sensation["haptic"]))], dtype=np.float32)
+
+
+class DQNLearner:
+    """skrl's DQN over a discrete action list (see the module docstring).
+
+    Args:
+        n_actions: how many actions (the caller maps indices to motor commands).
+        rng: the ε-greedy choices.
+        seed: seeds skrl's generators (replay sampling, initial weights).
+        budget_frames: the learning budget, in frames: ε's schedule is a fraction of it.
+        size: the observation's length (``SIZE``; more for a goal-conditioned observation).
+    """
+
+    def __init__(
+        self,
+        n_actions: int,
+        rng: np.random.Generator,
+        seed: int,
+        *,
+        budget_frames: int,
+        size: int = SIZE,
+        hidden: tuple[int, ...] = (64, 64),
+        learning_starts: int = 1000,
+        update_interval: int = 4,
+        explore_fraction: float = 0.1,
+        final_epsilon: float = 0.05,
+        memory_size: int = 100_000,
+    ) -> None:
+        import gymnasium
+        from skrl.agents.jax.dqn import DQN, DQN_CFG
+        from skrl.memories.jax import RandomMemory
+        from skrl.utils import set_seed
+        from skrl.utils.model_instantiators.jax import deterministic_model
+
+        set_seed(seed)
+        self.budget = max(1, int(budget_frames))
+        observations = gymnasium.spaces.Box(-1.0, 2.0, (size,), np.float32)
+        actions = gymnasium.spaces.Discrete(n_actions)
+        network = [{"name": "net", "input": "OBSERVATIONS", "layers": list(hidden), "activations": "relu"}]
+        models = {
+            role: deterministic_model(
+                observation_space=observations,
+                action_space=actions,
+                device="cpu",
+                network=network,
+                output="ACTIONS",
+            )
+            for role in ("q_network", "target_q_network")
+        }
+        for role, model in models.items():
+            model.init_state_dict(role=role)
+        self.rng, self.n_actions = rng, n_actions
+        self._decay, self.final_epsilon = max(1.0, explore_fraction * self.budget), final_epsilon
+        cfg = DQN_CFG(learning_starts=learning_starts, update_interval=update_interval)
+        memory = RandomMemory(memory_size=memory_size, num_envs=1, device="cpu")
+        self.agent = DQN(
+            models=models,
+            memory=memory,
+            observation_space=observations,
+            action_space=actions,
+            device="cpu",
+            cfg=cfg,
+        )
+        self.agent.init()
+        self.agent.enable_training_mode(True)
+        self.frames = 0  # frames of experience so far: skrl's timestep
+        self._last: tuple[NDArray[np.float32], int] | None = None
+
+    def epsilon(self) -> float:
+        """The exploration rate now: 1, falling linearly to ``final_epsilon``."""
+        return max(self.final_epsilon, 1.0 - (1.0 - self.final_epsilon) * self.frames / self._decay)
+
+    def greedy(self, obs: NDArray[np.float32]) -> int:
+        """The action of highest value (no exploration, nothing learned)."""
+        action, _ = self.agent.act(obs[None, :], None, timestep=self.frames, timesteps=self.budget)
+        return int(np.asarray(action).ravel()[0])
+
+    def begin(self) -> None:
+        """A new episode: no transition from the last frame of the one before."""
+        self._last = None
+
+    def act(self, obs: NDArray[np.float32]) -> int:
+        """Learn from the frame that led to ``obs`` (reward −1) and choose the next action."""
+        if self._last is not None:
+            self._record(obs, -1.0, terminated=False, truncated=False)
+        if self.rng.random() < self.epsilon():
+            index = int(self.rng.integers(self.n_actions))
+        else:
+            index = self.greedy(obs)
+        self._last = (obs, index)
+        return index
+
+    def end(self, obs: NDArray[np.float32], reached: bool) -> None:
+        """The episode ended at ``obs``: in the goal (reward 0, terminated) or cut off (truncated)."""
+        if self._last is not None:
+            self._record(obs, 0.0 if reached else -1.0, terminated=reached, truncated=not reached)
+        self._last = None
+
+    def _record(self, obs: NDArray[np.float32], reward: float, *, terminated: bool, truncated: bool) -> None:
+        assert self._last is not None
+        before, action = self._last
+        self.agent.record_transition(
+            observations=before[None, :], states=None, actions=np.array([[action]]),
+            rewards=np.array([[reward]], dtype=np.float32), next_observations=obs[None, :], next_states=None,
+            terminated=np.array([[terminated]]), truncated=np.array([[truncated]]), infos={},
+            timestep=self.frames, timesteps=self.budget,
+        )  # fmt: skip
+        self.agent.post_interaction(timestep=self.frames, timesteps=self.budget)
+        self.frames += 1

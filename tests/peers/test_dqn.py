@@ -1,0 +1,75 @@
+"""DQN learns, for real, on a corridor small enough to learn in seconds."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("skrl")
+
+from expnet.peers.dqn import DQNLearner, observation
+
+GOAL = 6
+
+
+def sensed(cell):
+    """The corridor as the Pioneer would sense it: the blob moves across the image as the robot
+    moves along; the beam closes at the end."""
+    return {"detected": True, "x": 320.0 * cell / GOAL, "y": 120.0, "haptic": cell == GOAL}
+
+
+def episodes(choose, end, frames, limit=50):
+    """Lengths of the corridor's episodes from cell 0 under ``choose(obs) -> 0 (right) | 1 (left)``."""
+    lengths, cell, steps = [], 0, 0
+    for _ in range(frames):
+        cell = min(max(cell + (1 if choose(observation(sensed(cell))) == 0 else -1), 0), GOAL)
+        steps += 1
+        if cell == GOAL or steps >= limit:
+            end(observation(sensed(cell)), cell == GOAL)
+            lengths.append(steps)
+            cell, steps = 0, 0
+    return lengths
+
+
+def test_the_observation_is_the_blob_and_the_beam_scaled():
+    assert observation({"detected": True, "x": 160.0, "y": 60.0, "haptic": False}).tolist() == [
+        1.0,
+        0.5,
+        0.25,
+        0.0,
+    ]
+    assert observation({"detected": False, "x": float("nan"), "y": float("nan"), "haptic": True}).tolist() == [
+        0.0, 0.0, 0.0, 1.0,
+    ]  # fmt: skip
+
+
+def test_dqn_beats_random_within_a_few_thousand_frames():
+    rng = np.random.default_rng(0)
+    random = episodes(lambda obs: int(rng.integers(2)), lambda obs, reached: None, 3000)
+    dqn = DQNLearner(
+        2, np.random.default_rng(1), 0, budget_frames=10_000, learning_starts=200, explore_fraction=0.4
+    )
+    learned = episodes(dqn.act, dqn.end, 10_000)
+    assert np.mean(random) > 20  # a random walk needs ~GOAL² frames
+    assert np.mean(learned[-10:]) < np.mean(random) / 2, learned[-10:]  # still exploring 5% of frames
+    greedy = episodes(dqn.greedy, lambda obs, reached: None, 6)
+    assert greedy == [GOAL]  # the learned policy walks straight to the goal: the optimum
+
+
+def test_the_same_seed_learns_the_same():
+    runs = []
+    for _ in range(2):
+        dqn = DQNLearner(2, np.random.default_rng(7), 7, budget_frames=600, learning_starts=100)
+        runs.append(episodes(dqn.act, dqn.end, 600))
+    assert runs[0] == runs[1]
+
+
+def test_dqn_runs_studies_1_and_2_end_to_end_in_robot_time():
+    from expnet.core.params import Params
+    from expnet.studies.peers import met, run_dqn
+
+    done = run_dqn(3, Params(), budget_hours=60 / 3600)  # one minute of robot time a study
+    for part in (done["study1"], done["study2"]["fine_tuned"], done["study2"]["fresh"]):
+        times = [r["time_s"] for r in part["runs"]]
+        assert part["runs"] and abs(sum(times) - 60.0) < 0.05  # the budget, spent to the frame
+        assert [r["robot_s"] for r in part["runs"]][-1] == part["robot_s"]
+    assert done["bounds"]["study1"] > 0 and done["bounds"]["study2"] > 0
+    assert met([9.0] * 5, 6.0) and not met([9.0] * 4, 6.0) and not met([9.1] * 5, 6.0)
