@@ -14,14 +14,19 @@ from expnet.core.errors import ExpnetError
 from expnet.core.params import Params
 
 
-def progress_bars(stages: list[tuple[str, int]]) -> tuple[Any, Callable[[str, int], None]]:
-    """A rich progress display with one bar per stage, and the callback that advances them."""
+def _bars(label_width: int) -> Any:
+    """A rich progress display on stderr: label, bar, count done, time elapsed."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    bars = Progress(
-        TextColumn("{task.description:<16}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+    return Progress(
+        TextColumn(f"{{task.description:<{label_width}}}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
         console=Console(stderr=True), transient=False,
     )  # fmt: skip
+
+
+def progress_bars(stages: list[tuple[str, int]]) -> tuple[Any, Callable[[str, int], None]]:
+    """A rich progress display with one bar per stage, and the callback that advances them."""
+    bars = _bars(16)
     tasks = {name: bars.add_task(name, total=total) for name, total in stages}
     return bars, lambda stage, n: bars.advance(tasks[stage], n)
 
@@ -32,12 +37,7 @@ class PartBars:
     def __init__(self) -> None:
         import time
 
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-        self.bars = Progress(
-            TextColumn("{task.description:<22}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-            console=Console(stderr=True), transient=False,
-        )  # fmt: skip
+        self.bars = _bars(22)
         self._tasks: dict[str, Any] = {}
         self._began: dict[str, float] = {}
         self._clock = time.perf_counter

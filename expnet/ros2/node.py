@@ -46,7 +46,7 @@ class Node:
         self._info = None
         if self.rmw:
             zid = str(session.info.zid())
-            self._info = rmw.Node(config.domain_id, zid, 0, rmw.qualified(config.namespace, ""), name)
+            self._info = rmw.GraphNode(config.domain_id, zid, 0, rmw.qualified(config.namespace, ""), name)
             self._token(self._info.token())
 
     def _token(self, key: str) -> None:
@@ -78,19 +78,20 @@ class Node:
 
     def subscribe(self, roles: list[str], receive: Callable[[str, bytes], None]) -> None:
         """Call ``receive(role, data)`` for every sample on the roles' topics."""
+        # one subscriber for all the roles: its callback sees the topics in the order they were
+        # sent. For one role it listens to that topic alone, so that a node does not receive its
+        # own publications (Zenoh delivers them locally too: sim-robot's images, every frame).
         if not self.rmw:
             keys = {self.config.key(role): role for role in roles}
             namespace = self.config.namespace.strip("/")
+            pattern = next(iter(keys)) if len(keys) == 1 else f"{namespace}/**" if namespace else "**"
 
             def on_bridge(sample: Any) -> None:
                 role = keys.get(str(sample.key_expr))
                 if role is not None:
                     receive(role, sample.payload.to_bytes())
 
-            # one subscriber for all: its callback sees the topics in the order they were sent
-            self._declared.append(
-                self.session.declare_subscriber(f"{namespace}/**" if namespace else "**", on_bridge)
-            )
+            self._declared.append(self.session.declare_subscriber(pattern, on_bridge))
             return
         topics = {}
         for role in roles:
@@ -121,7 +122,9 @@ class Node:
                 return
             receive(role, sample.payload.to_bytes())
 
-        self._declared.append(self.session.declare_subscriber(f"{self.config.domain_id}/**", on_rmw))
+        domain = self.config.domain_id
+        pattern = f"{domain}/{next(iter(topics)).lstrip('/')}/**" if len(topics) == 1 else f"{domain}/**"
+        self._declared.append(self.session.declare_subscriber(pattern, on_rmw))
 
     def _check(self, attachment: Any) -> bool:
         """Read a sample's attachment: count a sequence gap; ``False`` (counted) if it is damaged."""

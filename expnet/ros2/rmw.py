@@ -50,6 +50,7 @@ def store(distribution: str) -> Any:
     return typestore
 
 
+@cache
 def type_hash(msgtype: str, distribution: str = "jazzy") -> str:
     """REP 2011's RIHS01 hash of a message type, e.g. ``RIHS01_9c45…`` for ``geometry_msgs/msg/Twist``."""
     return str(store(distribution).hash_rihs01(msgtype))
@@ -87,7 +88,7 @@ def mangle(name: str) -> str:
 
 
 @dataclass(frozen=True)
-class Node:
+class GraphNode:
     """A node as the graph knows it: its domain, its session's id, its number in the session,
     its namespace and name."""
 

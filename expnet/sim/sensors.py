@@ -82,8 +82,8 @@ class Laser:
             ranges = self._nothing
         if rng is not None and self.noise > 0:
             ranges = ranges + rng.normal(0.0, self.noise, ranges.shape)
-        else:
-            ranges = ranges.copy()
+        elif ranges is self._nothing:
+            ranges = ranges.copy()  # never hand out (nor clip in place) the shared array
         return np.minimum(np.maximum(ranges, self.min_range, out=ranges), self.max_range, out=ranges)
 
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 from expnet.core.network import ExperienceNetwork
@@ -80,80 +81,72 @@ def _once(
     return result
 
 
-def _bound(study: str) -> Callable[..., Output]:
-    def run(
-        seed: int,
-        params: Params,
-        budget: Budget,
-        inputs: Inputs,
-        *,
-        progress: Progress | None,
-        state: State | None,
-        checkpoint: SaveState | None,
-        observer: Observer | None = None,
-    ) -> Output:
-        return _once(
-            lambda: bound(seed, study, params, budget, progress=progress), check_bound, state, checkpoint
+def _bound(
+    study: str,
+    seed: int,
+    params: Params,
+    budget: Budget,
+    inputs: Inputs,
+    *,
+    progress: Progress | None,
+    state: State | None,
+    checkpoint: SaveState | None,
+    observer: Observer | None = None,
+) -> Output:
+    return _once(
+        lambda: bound(seed, study, params, budget, progress=progress), check_bound, state, checkpoint
+    )
+
+
+def _study2(
+    label: str,
+    seed: int,
+    params: Params,
+    budget: Budget,
+    inputs: Inputs,
+    *,
+    progress: Progress | None,
+    state: State | None,
+    checkpoint: SaveState | None,
+    observer: Observer | None = None,
+) -> Output:
+    if STUDY1 in inputs:  # the pre-grounded part starts from study 1's network
+        net = network_from_dict(inputs[STUDY1]["network"])
+    else:
+        net = ExperienceNetwork.pioneer(params)
+    before = [net.n_experiences, net.n_links]
+    runs, net, health = study2.run_part(
+        seed, label, net, params, budget, study2.GOAL_BOX, progress, state, checkpoint, observer
+    )
+    return {"runs": runs, "diagnostics": health, "network": network_to_dict(net), "before": before}
+
+
+def _trial(
+    side: str,
+    trial: int,
+    seed: int,
+    params: Params,
+    budget: Budget,
+    inputs: Inputs,
+    *,
+    progress: Progress | None,
+    state: State | None,
+    checkpoint: SaveState | None,
+    observer: Observer | None = None,
+) -> Output:
+    def compute() -> Output:
+        net = network_from_dict(inputs[PRE]["network"]) if side == "en" else None
+        return study3.run_trial(
+            seed, study3.trial_name(side, trial), params, budget.duration_s, net, observer
         )
 
-    return run
+    result = _once(compute, partial(check_trial, steered=side == "en"), state, checkpoint)
+    if progress:
+        progress(1)
+    return result
 
 
-def _study2(label: str) -> Callable[..., Output]:
-    def run(
-        seed: int,
-        params: Params,
-        budget: Budget,
-        inputs: Inputs,
-        *,
-        progress: Progress | None,
-        state: State | None,
-        checkpoint: SaveState | None,
-        observer: Observer | None = None,
-    ) -> Output:
-        if label == "study2-pregrounded":
-            net = network_from_dict(inputs["study 1"]["network"])
-        else:
-            net = ExperienceNetwork.pioneer(params)
-        before = [net.n_experiences, net.n_links]
-        runs, net, health = study2.run_part(
-            seed, label, net, params, budget, study2.GOAL_BOX, progress, state, checkpoint, observer
-        )
-        return {"runs": runs, "diagnostics": health, "network": network_to_dict(net), "before": before}
-
-    return run
-
-
-def _trial(side: str, trial: int) -> Callable[..., Output]:
-    def run(
-        seed: int,
-        params: Params,
-        budget: Budget,
-        inputs: Inputs,
-        *,
-        progress: Progress | None,
-        state: State | None,
-        checkpoint: SaveState | None,
-        observer: Observer | None = None,
-    ) -> Output:
-        def compute() -> Output:
-            net = network_from_dict(inputs[PRE]["network"]) if side == "en" else None
-            return study3.run_trial(
-                seed, study3.trial_name(side, trial), params, budget.duration_s, net, observer
-            )
-
-        def check(value: Any, where: str) -> Output:
-            return check_trial(value, where, steered=side == "en")
-
-        result = _once(compute, check, state, checkpoint)
-        if progress:
-            progress(1)
-        return result
-
-    return run
-
-
-PRE, FRESH = "study 2, pre-grounded", "study 2, fresh"
+STUDY1, PRE, FRESH = "study 1", "study 2, pre-grounded", "study 2, fresh"
 
 
 def en_part(trial: int) -> str:
@@ -167,23 +160,31 @@ def wander_part(trial: int) -> str:
 def parts(budget: Budget) -> list[Part]:
     """The parts of a run with this budget, in the order one process runs them."""
     listed = [
-        Part("study 1", _study1, study="study1", label="study1", steps=budget.runs),
+        Part(STUDY1, _study1, study="study1", label="study1", steps=budget.runs),
         Part("random control", _random, label="random", steps=budget.random_trials),
-        Part("bounds, study 1", _bound("study1"), label="study1", steps=budget.runs),
-        Part("bounds, study 2", _bound("study2"), label="study2-pregrounded", steps=budget.runs),
-        Part(PRE, _study2("study2-pregrounded"), ("study 1",), "study2", "study2-pregrounded", budget.runs),
-        Part(FRESH, _study2("study2-fresh"), (), "study2", "study2-fresh", budget.runs),
+        Part("bounds, study 1", partial(_bound, "study1"), label="study1", steps=budget.runs),
+        Part("bounds, study 2", partial(_bound, "study2"), label="study2-pregrounded", steps=budget.runs),
+        Part(
+            PRE,
+            partial(_study2, "study2-pregrounded"),
+            (STUDY1,),
+            "study2",
+            "study2-pregrounded",
+            budget.runs,
+        ),
+        Part(FRESH, partial(_study2, "study2-fresh"), (), "study2", "study2-fresh", budget.runs),
     ]
     for k in range(budget.trials):
-        listed.append(Part(en_part(k), _trial("en", k), (PRE,), "study3", study3.trial_name("en", k)))
-        listed.append(Part(wander_part(k), _trial("wander", k), (), "study3", study3.trial_name("wander", k)))
+        for side, name in (("en", en_part(k)), ("wander", wander_part(k))):
+            needs = (PRE,) if side == "en" else ()
+            listed.append(Part(name, partial(_trial, side, k), needs, "study3", study3.trial_name(side, k)))
     return listed
 
 
 def priority(budget: Budget) -> list[str]:
     """The order in which ready parts get a free worker: the chain that everything waits for first
     (study 1, study 2 pre-grounded, the EN trials), then the others, longest first."""
-    chain = ["study 1", PRE, *(en_part(k) for k in range(budget.trials))]
+    chain = [STUDY1, PRE, *(en_part(k) for k in range(budget.trials))]
     rest = ["random control", FRESH, "bounds, study 1", "bounds, study 2"]
     return chain + rest + [wander_part(k) for k in range(budget.trials)]
 
@@ -191,7 +192,7 @@ def priority(budget: Budget) -> list[str]:
 def assemble_sections(budget: Budget, outputs: dict[str, Output]) -> dict[str, Any]:
     """results.json's study sections from every part's output; and ``snapshots``, ``network1``,
     ``network2`` (the networks the figures and files need)."""
-    s1 = dict(outputs["study 1"]["section"])
+    s1 = dict(outputs[STUDY1]["section"])
     s1["random"] = outputs["random control"]
     pre, fresh = outputs[PRE], outputs[FRESH]
     net2 = network_from_dict(pre["network"])
@@ -210,7 +211,7 @@ def summary(part: Part, output: Output) -> str:
     """One line on what a finished part did, in robot time."""
     if "time_in_view_s" in output:  # a study-3 trial
         return f"object in view {output['time_in_view_s']:.0f} s, {output['collisions']} collisions"
-    if part.name == "study 1":
+    if part.name == STUDY1:
         runs = output["section"]["runs"]
     else:
         runs = output["trials"] if "trials" in output else output["runs"]

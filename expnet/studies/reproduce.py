@@ -17,7 +17,7 @@ from typing import Any
 from expnet.core.params import Params
 from expnet.io.network_file import network_from_dict, save
 from expnet.studies.checkpoint import Checkpoints
-from expnet.studies.parts import assemble_sections, parts
+from expnet.studies.parts import PRE, STUDY1, assemble_sections, parts
 from expnet.studies.results import assemble, write_results
 from expnet.studies.setup import Budget
 from expnet.studies.study1 import GOAL as HAPTIC
@@ -62,11 +62,11 @@ def reproduce(
     with pool(min(workers, len(parts(budget)))) as processes:
         outputs = run_parts(seed, params, budget, ck, workers=processes, progress=progress, watch=watch)
         sections = assemble_sections(budget, outputs)
-        snapshots = outputs["study 1"]["snapshots"]
+        snapshots = outputs[STUDY1]["snapshots"]
         for run, data in snapshots.items():
             save(network_from_dict(data), out / "networks" / f"study1_run{run:02d}.json")
-        save(network_from_dict(outputs["study 1"]["network"]), out / "networks" / "study1.json")
-        save(network_from_dict(outputs["study 2, pre-grounded"]["network"]), out / "networks" / "study2.json")
+        save(network_from_dict(outputs[STUDY1]["network"]), out / "networks" / "study1.json")
+        save(network_from_dict(outputs[PRE]["network"]), out / "networks" / "study2.json")
         results = assemble(seed, quick, params, **sections)
         write_results(results, out / "results.json")
         if figures:

@@ -111,7 +111,7 @@ def test_tokens_are_parsed_by_the_sdk_as_ours(client):
     from zenoh_ros2_sdk.discovery import _parse_liveliness_keyexpr
     from zenoh_ros2_sdk.qos import QosProfile
 
-    node = rmw.Node(0, "a1b2c3", 0, "/robot1", "expnet")
+    node = rmw.GraphNode(0, "a1b2c3", 0, "/robot1", "expnet")
     assert node.token() == "@ros2_lv/0/a1b2c3/0/0/NN/%/%robot1/expnet"
     parsed = _parse_liveliness_keyexpr(node.endpoint_token(4, "MP", "/robot1/cmd_vel", m.TWIST))
     assert parsed["kind"] == "MP" and parsed["entity_id"] == 4 and parsed["node_name"] == "expnet"
