@@ -3,7 +3,7 @@ side with their ratio: the way to compare two versions on a shared, noisy machin
 
 Run: python bench/side_by_side.py --base /path/to/old/checkout [--rounds 2] -- bench/bench_sim.py --steps 2000
 
-``--base`` is a checkout of the other version (``git worktree add /tmp/base v0.5.0``); this tree is
+``--base`` is a checkout of the other version (e.g. ``git worktree add ../v0.5 663f008``, 0.5.0's last commit; the repository has no tags); this tree is
 the one the script lies in. Each round runs the script once per tree, in alternating order, with
 ``PYTHONPATH`` set to the tree; rows are the output lines ending in a number (the last number is
 compared: frames/s, or seconds), and each tree's figure is the median over the rounds.
