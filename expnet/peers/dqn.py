@@ -65,6 +65,7 @@ class DQNLearner:
         learning_starts: int = 1000,
         update_interval: int = 4,
         explore_fraction: float = 0.1,
+        initial_epsilon: float = 1.0,
         final_epsilon: float = 0.05,
         memory_size: int = 100_000,
     ) -> None:
@@ -92,7 +93,8 @@ class DQNLearner:
         for role, model in models.items():
             model.init_state_dict(role=role)
         self.rng, self.n_actions = rng, n_actions
-        self._decay, self.final_epsilon = max(1.0, explore_fraction * self.budget), final_epsilon
+        self._decay = max(1.0, explore_fraction * self.budget)
+        self.initial_epsilon, self.final_epsilon = initial_epsilon, final_epsilon
         cfg = DQN_CFG(learning_starts=learning_starts, update_interval=update_interval)
         memory = RandomMemory(memory_size=memory_size, num_envs=1, device="cpu")
         self.agent = DQN(
@@ -109,8 +111,31 @@ class DQNLearner:
         self._last: tuple[NDArray[np.float32], int] | None = None
 
     def epsilon(self) -> float:
-        """The exploration rate now: 1, falling linearly to ``final_epsilon``."""
-        return max(self.final_epsilon, 1.0 - (1.0 - self.final_epsilon) * self.frames / self._decay)
+        """The exploration rate now: ``initial_epsilon`` (1), falling linearly to ``final_epsilon``."""
+        start, end = self.initial_epsilon, self.final_epsilon
+        return max(end, start - (start - end) * self.frames / self._decay)
+
+    def weights(self) -> dict[str, Any]:
+        """The Q-network's and the target network's weights, as nested lists (JSON)."""
+        import jax
+
+        return {
+            role: jax.tree_util.tree_map(lambda a: np.asarray(a).tolist(), model.state_dict.params)
+            for role, model in self.agent.models.items()
+        }
+
+    def load(self, weights: Mapping[str, Any]) -> None:
+        """Start from ``weights()`` of another learner (its memory and optimiser are not taken)."""
+        import jax
+        import jax.numpy as jnp
+
+        for role, model in self.agent.models.items():
+            params = jax.tree_util.tree_map(
+                lambda a: jnp.asarray(a, dtype=jnp.float32),
+                weights[role],
+                is_leaf=lambda a: isinstance(a, list),
+            )
+            model.state_dict = model.state_dict.replace(params=params)
 
     def greedy(self, obs: NDArray[np.float32]) -> int:
         """The action of highest value (no exploration, nothing learned)."""

@@ -60,17 +60,3 @@ def test_the_same_seed_learns_the_same():
         dqn = DQNLearner(2, np.random.default_rng(7), 7, budget_frames=600, learning_starts=100)
         runs.append(episodes(dqn.act, dqn.end, 600))
     assert runs[0] == runs[1]
-
-
-def test_dqn_runs_studies_1_and_2_end_to_end_in_robot_time():
-    from expnet.core.params import Params
-    from expnet.studies.peers import met, run_dqn
-
-    done = run_dqn(3, Params(), budget_hours=60 / 3600)  # one minute of robot time a study
-    for part in (done["study1"], done["study2"]["fine_tuned"], done["study2"]["fresh"]):
-        times = [r["time_s"] for r in part["runs"]]
-        assert part["runs"] and abs(sum(times) - 60.0) < 0.05  # the budget, spent to the frame
-        assert [r["robot_s"] for r in part["runs"]] == pytest.approx(np.cumsum(times).tolist())  # cumulative
-        assert part["runs"][-1]["robot_s"] == part["robot_s"]
-    assert done["bounds"]["study1"] > 0 and done["bounds"]["study2"] > 0
-    assert met([9.0] * 5, 6.0) and not met([9.0] * 4, 6.0) and not met([9.1] * 5, 6.0)

@@ -6,7 +6,7 @@ import pytest
 pytest.importorskip("skrl")
 
 from expnet.peers.dqn import observation
-from expnet.peers.her import GoalDQN, Step, in_box, relabel, with_goal
+from expnet.peers.her import GoalDQN, Step, in_box, relabel, relabel_future, with_goal
 
 CELLS = 6
 HALF = 320.0 / (2 * CELLS)  # a box one cell wide
@@ -35,7 +35,8 @@ def test_a_missed_episode_is_relabelled_towards_where_it_ended():
     assert [(a, r, t) for _, a, r, _, t in out] == [(0, -1.0, False), (0, -1.0, False), (0, 0.0, True)]
     for (obs, _, _, after, _), (a, b) in zip(out, ((0, 1), (1, 2), (2, 3)), strict=True):
         assert np.array_equal(obs, with_goal(seen(a), box)) and np.array_equal(after, with_goal(seen(b), box))
-    assert out[0][0].tolist() == pytest.approx([1.0, 0.0, 0.5, 0.0, 0.5, 0.5, HALF / 320.0])
+    assert out[0][0].tolist() == pytest.approx([1.0, 0.0, 0.5, 0.0, 0.5, 0.5, HALF / 320.0, 0.0])
+    assert with_goal(seen(0), None)[4:].tolist() == [0.0, 0.0, 0.0, 1.0]  # the beam as the goal
 
 
 def test_the_relabelled_episode_ends_where_it_first_reached_its_end():
@@ -47,6 +48,22 @@ def test_an_episode_that_ended_out_of_view_teaches_nothing():
     lost = [Step(seen(0), 1, observation({"detected": False, "x": 0, "y": 0, "haptic": False}), None)]
     assert relabel(lost, HALF) == [] and relabel([], HALF) == []
     assert not in_box(None, (0.0, 0.0, 10.0)) and in_box((5.0, 5.0), (0.0, 0.0, 5.0))
+
+
+def test_future_relabelling_draws_goals_from_the_step_on():
+    """0 → 1 → 2 → 3 with k = 2: step i's goals are cells i+1..3 (where the blob was after steps
+    i..end); the reward is 0 exactly when the step's own next cell is its goal's, and that ends it."""
+    episode = walk([0, 1, 2, 3], [0, 0, 1])
+    out = relabel_future(episode, HALF, 2, np.random.default_rng(4))
+    assert len(out) == 6
+    for n, (obs, action, reward, after, terminated) in enumerate(out):
+        i = n // 2
+        goal_cell = round(float(obs[4]) * CELLS)
+        assert i + 1 <= goal_cell <= 3 and action == [0, 0, 1][i]
+        assert (reward, terminated) == ((0.0, True) if goal_cell == i + 1 else (-1.0, False))
+        assert np.array_equal(after, with_goal(seen(i + 1), (x(goal_cell), 120.0, HALF)))
+    lost = [Step(seen(0), 1, observation({"detected": False, "x": 0, "y": 0, "haptic": False}), None)]
+    assert relabel_future(lost, HALF, 4, np.random.default_rng(0)) == []
 
 
 def test_one_network_reaches_goals_it_never_trained_on():

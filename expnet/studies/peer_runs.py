@@ -1,0 +1,251 @@
+"""``expnet peers``' run: each learner's parts in order, checkpointed after every part, and
+``peers.json`` (schema ``expnet/peers-v1``), validated field by field like ``results.json``.
+
+``peers-checkpoint.json`` holds the run's header (seed, learners, parameters, budget, the bounds)
+and every finished part's section, carry and robot time. ``run_peers(..., resume=True)`` skips those parts: a
+part depends only on its inputs, so a run killed between parts ends with the same ``peers.json`` as
+an uninterrupted one; a part under way when the run was killed starts again.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+from expnet import __version__
+from expnet.core.errors import ExpnetError
+from expnet.core.params import Params, ParamsError
+from expnet.core.state import StateError
+from expnet.core.validate import Fields
+from expnet.io.files import read_json, write_atomic
+from expnet.io.fingerprint import code_fingerprint
+from expnet.studies.peers import HELD_OUT, METHODS, Advance, Context, PeerBudget, bounds_for, describe, parts
+from expnet.studies.results import check_trial
+
+SCHEMA = "expnet/peers-v1"
+CHECKPOINT_SCHEMA = "expnet/peers-checkpoint-v1"
+FILE, CHECKPOINT = "peers.json", "peers-checkpoint.json"
+HEADER = ("seed", "methods", "params", "budget", "bounds")
+LEARNED = {"study 1", "study 2", "study 2, fresh"}  # the parts that learn to the criterion
+
+
+class PeersFileError(ExpnetError, ValueError):
+    """A peers file or its checkpoint is missing, unreadable, invalid, or does not fit the run."""
+
+
+F = Fields(PeersFileError)
+Started = Callable[[str, str], None]  # told (learner, part) as each part starts
+
+
+def parse_methods(text: str) -> list[str]:
+    """``"dqn,gcdqn"`` → the learners, checked, in the order given, each once."""
+    methods = [m.strip() for m in text.split(",") if m.strip()]
+    for m in methods:
+        if m not in METHODS:
+            raise ExpnetError(f"--method: {m!r} is not a learner: one of {', '.join(METHODS)}")
+    if not methods or len(set(methods)) != len(methods):
+        raise ExpnetError(f"--method: give each learner once, e.g. dqn,gcdqn (got {text!r})")
+    return methods
+
+
+def run_peers(
+    out: Path,
+    seed: int,
+    methods: list[str],
+    params: Params,
+    budget: PeerBudget,
+    *,
+    resume: bool = False,
+    advance: Advance | None = None,
+    started: Started | None = None,
+) -> dict[str, Any]:
+    """Run ``methods`` on ``seed`` into ``out``: ``peers.json``, checkpointed after every part."""
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / CHECKPOINT
+    if resume:
+        state = load_checkpoint(path, seed, methods, params, budget)
+        bounds = state["bounds"]
+    else:
+        if path.exists() and not _complete(path):
+            raise PeersFileError(
+                f"{out} holds an unfinished peers run ({CHECKPOINT}): continue it with --resume, "
+                "or choose another folder"
+            )
+        bounds = bounds_for(seed, params)
+        state = _header(seed, methods, params, budget, bounds) | {"done": {m: {} for m in methods},
+                                                                  "complete": False}  # fmt: skip
+        write_atomic(path, json.dumps(state, allow_nan=False, separators=(",", ":")))
+    context = Context(seed, params, budget, bounds)
+    wall: dict[str, float] = {}
+    for method in methods:
+        done = state["done"][method]
+        start = time.perf_counter()
+        for part in parts(method):
+            if part.name in done:
+                if advance:
+                    advance(done[part.name]["robot_s"])
+                continue
+            if started:
+                started(method, part.name)
+            carry = {name: done[name]["carry"] for name in part.after}
+            spent = [0.0]
+
+            def counted(seconds: float, spent: list[float] = spent) -> None:
+                spent[0] += seconds
+                if advance:
+                    advance(seconds)
+
+            section, kept = part.run(context, carry, counted)
+            done[part.name] = {"section": section, "carry": kept, "robot_s": spent[0]}
+            write_atomic(path, json.dumps(state, allow_nan=False, separators=(",", ":")))
+        wall[method] = time.perf_counter() - start
+    document = {
+        "schema": SCHEMA,
+        "version": __version__,
+        "code": code_fingerprint(),
+        **_header(seed, methods, params, budget, bounds),
+        "held_out": [list(b) for b in HELD_OUT],
+        "learners": {
+            m: {
+                "learner": describe(m, params),
+                "parts": {name: entry["section"] for name, entry in state["done"][m].items()},
+            }
+            for m in methods
+        },
+    }
+    check_peers(document)
+    write_atomic(out / FILE, json.dumps(document, indent=1, allow_nan=False))
+    state["complete"] = True
+    write_atomic(path, json.dumps(state, allow_nan=False, separators=(",", ":")))
+    return document
+
+
+def _header(seed: int, methods: list[str], params: Params, budget: PeerBudget,
+            bounds: Mapping[str, float]) -> dict[str, Any]:  # fmt: skip
+    return {"seed": seed, "methods": list(methods), "params": params.to_dict(), "budget": budget.to_dict(),
+            "bounds": dict(bounds)}  # fmt: skip
+
+
+def _complete(path: Path) -> bool:
+    try:
+        return bool(json.loads(path.read_text(encoding="utf-8")).get("complete", False))
+    except (OSError, UnicodeDecodeError, ValueError, AttributeError):
+        return False
+
+
+def load_checkpoint(path: Path, seed: int, methods: list[str], params: Params,
+                    budget: PeerBudget) -> dict[str, Any]:  # fmt: skip
+    """The checkpoint to resume, refused in one line when it is damaged or from another run."""
+    data = read_json(path, PeersFileError, missing=f"{path.parent}: no {CHECKPOINT} to resume from",
+                     unreadable=f"{path}: not a readable peers checkpoint")  # fmt: skip
+    where = str(path)
+    if F.get(data, "schema", where) != CHECKPOINT_SCHEMA:
+        raise PeersFileError(f"{where}: not an {CHECKPOINT_SCHEMA} file")
+    F.keys(data, {"schema", "version", "code", "done", "complete", *HEADER}, where)
+    if data["code"] != code_fingerprint():
+        raise PeersFileError(
+            f"{where}: written by other code (expnet {data['version']}); it cannot resume it: "
+            "start a new run in another folder"
+        )
+    mine = _header(seed, methods, params, budget, data["bounds"])
+    for key in HEADER:
+        if data[key] != mine[key]:
+            raise PeersFileError(f"{where}: {key} is {data[key]!r}, but this run's is {mine[key]!r}")
+    done = F.keys(data["done"], set(methods), f"{where}: done")
+    for method in methods:
+        names = {part.name for part in parts(method)}
+        at = f"{where}: done.{method}"
+        for name, entry in F.keys(done[method], set(), at, optional=names).items():
+            F.keys(entry, {"section", "carry", "robot_s"}, f"{at}.{name}")
+            F.number(entry["robot_s"], f"{at}.{name}.robot_s", 0.0)
+            check_part(method, name, entry["section"], f"{at}.{name}.section")
+    for study in ("study1", "study2"):
+        F.number(F.get(data["bounds"], study, f"{where}: bounds"), f"{where}: bounds.{study}", 0.0)
+    data["version"], data["code"] = __version__, code_fingerprint()
+    data["schema"] = CHECKPOINT_SCHEMA
+    return dict(data)
+
+
+def check_part(method: str, name: str, section: Any, where: str) -> dict[str, Any]:
+    """One part's section of ``peers.json``, field by field."""
+    if name in LEARNED:
+        optional = {"experiences", "links"} if method == "en" else set()
+        F.keys(section, {"runs", "criterion_robot_s", "robot_s", "bound_s"}, where, optional=optional)
+        spent = 0.0
+        for k, run in enumerate(F.list(section["runs"], f"{where}.runs")):
+            at = f"{where}.runs[{k}]"
+            F.keys(run, {"time_s", "reached", "robot_s"}, at)
+            spent += F.number(run["time_s"], f"{at}.time_s", 0.0)
+            F.boolean(run["reached"], f"{at}.reached")
+            if abs(F.number(run["robot_s"], f"{at}.robot_s", 0.0) - spent) > 1e-6 * max(1.0, spent):
+                raise PeersFileError(f"{at}.robot_s: {run['robot_s']} is not the runs' sum so far ({spent})")
+        if abs(F.number(section["robot_s"], f"{where}.robot_s", 0.0) - spent) > 1e-6 * max(1.0, spent):
+            raise PeersFileError(f"{where}.robot_s: not the sum of its runs' times")
+        if section["criterion_robot_s"] is not None:
+            F.number(section["criterion_robot_s"], f"{where}.criterion_robot_s", 0.0)
+        F.number(section["bound_s"], f"{where}.bound_s", 0.0)
+    elif name in ("held-out", "study 2, zero-shot"):
+        boxes = section["boxes"] if name == "held-out" else [section]
+        if name == "held-out":
+            F.keys(section, {"boxes"}, where)
+            F.list(boxes, f"{where}.boxes", len(HELD_OUT))
+        for k, box in enumerate(boxes):
+            at = f"{where}.boxes[{k}]" if name == "held-out" else where
+            F.keys(box, {"box", "runs", "reached"}, at)
+            F.numbers(box["box"], f"{at}.box", 3)
+            runs = F.list(box["runs"], f"{at}.runs")
+            for j, run in enumerate(runs):
+                F.keys(run, {"time_s", "reached"}, f"{at}.runs[{j}]")
+                F.number(run["time_s"], f"{at}.runs[{j}].time_s", 0.0)
+                F.boolean(run["reached"], f"{at}.runs[{j}].reached")
+            if F.integer(box["reached"], f"{at}.reached") != sum(r["reached"] for r in runs):
+                raise PeersFileError(f"{at}.reached: not the runs that reached")
+    elif name == "study 3":
+        F.keys(section, {"trials", "wander", "ratio"}, where, optional={"training"})
+        if "training" in section:
+            F.keys(section["training"], {"robot_s", "trials"}, f"{where}.training")
+            F.number(section["training"]["robot_s"], f"{where}.training.robot_s", 0.0)
+            F.integer(section["training"]["trials"], f"{where}.training.trials")
+        for side in ("trials", "wander"):
+            for k, trial in enumerate(F.list(section[side], f"{where}.{side}")):
+                check_trial(trial, f"{where}.{side}[{k}]", steered=None)
+        if section["ratio"] is not None:
+            F.number(section["ratio"], f"{where}.ratio", 0.0)
+    else:
+        raise PeersFileError(f"{where}: no part {name!r} in {method}")
+    return dict(section)
+
+
+def check_peers(data: Any, where: str = "peers") -> dict[str, Any]:
+    """A ``peers.json`` document, field by field; returns it unchanged when valid."""
+    if F.get(data, "schema", where) != SCHEMA:
+        raise PeersFileError(f"{where}: not an {SCHEMA} file (schema {data.get('schema')!r})")
+    F.keys(data, {"schema", "version", "code", "held_out", "learners", *HEADER}, where)
+    F.integer(data["seed"], f"{where}: seed")
+    try:
+        Params.from_dict(data["params"], where=f"{where}: params")
+        PeerBudget.from_dict(data["budget"], where=f"{where}: budget")
+    except (ParamsError, StateError) as err:
+        raise PeersFileError(str(err)) from None
+    methods = F.list(data["methods"], f"{where}: methods")
+    learners = F.keys(data["learners"], set(methods), f"{where}: learners")
+    for method in methods:
+        if method not in METHODS:
+            raise PeersFileError(f"{where}: methods: {method!r} is not a learner")
+        at = f"{where}: learners.{method}"
+        F.keys(learners[method], {"learner", "parts"}, at)
+        F.string(learners[method]["learner"], f"{at}.learner")
+        names = {part.name for part in parts(method)}
+        for name, section in F.keys(learners[method]["parts"], names, f"{at}.parts").items():
+            check_part(method, name, section, f"{at}.parts.{name}")
+    return dict(data)
+
+
+def read_peers(path: Path) -> dict[str, Any]:
+    """Read a ``peers.json`` back, refusing anything that is not a valid one."""
+    data = read_json(path, PeersFileError, missing=f"{path}: no such peers file",
+                     unreadable=f"{path}: not a readable peers file")  # fmt: skip
+    return check_peers(data, str(path))
