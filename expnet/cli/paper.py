@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 from typing import Annotated
@@ -171,6 +172,14 @@ def sweep(
     baseline: Annotated[
         bool, typer.Option("--baseline/--no-baseline", help="Also run the Q-learning baseline per seed.")
     ] = True,
+    peers: Annotated[
+        str | None,
+        typer.Option(help="Also run these learners per seed, as expnet peers does: e.g. dqn,gcdqn,dyna."),
+    ] = None,
+    peer_hours: Annotated[
+        float | None,
+        typer.Option(help="Robot hours a learning part of --peers \\[default: 1; --quick: 2 min]."),
+    ] = None,
 ) -> None:
     """Reproduce every seed on Dask; write per-seed results and the statistics over seeds."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
@@ -179,6 +188,16 @@ def sweep(
     from expnet.sweep.run import sweep as run
 
     chosen = parse_seeds(seeds)
+    methods, peer_budget = None, None
+    if peers is not None:
+        from expnet.studies.peer_runs import parse_methods
+        from expnet.studies.peers import PeerBudget
+
+        methods = parse_methods(peers)
+        if peer_hours is not None:
+            peer_budget = dataclasses.replace(PeerBudget.quick() if quick else PeerBudget(), hours=peer_hours)
+    elif peer_hours is not None:
+        raise ExpnetError("--peer-hours needs --peers")
     out = out_dir(out)
     p = load_params(params)
     err = Console(stderr=True)
@@ -201,8 +220,8 @@ def sweep(
                     bars.advance(task)
 
         summary = run(
-            chosen, out, quick=quick, params=p, baseline=baseline, scheduler=scheduler, workers=workers,
-            progress=progress,
+            chosen, out, quick=quick, params=p, baseline=baseline, peers=methods, peer_budget=peer_budget,
+            scheduler=scheduler, workers=workers, progress=progress,
         )  # fmt: skip
     h = summary["headlines"]
     table = Table("quantity", "mean", "95% CI", title=f"expnet sweep ({len(summary['seeds'])} seeds)")
@@ -211,6 +230,10 @@ def sweep(
         if key in h and h[key]["mean"] is not None:
             table.add_row(key, f"{h[key]['mean']:.3g}", f"[{h[key]['ci_low']:.3g}, {h[key]['ci_high']:.3g}]")
     console.print(table)
+    if summary.get("peers"):
+        from expnet.cli.peers import print_peers
+
+        print_peers(summary["peers"], f"the peers ({len(summary['seeds'])} seeds)")
     console.print(f"wrote {out / 'sweep.json'} and {out / 'sweep.md'}")
     if summary["failed"]:
         seeds_failed = ", ".join(str(f["seed"]) for f in summary["failed"])

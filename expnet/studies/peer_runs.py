@@ -75,8 +75,10 @@ def run_peers(
                 "or choose another folder"
             )
         bounds = bounds_for(seed, params)
-        state = _header(seed, methods, params, budget, bounds) | {"done": {m: {} for m in methods},
-                                                                  "complete": False}  # fmt: skip
+        state = {
+            "schema": CHECKPOINT_SCHEMA, "version": __version__, "code": code_fingerprint(),
+            **_header(seed, methods, params, budget, bounds), "done": {m: {} for m in methods}, "complete": False,
+        }  # fmt: skip
         write_atomic(path, json.dumps(state, allow_nan=False, separators=(",", ":")))
     context = Context(seed, params, budget, bounds)
     wall: dict[str, float] = {}
@@ -138,7 +140,18 @@ def _complete(path: Path) -> bool:
 
 def load_checkpoint(path: Path, seed: int, methods: list[str], params: Params,
                     budget: PeerBudget) -> dict[str, Any]:  # fmt: skip
-    """The checkpoint to resume, refused in one line when it is damaged or from another run."""
+    """The checkpoint to resume this run (these settings), refused in one line when it is
+    damaged, from other code or from another run."""
+    data = read_checkpoint(path)
+    mine = _header(seed, methods, params, budget, data["bounds"])
+    for key in HEADER:
+        if data[key] != mine[key]:
+            raise PeersFileError(f"{path}: {key} is {data[key]!r}, but this run's is {mine[key]!r}")
+    return data
+
+
+def read_checkpoint(path: Path) -> dict[str, Any]:
+    """A peers checkpoint, validated field by field (``settings`` reads its run's settings)."""
     data = read_json(path, PeersFileError, missing=f"{path.parent}: no {CHECKPOINT} to resume from",
                      unreadable=f"{path}: not a readable peers checkpoint")  # fmt: skip
     where = str(path)
@@ -147,13 +160,17 @@ def load_checkpoint(path: Path, seed: int, methods: list[str], params: Params,
     F.keys(data, {"schema", "version", "code", "done", "complete", *HEADER}, where)
     if data["code"] != code_fingerprint():
         raise PeersFileError(
-            f"{where}: written by other code (expnet {data['version']}); it cannot resume it: "
+            f"{where}: written by other code (expnet {data['version']}), which cannot resume it: "
             "start a new run in another folder"
         )
-    mine = _header(seed, methods, params, budget, data["bounds"])
-    for key in HEADER:
-        if data[key] != mine[key]:
-            raise PeersFileError(f"{where}: {key} is {data[key]!r}, but this run's is {mine[key]!r}")
+    F.integer(data["seed"], f"{where}: seed")
+    methods = F.list(data["methods"], f"{where}: methods")
+    try:
+        parse_methods(",".join(F.string(m, f"{where}: methods") for m in methods))
+        Params.from_dict(data["params"], where=f"{where}: params")
+        PeerBudget.from_dict(data["budget"], where=f"{where}: budget")
+    except (ExpnetError, ParamsError) as err:
+        raise PeersFileError(f"{where}: {err}") from None
     done = F.keys(data["done"], set(methods), f"{where}: done")
     for method in methods:
         names = {part.name for part in parts(method)}
@@ -164,9 +181,18 @@ def load_checkpoint(path: Path, seed: int, methods: list[str], params: Params,
             check_part(method, name, entry["section"], f"{at}.{name}.section")
     for study in ("study1", "study2"):
         F.number(F.get(data["bounds"], study, f"{where}: bounds"), f"{where}: bounds.{study}", 0.0)
-    data["version"], data["code"] = __version__, code_fingerprint()
-    data["schema"] = CHECKPOINT_SCHEMA
     return dict(data)
+
+
+def settings(out: Path) -> tuple[int, list[str], Params, PeerBudget]:
+    """The seed, learners, parameters and budget of the run whose checkpoint is in ``out``."""
+    data = read_checkpoint(out / CHECKPOINT)
+    return (
+        data["seed"],
+        data["methods"],
+        Params.from_dict(data["params"]),
+        PeerBudget.from_dict(data["budget"]),
+    )
 
 
 def check_part(method: str, name: str, section: Any, where: str) -> dict[str, Any]:

@@ -75,8 +75,14 @@ def table(summary: dict[str, Any]) -> list[str]:
     return lines
 
 
-def write_sweep_report(summary: dict[str, Any], out: Path, elapsed_s: float | None = None) -> Path:
-    """Figures and ``sweep.md`` in ``out``; returns the report's path."""
+def write_sweep_report(
+    summary: dict[str, Any],
+    out: Path,
+    elapsed_s: float | None = None,
+    peers: list[dict[str, Any]] | None = None,
+) -> Path:
+    """Figures and ``sweep.md`` in ``out`` (with the peers' table and figure, given their
+    ``peers.json`` documents); returns the report's path."""
     from expnet.sweep.figures import headline_intervals, study_bands
 
     figures = {}
@@ -120,14 +126,38 @@ def write_sweep_report(summary: dict[str, Any], out: Path, elapsed_s: float | No
         "",
         *transfer(summary["headlines"]),
         "",
-        "## Figures",
-        "",
     ]
+    if peers and summary.get("peers"):
+        lines += peers_section(summary["peers"], peers, out)
+    lines += ["## Figures", ""]
     for caption, name in figures.items():
         lines += [f"### {caption}", "", f"![{caption}]({name})", ""]
     path = out / "sweep.md"
     write_atomic(path, "\n".join(lines) + "\n")
     return path
+
+
+def peers_section(stats: dict[str, Any], docs: list[dict[str, Any]], out: Path) -> list[str]:
+    """``sweep.md``'s section on the peers: the table over seeds and the learning curves."""
+    from expnet.sweep.peers import learning_curves, peers_table
+
+    figure = learning_curves(docs, out / "sweep_peers.png").name
+    budget = stats["budget"]
+    return [
+        "## The peers: the same protocol, in robot time",
+        "",
+        f"{budget['hours']:.3g} robot hours a learning part; a part stops early once its criterion (5 runs",
+        f"averaging within 1.5× the hand-written controller's time) has held for {budget['hold']} runs.",
+        "A robot time to the criterion is the mean over the seeds that met it, in minutes, with its",
+        f"95% interval; zero-shot: {budget['zero_shot_runs']} runs a box, each within "
+        f"{budget['zero_shot_limit_s']:g} s; study 3: {budget['trials']} trials of {budget['duration_s']:g} s",
+        "against the wander alone on the same poses.",
+        "",
+        *peers_table(stats),
+        "",
+        f"![Time per run against robot time]({figure})",
+        "",
+    ]
 
 
 def transfer(h: dict[str, Any]) -> list[str]:

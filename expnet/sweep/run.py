@@ -49,11 +49,19 @@ def parse_seeds(text: str) -> list[int]:
 
 
 def run_seed(
-    seed: int, out: str, quick: bool, params: dict[str, Any], budget: dict[str, Any] | None, baseline: bool
+    seed: int,
+    out: str,
+    quick: bool,
+    params: dict[str, Any],
+    budget: dict[str, Any] | None,
+    baseline: bool,
+    peers: list[str] | None = None,
+    peer_budget: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """One seed's task: reproduce (no figures) and, with ``baseline``, the Q-learner, under ``out``.
+    """One seed's task: reproduce (no figures), with ``baseline`` the Q-learner, and with ``peers``
+    those learners through ``expnet peers``' protocol (``seed-NNN/peers/peers.json``), under ``out``.
 
-    A seed folder left by an earlier sweep with the same settings is resumed from its checkpoint
+    A seed folder left by an earlier sweep with the same settings is resumed from its checkpoints
     (a finished one only re-read), and a finished ``baseline.json`` of the same settings is kept, so
     a killed sweep continues where it stopped.
     """
@@ -76,7 +84,22 @@ def run_seed(
         if q is None:
             q = run_baseline(seed, p, b)
             write_atomic(folder / BASELINE, json.dumps(q, indent=1, allow_nan=False))
-    return {"seed": seed, "results": results, "baseline": q}
+    doc = None
+    if peers:
+        from expnet.studies.peer_runs import CHECKPOINT, PeersFileError, load_checkpoint, run_peers
+        from expnet.studies.peers import PeerBudget
+
+        where = folder / "peers"
+        pb = PeerBudget(**peer_budget) if peer_budget else (PeerBudget.quick() if quick else PeerBudget())
+        try:
+            load_checkpoint(where / CHECKPOINT, seed, peers, p, pb)
+            again = True
+        except PeersFileError:  # none, or another run's: start afresh
+            again = False
+            if (where / CHECKPOINT).exists():
+                (where / CHECKPOINT).unlink()
+        doc = run_peers(where, seed, peers, p, pb, resume=again)
+    return {"seed": seed, "results": results, "baseline": q, "peers": doc}
 
 
 def sweep(
@@ -87,6 +110,8 @@ def sweep(
     params: Params | None = None,
     budget: Budget | None = None,
     baseline: bool = True,
+    peers: list[str] | None = None,
+    peer_budget: Any = None,
     scheduler: str | None = None,
     workers: int = 2,
     progress: Callable[[int, str], None] | None = None,
@@ -96,6 +121,8 @@ def sweep(
     """Run every seed on Dask and write ``out/sweep.json``, ``out/sweep.md`` and its figures;
     returns the summary.
 
+    ``peers`` (``expnet peers``' learners) run per seed in the same task, within ``peer_budget``
+    (a ``PeerBudget``; default the quick one with ``quick``, else one robot hour a part).
     ``progress(seed, status)`` is called as each task ends ("done", "retrying", "failed").
     ``client`` uses an existing ``distributed.Client`` (tests); otherwise one is made for
     ``scheduler`` or a new ``LocalCluster(n_workers=workers, threads_per_worker=1)``.
@@ -111,7 +138,10 @@ def sweep(
         raise ExpnetError(f"--workers must be >= 1, got {workers}")
     params = params or Params()
     out.mkdir(parents=True, exist_ok=True)
-    args = (str(out), quick, params.to_dict(), None if budget is None else budget.to_dict(), baseline)
+    args = (
+        str(out), quick, params.to_dict(), None if budget is None else budget.to_dict(), baseline, peers,
+        None if peer_budget is None else peer_budget.to_dict(),
+    )  # fmt: skip
     own: list[Any] = []
     if client is None:
         if scheduler:
@@ -157,7 +187,8 @@ def sweep(
     summary["retried"] = sorted(s for s, n in tries.items() if n > 1)
     write_atomic(out / "sweep.json", json.dumps(summary, indent=1, allow_nan=False))
     if done:
-        write_sweep_report(summary, out, elapsed_s=time.perf_counter() - start)
+        peer_docs = [done[s]["peers"] for s in sorted(done) if done[s].get("peers")]
+        write_sweep_report(summary, out, elapsed_s=time.perf_counter() - start, peers=peer_docs)
     return summary
 
 
@@ -199,6 +230,12 @@ def aggregate(per_seed: list[dict[str, Any]], quick: bool, params: Params) -> di
         bands["q_study1"] = curves(lambda s: s["baseline"]["study1"]["runs"])
         bands["q_study2_switched"] = curves(lambda s: s["baseline"]["study2"]["switched"]["runs"])
         bands["q_study2_fresh"] = curves(lambda s: s["baseline"]["study2"]["fresh"]["runs"])
+    docs = [s["peers"] for s in per_seed if s.get("peers")]
+    peers = None
+    if docs:
+        from expnet.sweep.peers import summarise_peers
+
+        peers = summarise_peers(docs)
     return _clean(
         {
             "schema": SCHEMA,
@@ -209,5 +246,6 @@ def aggregate(per_seed: list[dict[str, Any]], quick: bool, params: Params) -> di
             "headlines": stats,
             "per_seed": [{"seed": s["seed"], **h} for s, h in zip(per_seed, rows, strict=True)],
             "bands": bands,
+            **({"peers": peers} if peers else {}),
         }
     )

@@ -60,3 +60,14 @@ def test_the_same_seed_learns_the_same():
         dqn = DQNLearner(2, np.random.default_rng(7), 7, budget_frames=600, learning_starts=100)
         runs.append(episodes(dqn.act, dqn.end, 600))
     assert runs[0] == runs[1]
+
+
+def test_weights_carry_a_network_exactly():
+    """A learner started from another's weights chooses as it does, for every observation tried."""
+    a = DQNLearner(4, np.random.default_rng(0), 3, budget_frames=500, learning_starts=50)
+    episodes(a.act, a.end, 300)
+    b = DQNLearner(4, np.random.default_rng(1), 9, budget_frames=500, initial_epsilon=0.05)
+    b.load(a.weights())
+    assert b.epsilon() == 0.05
+    probes = np.random.default_rng(2).uniform(0, 1, size=(50, 4)).astype(np.float32)
+    assert [a.greedy(o) for o in probes] == [b.greedy(o) for o in probes]

@@ -13,7 +13,7 @@ _tries: dict[int, int] = {}
 _results: dict[str, object] = {}
 
 
-def flaky_task(seed, out, quick, params, budget, baseline):
+def flaky_task(seed, out, quick, params, budget, baseline, *peers):
     """Seed 1 crashes on its first try, seed 2 on every try; the others return a real results file."""
     _tries[seed] = _tries.get(seed, 0) + 1  # the in-process cluster shares this module
     if seed == 2 or (seed == 1 and _tries[seed] == 1):

@@ -1,0 +1,99 @@
+"""``expnet peers``: the EN and the learners people would use instead, through one protocol in
+robot time (``expnet.studies.peers``), with a progress bar in robot hours."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from expnet.cli.app import app, console
+from expnet.cli.options import load_params, out_dir
+from expnet.core.errors import ExpnetError
+
+METHODS_HELP = "Learners, comma-separated: en, dqn, gcdqn (goal-conditioned DQN + HER), dyna, q."
+
+
+@app.command()
+def peers(
+    method: Annotated[str | None, typer.Option(help=METHODS_HELP + " \\[default: all five].")] = None,
+    seed: Annotated[int | None, typer.Option(help="Seed of every random generator \\[default: 0].")] = None,
+    budget_hours: Annotated[
+        float | None, typer.Option(help="Robot hours a learning part may spend \\[default: 1].")
+    ] = None,
+    out: Annotated[Path, typer.Option(help="Folder for peers.json and its checkpoint.")] = Path("peers"),
+    params: Annotated[Path | None, typer.Option(help="TOML file of parameters (see expnet.Params).")] = None,
+    resume: Annotated[
+        bool, typer.Option("--resume", help="Continue the run in --out with the settings of its checkpoint.")
+    ] = False,
+    quick: Annotated[
+        bool, typer.Option("--quick", help="Two robot minutes a part, small evaluations: a smoke test.")
+    ] = False,
+) -> None:
+    """Run each learner through studies 1–3 in robot time; write peers.json.
+
+    Every learner meets the same placements, poses, actions and goals; each learning part runs
+    until --budget-hours of robot time or until its criterion (5 runs averaging within 1.5× the
+    hand-written controller's time) has held for 20 runs. A checkpoint is saved after every part.
+    """
+    from expnet.studies.peer_runs import FILE, parse_methods, run_peers, settings
+    from expnet.studies.peers import METHODS, PeerBudget, ceiling_s
+    from expnet.sweep.peers import NAMES, summarise_peers
+
+    given = {"--method": method, "--seed": seed, "--budget-hours": budget_hours, "--params": params,
+             "--quick": quick or None}  # fmt: skip
+    if resume:
+        if named := [name for name, value in given.items() if value is not None]:
+            raise ExpnetError(
+                f"--resume takes the run's settings from its checkpoint; drop {', '.join(named)}"
+            )
+        seed, methods, p, budget = settings(out)
+    else:
+        if quick and budget_hours is not None:
+            raise ExpnetError("--quick sets its own budget; drop --budget-hours")
+        methods = parse_methods(method or ",".join(METHODS))
+        seed = 0 if seed is None else seed
+        budget = (
+            PeerBudget.quick() if quick else PeerBudget(hours=1.0 if budget_hours is None else budget_hours)
+        )
+        p = load_params(params)
+    out = out_dir(out)
+    hours = sum(ceiling_s(m, budget) for m in methods) / 3600.0
+    bars = _robot_hours_bar()
+    with bars:
+        task = bars.add_task("bounds", total=hours)
+
+        def started(learner: str, part: str) -> None:
+            bars.update(task, description=f"{NAMES[learner]}: {part}")
+
+        def advance(seconds: float) -> None:
+            bars.advance(task, seconds / 3600.0)
+
+        doc = run_peers(out, seed, methods, p, budget, resume=resume, advance=advance, started=started)
+        bars.update(task, description="done", completed=hours)
+    print_peers(summarise_peers([doc]), f"expnet peers (seed {seed}, {budget.hours:g} robot h a part)")
+    console.print(f"wrote {out / FILE}")
+
+
+def print_peers(stats: dict[str, Any], title: str) -> None:
+    """The peers' table on the console: one row per quantity, one column per learner."""
+    from expnet.sweep.peers import peers_table
+
+    header, _, *rows = (line.strip("|").split("|") for line in peers_table(stats))
+    table = Table("", *(row[0].strip() for row in rows), title=title)
+    for k in range(1, len(header)):
+        table.add_row(header[k].strip(), *(row[k].strip() for row in rows))
+    console.print(table)
+
+
+def _robot_hours_bar() -> Any:
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    return Progress(
+        TextColumn("{task.description:<40}"), BarColumn(),
+        TextColumn("{task.completed:.2f} of at most {task.total:.2f} robot h"), TimeElapsedColumn(),
+        console=Console(stderr=True),
+    )  # fmt: skip

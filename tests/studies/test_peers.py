@@ -1,0 +1,175 @@
+"""The peers' protocol: every learner end to end on a tiny budget, its robot time spent to the
+frame, a run killed between parts resuming to the same peers.json, the tables and the weights
+carried exactly, and the numbers over seeds worked out by hand."""
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("skrl")
+
+from expnet.core.params import Params
+from expnet.studies.peer_runs import (
+    CHECKPOINT,
+    FILE,
+    PeersFileError,
+    check_peers,
+    parse_methods,
+    read_peers,
+    run_peers,
+)
+from expnet.studies.peers import METHODS, PeerBudget, TablePolicy, get_table, met, parts, set_table
+
+TINY = PeerBudget(hours=30 / 3600, hold=1, run_limit_s=10.0, zero_shot_runs=1, zero_shot_limit_s=4.0,
+                  trials=1, duration_s=4.0)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def everyone(tmp_path_factory):
+    """All five learners on seed 6, within half a robot minute a part."""
+    out = tmp_path_factory.mktemp("peers")
+    return out, run_peers(out, 6, list(METHODS), Params(), TINY)
+
+
+def test_the_criterion_is_five_runs_within_one_and_a_half_bounds():
+    assert met([9.0] * 5, 6.0) and not met([9.0] * 4, 6.0) and not met([9.1] * 5, 6.0)
+    assert met([100.0, 9.0, 9.0, 9.0, 9.0, 9.0], 6.0)  # the last five count, not the first
+
+
+def test_every_learner_runs_every_part_and_spends_its_budget_to_the_frame(everyone):
+    out, doc = everyone
+    assert read_peers(out / FILE) == doc
+    for method in METHODS:
+        got = doc["learners"][method]["parts"]
+        assert list(got) == [part.name for part in parts(method)]
+        for name in ("study 1", "study 2", "study 2, fresh"):
+            if name not in got:
+                continue
+            runs = got[name]["runs"]
+            times = [r["time_s"] for r in runs]
+            assert [r["robot_s"] for r in runs] == pytest.approx(np.cumsum(times).tolist())
+            if got[name]["criterion_robot_s"] is None:  # never met: the whole budget, to the frame
+                assert sum(times) == pytest.approx(30.0, abs=1e-9)
+        if "study 3" in got:
+            s3 = got["study 3"]
+            seen, alone = s3["trials"][0]["time_in_view_s"], s3["wander"][0]["time_in_view_s"]
+            assert s3["ratio"] == (seen / alone if alone else None)
+            if method != "en":
+                assert s3["training"] == {"robot_s": pytest.approx(30.0), "trials": 8}  # 7 of 4 s, one of 2 s
+    boxes = doc["learners"]["gcdqn"]["parts"]["held-out"]["boxes"]
+    assert [b["box"] for b in boxes] == doc["held_out"] and all(len(b["runs"]) == 1 for b in boxes)
+
+
+def test_a_run_killed_between_parts_resumes_to_the_same_file(everyone, tmp_path):
+    _, whole = everyone
+
+    class Killed(Exception):
+        pass
+
+    def kill_at(learner, part):
+        if (learner, part) == ("q", "study 3"):
+            raise Killed
+
+    methods = ["en", "q"]
+    with pytest.raises(Killed):
+        run_peers(tmp_path, 6, methods, Params(), TINY, started=kill_at)
+    state = json.loads((tmp_path / CHECKPOINT).read_text())
+    assert list(state["done"]["q"]) == ["study 1", "study 2", "study 2, fresh"]
+    with pytest.raises(PeersFileError, match="unfinished peers run"):
+        run_peers(tmp_path, 6, methods, Params(), TINY)
+    with pytest.raises(PeersFileError, match="seed is 6, but this run's is 7"):
+        run_peers(tmp_path, 7, methods, Params(), TINY, resume=True)
+    ran = []
+    resumed = run_peers(
+        tmp_path, 6, methods, Params(), TINY, resume=True, started=lambda m, p: ran.append((m, p))
+    )
+    assert ran == [("q", "study 3")]
+    assert resumed["learners"] == {m: whole["learners"][m] for m in methods}
+
+
+def test_a_damaged_peers_file_is_refused_in_one_line(everyone, tmp_path):
+    _, doc = everyone
+    bad = json.loads(json.dumps(doc))
+    bad["learners"]["dqn"]["parts"]["study 1"]["runs"][0]["robot_s"] += 1.0
+    with pytest.raises(PeersFileError, match=r"learners\.dqn\.parts\.study 1\.runs\[0\]\.robot_s"):
+        check_peers(bad)
+    bad = json.loads(json.dumps(doc))
+    del bad["learners"]["en"]["parts"]["held-out"]
+    with pytest.raises(PeersFileError, match="missing field 'held-out'"):
+        check_peers(bad)
+    (tmp_path / FILE).write_text("{not json")
+    with pytest.raises(PeersFileError, match="not a readable peers file"):
+        read_peers(tmp_path / FILE)
+
+
+def test_methods_are_checked():
+    assert parse_methods("dqn, gcdqn") == ["dqn", "gcdqn"]
+    for text, fragment in (("dqn,sac", "'sac' is not a learner"), ("q,q", "each learner once"), ("", "once")):
+        with pytest.raises(Exception, match=fragment):
+            parse_methods(text)
+
+
+def test_a_table_and_a_dyna_model_are_carried_exactly():
+    from expnet.studies.baseline import learner_for
+
+    params = Params()
+    dyna = learner_for(1, "a", params, "dyna")
+    for s in (2, 5, 2, 9, 1):
+        dyna.step(s)
+    dyna.end(reached=True)
+    copy = learner_for(1, "b", params, "dyna")
+    set_table(copy, json.loads(json.dumps(get_table(dyna))))
+    assert np.array_equal(copy.q, dyna.q) and copy.model == dyna.model and copy._pairs == dyna._pairs
+
+
+def test_a_greedy_table_takes_the_first_best_action_and_learns_nothing():
+    from expnet.studies.baseline import learner_for
+
+    learner = learner_for(0, "g", Params(), "q")
+    learner.q[0] = [-3.0, -1.0, -1.0, -2.0]
+    greedy = TablePolicy(learner, 40, learning=False)
+    before = learner.q.copy()
+    assert greedy.act({"detected": False, "x": 0.0, "y": 0.0, "haptic": False}) == learner.actions[1]
+    greedy.end({"detected": False, "x": 0.0, "y": 0.0, "haptic": False}, True)
+    assert np.array_equal(learner.q, before)
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (["peers", "--method", "dqn,sac"], "'sac' is not a learner"),
+        (["peers", "--resume"], "no peers-checkpoint.json to resume from"),
+        (["peers", "--quick", "--budget-hours", "3"], "drop --budget-hours"),
+        (["peers", "--budget-hours", "-1"], "hours must be a number > 0"),
+        (["sweep", "--peer-hours", "2"], "--peer-hours needs --peers"),
+    ],
+)
+def test_bad_peers_arguments_are_one_line(args, fragment, tmp_path):
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-c", "from expnet.cli import main; main()", *args, "--out", str(tmp_path / "o")],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert done.returncode == 2 and fragment in done.stderr and len(done.stderr.strip().splitlines()) == 1
+
+
+def test_the_command_resumes_with_its_checkpoints_settings(tmp_path):
+    """``expnet peers --resume`` takes seed, learners and budget from the checkpoint; a finished run
+    resumed runs nothing and writes the same peers.json."""
+    from typer.testing import CliRunner
+
+    from expnet.cli import app
+
+    runner = CliRunner()
+    first = runner.invoke(app, ["peers", "--quick", "--method", "q", "--seed", "4", "--out", str(tmp_path)])
+    assert first.exit_code == 0, first.output
+    written = (tmp_path / FILE).read_text()
+    assert "Q-learning" in first.output and "study 1: robot time to criterion" in first.output
+    again = runner.invoke(app, ["peers", "--resume", "--out", str(tmp_path)])
+    assert again.exit_code == 0, again.output
+    assert (tmp_path / FILE).read_text() == written
+    refused = runner.invoke(app, ["peers", "--resume", "--seed", "4", "--out", str(tmp_path)])
+    assert refused.exit_code != 0 and "drop --seed" in str(refused.exception)
