@@ -64,6 +64,7 @@ class DQNLearner:
         hidden: tuple[int, ...] = (64, 64),
         learning_starts: int = 1000,
         update_interval: int = 4,
+        learning_rate: float = 1e-3,
         explore_fraction: float = 0.1,
         initial_epsilon: float = 1.0,
         final_epsilon: float = 0.05,
@@ -95,7 +96,9 @@ class DQNLearner:
         self.rng, self.n_actions = rng, n_actions
         self._decay = max(1.0, explore_fraction * self.budget)
         self.initial_epsilon, self.final_epsilon = initial_epsilon, final_epsilon
-        cfg = DQN_CFG(learning_starts=learning_starts, update_interval=update_interval)
+        cfg = DQN_CFG(
+            learning_starts=learning_starts, update_interval=update_interval, learning_rate=learning_rate
+        )
         memory = RandomMemory(memory_size=memory_size, num_envs=1, device="cpu")
         self.agent = DQN(
             models=models,

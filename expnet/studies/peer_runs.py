@@ -2,9 +2,10 @@
 ``peers.json`` (schema ``expnet/peers-v1``), validated field by field like ``results.json``.
 
 ``peers-checkpoint.json`` holds the run's header (seed, learners, parameters, budget, the bounds)
-and every finished part's section, carry and robot time. ``run_peers(..., resume=True)`` skips those parts: a
-part depends only on its inputs, so a run killed between parts ends with the same ``peers.json`` as
-an uninterrupted one; a part under way when the run was killed starts again.
+and every finished part's section, carry, robot time and wall time. ``run_peers(..., resume=True)``
+skips those parts: a part depends only on its inputs, so a run killed between parts ends with the
+same results as an uninterrupted one (only the wall times differ); a part under way when the run
+was killed starts again.
 """
 
 from __future__ import annotations
@@ -81,10 +82,8 @@ def run_peers(
         }  # fmt: skip
         write_atomic(path, json.dumps(state, allow_nan=False, separators=(",", ":")))
     context = Context(seed, params, budget, bounds)
-    wall: dict[str, float] = {}
     for method in methods:
         done = state["done"][method]
-        start = time.perf_counter()
         for part in parts(method):
             if part.name in done:
                 if advance:
@@ -100,10 +99,11 @@ def run_peers(
                 if advance:
                     advance(seconds)
 
+            began = time.perf_counter()
             section, kept = part.run(context, carry, counted)
-            done[part.name] = {"section": section, "carry": kept, "robot_s": spent[0]}
+            done[part.name] = {"section": section, "carry": kept, "robot_s": spent[0],
+                               "wall_s": time.perf_counter() - began}  # fmt: skip
             write_atomic(path, json.dumps(state, allow_nan=False, separators=(",", ":")))
-        wall[method] = time.perf_counter() - start
     document = {
         "schema": SCHEMA,
         "version": __version__,
@@ -114,6 +114,7 @@ def run_peers(
             m: {
                 "learner": describe(m, params),
                 "parts": {name: entry["section"] for name, entry in state["done"][m].items()},
+                "wall_s": {name: entry["wall_s"] for name, entry in state["done"][m].items()},
             }
             for m in methods
         },
@@ -176,8 +177,9 @@ def read_checkpoint(path: Path) -> dict[str, Any]:
         names = {part.name for part in parts(method)}
         at = f"{where}: done.{method}"
         for name, entry in F.keys(done[method], set(), at, optional=names).items():
-            F.keys(entry, {"section", "carry", "robot_s"}, f"{at}.{name}")
+            F.keys(entry, {"section", "carry", "robot_s", "wall_s"}, f"{at}.{name}")
             F.number(entry["robot_s"], f"{at}.{name}.robot_s", 0.0)
+            F.number(entry["wall_s"], f"{at}.{name}.wall_s", 0.0)
             check_part(method, name, entry["section"], f"{at}.{name}.section")
     for study in ("study1", "study2"):
         F.number(F.get(data["bounds"], study, f"{where}: bounds"), f"{where}: bounds.{study}", 0.0)
@@ -262,9 +264,12 @@ def check_peers(data: Any, where: str = "peers") -> dict[str, Any]:
         if method not in METHODS:
             raise PeersFileError(f"{where}: methods: {method!r} is not a learner")
         at = f"{where}: learners.{method}"
-        F.keys(learners[method], {"learner", "parts"}, at)
+        F.keys(learners[method], {"learner", "parts"}, at, optional={"wall_s"})
         F.string(learners[method]["learner"], f"{at}.learner")
         names = {part.name for part in parts(method)}
+        if "wall_s" in learners[method]:  # the computer's time each part took (not in 0.7's first runs)
+            for name, seconds in F.keys(learners[method]["wall_s"], names, f"{at}.wall_s").items():
+                F.number(seconds, f"{at}.wall_s.{name}", 0.0)
         for name, section in F.keys(learners[method]["parts"], names, f"{at}.parts").items():
             check_part(method, name, section, f"{at}.parts.{name}")
     return dict(data)

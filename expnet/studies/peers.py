@@ -426,7 +426,7 @@ def _en_parts() -> list[Part]:
     ]  # fmt: skip
 
 
-def _dqn(c: Context, name: str, weights: Data | None = None, *, goal_conditioned: bool = False,
+def dqn_learner(c: Context, name: str, weights: Data | None = None, *, goal_conditioned: bool = False,
          **settings: Any) -> Any:  # fmt: skip
     """A fresh learner seeded by ``name``, starting from ``weights`` (then ε starts at its floor:
     fine-tuning exploits what it was given)."""
@@ -450,7 +450,7 @@ def _dqn(c: Context, name: str, weights: Data | None = None, *, goal_conditioned
 def _dqn_parts() -> list[Part]:
     def run(c: Context, name: str, goal: Goal, study: str, weights: Data | None,
             advance: Advance | None) -> tuple[Data, Data]:  # fmt: skip
-        learner = _dqn(c, name, weights)
+        learner = dqn_learner(c, name, weights)
         section, _ = learn(c.seed, f"peer-{name}", with_policy(DQNPolicy(learner, c.actions), goal, c.params),
                            goal, c.params, c.budget, c.bounds[study], advance)  # fmt: skip
         return section, {"weights": learner.weights()}
@@ -465,7 +465,7 @@ def _dqn_parts() -> list[Part]:
         return run(c, "study2-fresh", BOX, "study2", None, advance)[0], {}
 
     def study3(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        learner = _dqn(c, "study3")
+        learner = dqn_learner(c, "study3")
         training = train_in_arena(c.seed, "dqn", c.params, c.budget, DQNPolicy(learner, c.actions), advance)
         greedy = DQNPolicy(learner, c.actions, learning=False)
 
@@ -482,14 +482,14 @@ def _dqn_parts() -> list[Part]:
 
 def _gcdqn_parts() -> list[Part]:
     def study1(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        learner = _dqn(c, "gc-study1", goal_conditioned=True)
+        learner = dqn_learner(c, "gc-study1", goal_conditioned=True)
         policy = GoalPolicy(learner, BEAM, c.actions)
         section, _ = learn(c.seed, "peer-gc-study1", with_policy(policy, HAPTIC, c.params), HAPTIC, c.params,
                            c.budget, c.bounds["study1"], advance)  # fmt: skip
         return section, {"weights": learner.dqn.weights()}
 
     def greedy(c: Context, weights: Data, box: tuple[float, float, float]) -> Make:
-        learner = _dqn(c, "gc-greedy", weights, goal_conditioned=True)
+        learner = dqn_learner(c, "gc-greedy", weights, goal_conditioned=True)
         return with_policy(GoalPolicy(learner, box, c.actions, learning=False), goal_box(*box), c.params)
 
     def zero(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
@@ -498,7 +498,7 @@ def _gcdqn_parts() -> list[Part]:
                          c.budget, advance), {}  # fmt: skip
 
     def study2(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        learner = _dqn(c, "gc-study2", carry["study 1"]["weights"], goal_conditioned=True)
+        learner = dqn_learner(c, "gc-study2", carry["study 1"]["weights"], goal_conditioned=True)
         policy = GoalPolicy(learner, GOAL_BOX, c.actions)
         section, _ = learn(c.seed, "peer-gc-study2", with_policy(policy, BOX, c.params), BOX, c.params,
                            c.budget, c.bounds["study2"], advance)  # fmt: skip

@@ -85,7 +85,9 @@ def test_a_run_killed_between_parts_resumes_to_the_same_file(everyone, tmp_path)
         tmp_path, 6, methods, Params(), TINY, resume=True, started=lambda m, p: ran.append((m, p))
     )
     assert ran == [("q", "study 3")]
-    assert resumed["learners"] == {m: whole["learners"][m] for m in methods}
+    for m in methods:  # the same sections; only the wall times are the computer's
+        assert resumed["learners"][m]["parts"] == whole["learners"][m]["parts"]
+        assert set(resumed["learners"][m]["wall_s"]) == set(whole["learners"][m]["parts"])
 
 
 def test_a_damaged_peers_file_is_refused_in_one_line(everyone, tmp_path):

@@ -1,0 +1,59 @@
+"""DQN's small, recorded set of settings on study 1 (issue 22's "a fair shot"), on a seed that
+none of the peers' tables uses, each within the same robot-time budget.
+
+Run: python bench/dqn_settings.py --seed 5 --hours 1
+
+Per setting: runs, runs that reached the beam, the mean of the last 5, and the robot time at which
+the criterion (5 runs averaging within 1.5× the seed's bound) was first met ("—": never).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from typing import Any
+
+from expnet.core.params import Params
+from expnet.studies.peers import (
+    HAPTIC,
+    Context,
+    DQNPolicy,
+    PeerBudget,
+    bounds_for,
+    dqn_learner,
+    learn,
+    with_policy,
+)
+
+SETTINGS: dict[str, dict[str, Any]] = {
+    "skrl's defaults, 2×64, an update every 4 frames": {},
+    "learning rate 3e-4": {"learning_rate": 3e-4},
+    "2×128 hidden units": {"hidden": (128, 128)},
+    "ε falling over 30% of the budget": {"explore_fraction": 0.3},
+}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seed", type=int, default=5)
+    ap.add_argument("--hours", type=float, default=1.0)
+    args = ap.parse_args()
+    params, budget = Params(), PeerBudget(hours=args.hours)
+    context = Context(args.seed, params, budget, bounds_for(args.seed, params))
+    print(f"seed {args.seed}, bound {context.bounds['study1']:.1f} s, {args.hours:g} robot h a setting")
+    print("| setting | runs | reached | last 5 (s) | robot time to criterion (s) | wall (s) |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for name, settings in SETTINGS.items():
+        start = time.perf_counter()
+        learner = dqn_learner(context, "study1", **settings)
+        make = with_policy(DQNPolicy(learner, context.actions), HAPTIC, params)
+        part, _ = learn(args.seed, "peer-study1", make, HAPTIC, params, budget, context.bounds["study1"])
+        runs = part["runs"]
+        last = [r["time_s"] for r in runs[-5:]]
+        crit = part["criterion_robot_s"]
+        print(f"| {name} | {len(runs)} | {sum(r['reached'] for r in runs)} | {sum(last) / len(last):.1f} | "
+              f"{'—' if crit is None else f'{crit:,.0f}'} | {time.perf_counter() - start:.0f} |", flush=True)  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
