@@ -60,6 +60,11 @@ def peers(
             PeerBudget.quick() if quick else PeerBudget(hours=1.0 if budget_hours is None else budget_hours)
         )
         p = load_params(params)
+    if {"dqn", "gcdqn"} & set(methods):
+        import importlib.util
+
+        if importlib.util.find_spec("skrl") is None:
+            raise ExpnetError("dqn and gcdqn need the peers extra: pip install 'expnet[peers]'")
     out = out_dir(out)
     hours = sum(ceiling_s(m, budget) for m in methods) / 3600.0
     bars = _robot_hours_bar()
