@@ -44,8 +44,14 @@ def test_the_observation_is_the_blob_and_the_beam_scaled():
 def test_dqn_beats_random_within_a_few_thousand_frames():
     rng = np.random.default_rng(0)
     random = episodes(lambda obs: int(rng.integers(2)), lambda obs, reached: None, 3000)
-    dqn = DQNLearner(
-        2, np.random.default_rng(1), 0, budget_frames=10_000, learning_starts=200, explore_fraction=0.4
+    dqn = DQNLearner(  # a memory that just holds every frame: skrl copies it on each write
+        2,
+        np.random.default_rng(1),
+        0,
+        budget_frames=10_000,
+        learning_starts=200,
+        explore_fraction=0.4,
+        memory_size=10_240,
     )
     learned = episodes(dqn.act, dqn.end, 10_000)
     assert np.mean(random) > 20  # a random walk needs ~GOAL² frames

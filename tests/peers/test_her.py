@@ -70,8 +70,14 @@ def test_one_network_reaches_goals_it_never_trained_on():
     """Trained on the corridor's cells 2, 4 and 6 as goals, its greedy policy walks straight to
     cells 1, 3 and 5 too."""
     rng = np.random.default_rng(0)
-    gc = GoalDQN(
-        2, np.random.default_rng(1), 0, budget_frames=8000, learning_starts=200, explore_fraction=0.4
+    gc = GoalDQN(  # a memory that just holds every transition (5 a frame): skrl copies it on each write
+        2,
+        np.random.default_rng(1),
+        0,
+        budget_frames=8000,
+        learning_starts=200,
+        explore_fraction=0.4,
+        memory_size=40_960,
     )
     frames = 0
     while frames < 8000:
