@@ -27,10 +27,9 @@ inputs, and a run killed between parts resumes with the same results.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, ClassVar, Protocol
 
 import numpy as np
 
@@ -41,8 +40,6 @@ from expnet.core.goals import Goal, goal_box
 from expnet.core.network import ExperienceNetwork
 from expnet.core.params import Params
 from expnet.core.seeds import generators
-from expnet.core.state import FIELDS, StateError
-from expnet.core.validate import is_finite, shorten
 from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.peers.dqn import DQNLearner, observation
 from expnet.peers.her import HAPTIC as BEAM
@@ -53,7 +50,7 @@ from expnet.robot.wander import Wander
 from expnet.studies.baseline import learner_for
 from expnet.studies.bounds import bound
 from expnet.studies.protocol import arena_trial, frames_for, run_to_goal
-from expnet.studies.setup import Budget, Setup
+from expnet.studies.setup import Budget, Limits, Setup
 from expnet.studies.study1 import GOAL as HAPTIC
 from expnet.studies.study2 import GOAL_BOX
 from expnet.studies.study3 import GOAL as UNDETECTED
@@ -71,8 +68,11 @@ Advance = Callable[[float], None]  # told the robot seconds of each run or trial
 
 
 @dataclass(frozen=True)
-class PeerBudget:
+class PeerBudget(Limits):
     """How much robot time each part may spend, and the evaluations' sizes."""
+
+    LABEL: ClassVar[str] = "peer budget"
+    INTEGERS: ClassVar[tuple[str, ...]] = ("hold", "zero_shot_runs", "trials")
 
     hours: float = 1.0
     hold: int = 20
@@ -82,30 +82,9 @@ class PeerBudget:
     trials: int = 3
     duration_s: float = 300.0
 
-    def __post_init__(self) -> None:
-        for name in ("hold", "zero_shot_runs", "trials"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ExpnetError(f"peer budget: {name} must be an integer >= 1, got {shorten(value)}")
-        for name in ("hours", "run_limit_s", "zero_shot_limit_s", "duration_s"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not is_finite(value) or value <= 0:
-                raise ExpnetError(f"peer budget: {name} must be a number > 0, got {shorten(value)}")
-
     @property
     def seconds(self) -> float:
         return self.hours * 3600.0
-
-    def to_dict(self) -> dict[str, float]:
-        return dataclasses.asdict(self)
-
-    @classmethod
-    def from_dict(cls, data: Any, where: str = "budget") -> PeerBudget:
-        FIELDS.keys(data, {f.name for f in dataclasses.fields(cls)}, where)
-        try:
-            return cls(**data)
-        except ExpnetError as err:
-            raise StateError(f"{where}: {err}") from None
 
     @classmethod
     def quick(cls) -> PeerBudget:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
@@ -36,35 +36,53 @@ Progress = Callable[[int], None]
 SaveState = Callable[[State], None]  # called with the state to checkpoint after every run
 
 
+class Limits:
+    """What a budget shares: its integer fields (``INTEGERS``, each >= 1) and its other fields
+    (numbers > 0) checked when it is made, and its round trip through a checkpoint's dictionary.
+    Subclasses are frozen dataclasses; ``LABEL`` names them in errors."""
+
+    __dataclass_fields__: ClassVar[dict[str, Any]]
+    LABEL: ClassVar[str]
+    INTEGERS: ClassVar[tuple[str, ...]]
+
+    def __post_init__(self) -> None:
+        for field in dataclasses.fields(self):
+            value = getattr(self, field.name)
+            if field.name in self.INTEGERS:
+                if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                    raise ExpnetError(
+                        f"{self.LABEL}: {field.name} must be an integer >= 1, got {shorten(value)}"
+                    )
+            elif not is_finite(value) or value <= 0:
+                raise ExpnetError(f"{self.LABEL}: {field.name} must be a number > 0, got {shorten(value)}")
+
+    def to_dict(self) -> dict[str, float]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls: type[L], data: Any, where: str = "budget") -> L:
+        FIELDS.keys(data, {f.name for f in dataclasses.fields(cls)}, where)
+        try:
+            return cls(**data)
+        except ExpnetError as err:
+            raise StateError(f"{where}: {err}") from None
+
+
+L = TypeVar("L", bound=Limits)
+
+
 @dataclass(frozen=True)
-class Budget:
+class Budget(Limits):
     """How much each study runs: full (the paper's numbers) or quick (a smoke test of the pipeline)."""
+
+    LABEL: ClassVar[str] = "budget"
+    INTEGERS: ClassVar[tuple[str, ...]] = ("runs", "random_trials", "trials")
 
     runs: int = 20
     random_trials: int = 3
     trials: int = 3
     duration_s: float = 300.0
     run_limit_s: float = 600.0
-
-    def __post_init__(self) -> None:
-        for name in ("runs", "random_trials", "trials"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ExpnetError(f"budget: {name} must be an integer >= 1, got {shorten(value)}")
-        for name in ("duration_s", "run_limit_s"):
-            if not is_finite(getattr(self, name)) or getattr(self, name) <= 0:
-                raise ExpnetError(f"budget: {name} must be a number > 0, got {shorten(getattr(self, name))}")
-
-    def to_dict(self) -> dict[str, float]:
-        return dataclasses.asdict(self)
-
-    @classmethod
-    def from_dict(cls, data: Any, where: str = "budget") -> Budget:
-        FIELDS.keys(data, {f.name for f in dataclasses.fields(cls)}, where)
-        try:
-            return cls(**data)
-        except ExpnetError as err:
-            raise StateError(f"{where}: {err}") from None
 
     @classmethod
     def quick(cls) -> Budget:
