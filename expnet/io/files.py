@@ -38,6 +38,20 @@ def write_atomic(path: str | Path, text: str) -> None:
         raise
 
 
+PARTIAL = (".*.tmp", ".*.tmp.png")  # what write_atomic and the figures write before their rename
+
+
+def remove_partial_writes(*folders: Path) -> list[Path]:
+    """Delete the temporary files that writers killed mid-write (SIGKILL, power loss) left in
+    ``folders`` (not below them); returns them. Call it only on folders this process owns, when it
+    resumes a run there: a writer still at work would lose its file."""
+    left = sorted({p for f in folders for pattern in PARTIAL for p in f.glob(pattern) if p.is_file()})
+    for p in left:
+        with contextlib.suppress(FileNotFoundError):
+            p.unlink()
+    return left
+
+
 def read_json(path: Path, error: type[Exception], *, missing: str, unreadable: str) -> Any:
     """A strict-JSON file's content; ``error(missing)`` when there is no file, ``error(unreadable
     (reason))`` when it cannot be read or parsed."""

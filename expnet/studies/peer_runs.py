@@ -21,7 +21,7 @@ from expnet.core.errors import ExpnetError
 from expnet.core.params import Params, ParamsError
 from expnet.core.state import StateError
 from expnet.core.validate import Fields
-from expnet.io.files import read_json, write_atomic
+from expnet.io.files import read_json, remove_partial_writes, write_atomic
 from expnet.io.fingerprint import code_fingerprint
 from expnet.studies.peers import HELD_OUT, METHODS, Advance, Context, PeerBudget, bounds_for, describe, parts
 from expnet.studies.results import check_trial
@@ -68,6 +68,7 @@ def run_peers(
     path = out / CHECKPOINT
     if resume:
         state = load_checkpoint(path, seed, methods, params, budget)
+        remove_partial_writes(out)  # what the killed run was writing when it stopped
         bounds = state["bounds"]
     else:
         if path.exists() and not _complete(path):

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from expnet.core.params import Params
+from expnet.io.files import remove_partial_writes
 from expnet.io.network_file import network_from_dict, save
 from expnet.studies.checkpoint import Checkpoints
 from expnet.studies.parts import PRE, STUDY1, assemble_sections, parts
@@ -52,6 +53,7 @@ def reproduce(
     out.mkdir(parents=True, exist_ok=True)
     if resume:
         ck = Checkpoints.load(out)
+        remove_partial_writes(out, out / "networks")  # what the killed run was writing when it stopped
     else:
         params = params or Params()
         budget = budget or (Budget.quick() if quick else Budget())

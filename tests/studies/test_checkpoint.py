@@ -55,8 +55,13 @@ def test_a_finished_run_resumes_to_the_same_files_without_running(reference, tmp
     out = tmp_path / "done"
     out.mkdir()
     (out / "checkpoint.json").write_text(ref.checkpoints[-1])
+    (out / "networks").mkdir()
+    partial = [out / ".checkpoint.json.q1w2e3r4.tmp", out / "networks" / ".study1.json.a8s7d6f5.tmp"]
+    for p in partial:  # what a SIGKILL mid-write leaves
+        p.write_text('{"schema": "exp')
     assert reproduce(out, resume=True) == ref.results
     assert (out / "report.md").exists() and (out / "networks" / "study2.json").exists()
+    assert not any(p.exists() for p in partial), "the resumed run left a killed write's temporary file"
 
 
 def kill_at_random(out, seed, delay, python=sys.executable):

@@ -80,11 +80,14 @@ def test_a_run_killed_between_parts_resumes_to_the_same_file(everyone, tmp_path)
         run_peers(tmp_path, 6, methods, Params(), TINY)
     with pytest.raises(PeersFileError, match="seed is 6, but this run's is 7"):
         run_peers(tmp_path, 7, methods, Params(), TINY, resume=True)
+    partial = tmp_path / f".{CHECKPOINT}.k3x9q2ab.tmp"  # what a SIGKILL mid-write leaves
+    partial.write_text('{"schema": "expnet/peers-checkp')
     ran = []
     resumed = run_peers(
         tmp_path, 6, methods, Params(), TINY, resume=True, started=lambda m, p: ran.append((m, p))
     )
     assert ran == [("q", "study 3")]
+    assert not partial.exists(), "the resumed run left the killed write's temporary file"
     for m in methods:  # the same sections; only the wall times are the computer's
         assert resumed["learners"][m]["parts"] == whole["learners"][m]["parts"]
         assert set(resumed["learners"][m]["wall_s"]) == set(whole["learners"][m]["parts"])
