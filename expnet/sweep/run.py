@@ -63,7 +63,8 @@ def run_seed(
 
     A seed folder left by an earlier sweep with the same settings is resumed from its checkpoints
     (a finished one only re-read), and a finished ``baseline.json`` of the same settings is kept, so
-    a killed sweep continues where it stopped.
+    a killed sweep continues where it stopped. An unfinished run of other settings is refused, not
+    overwritten, the learners' as ``reproduce``'s.
     """
     from expnet.studies.checkpoint import FILE, Checkpoints
     from expnet.studies.reproduce import reproduce
@@ -94,10 +95,8 @@ def run_seed(
         try:
             load_checkpoint(where / CHECKPOINT, seed, peers, p, pb)
             again = True
-        except PeersFileError:  # none, or another run's: start afresh
+        except PeersFileError:  # none, or another run's: a finished one is replaced, an unfinished refused
             again = False
-            if (where / CHECKPOINT).exists():
-                (where / CHECKPOINT).unlink()
         doc = run_peers(where, seed, peers, p, pb, resume=again)
     return {"seed": seed, "results": results, "baseline": q, "peers": doc}
 

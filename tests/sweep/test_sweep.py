@@ -111,3 +111,33 @@ def test_a_resumed_sweep_keeps_a_finished_baseline(tiny_budget, tmp_path, monkey
     other = Params(q_alpha=0.5).to_dict()
     with pytest.raises(AssertionError, match="ran again"):
         run_seed(3, str(tmp_path), True, other, tiny_budget.to_dict(), True)
+
+
+def test_a_seeds_peers_resume_and_an_unfinished_run_of_other_settings_is_refused(tiny_budget, tmp_path):
+    """The learners' part of a seed's task re-reads a finished run of the same settings, replaces a
+    finished one of others, and refuses (keeps) an unfinished one of others."""
+    pytest.importorskip("skrl")
+    from expnet import Params
+    from expnet.studies.peer_runs import CHECKPOINT, PeersFileError
+    from expnet.studies.peers import PeerBudget
+    from expnet.sweep.run import run_seed
+
+    tiny = PeerBudget(hours=20 / 3600, hold=1, run_limit_s=10.0, zero_shot_runs=1, zero_shot_limit_s=4.0,
+                      trials=1, duration_s=4.0).to_dict()  # fmt: skip
+    args = (3, str(tmp_path), True, Params().to_dict(), tiny_budget.to_dict(), False)
+    first = run_seed(*args, ["q"], tiny)
+    where = tmp_path / "seed-003" / "peers"
+    assert first["peers"]["learners"]["q"]["parts"]["study 1"]["runs"]
+    again = run_seed(*args, ["q"], tiny)
+    assert again["peers"]["learners"]["q"] == first["peers"]["learners"]["q"]  # re-read: the wall times too
+    other = dict(tiny, hold=2)
+    replaced = run_seed(*args, ["q"], other)  # the finished run of other settings gives way
+    assert json.loads((where / CHECKPOINT).read_text())["budget"]["hold"] == 2
+    state = json.loads((where / CHECKPOINT).read_text())
+    state["complete"] = False
+    del state["done"]["q"]["study 3"]
+    (where / CHECKPOINT).write_text(json.dumps(state))
+    with pytest.raises(PeersFileError, match="unfinished peers run"):
+        run_seed(*args, ["q"], tiny)
+    assert json.loads((where / CHECKPOINT).read_text()) == state, "the unfinished run was overwritten"
+    assert replaced["peers"]["learners"]["q"]["parts"]["study 1"]
