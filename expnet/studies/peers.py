@@ -58,7 +58,11 @@ from expnet.studies.study3 import run_trial
 
 WINDOW, FACTOR = 5, 1.5  # the criterion: 5 consecutive runs averaging within 1.5× the bound
 METHODS = ("en", "dqn", "gcdqn", "dyna", "q")
-HELD_OUT = ((270.0, 80.0, 15.0), (160.0, 130.0, 15.0), (90.0, 190.0, 15.0))  # (x, y, half) px
+# (x, y, half) px: far right, the middle, near left. The near-left box was (90, 190) until 0.7.1, but
+# there the object would have to stand inside the left paddle (the rows below ~160 left of x ~105
+# are the paddle's: no placement clear of the robot puts the blob there); (90, 145) is the lowest
+# row of that column that the object can reach, the paddles clear (bench/held_out.py).
+HELD_OUT = ((270.0, 80.0, 15.0), (160.0, 130.0, 15.0), (90.0, 145.0, 15.0))
 BLANK = {"detected": False, "x": 0.0, "y": 0.0, "haptic": False}
 DQN_SETTINGS = "skrl's DQN (JAX): 2×64 ReLU, batch 64, lr 1e-3, discount 0.99, an update every 4 frames"
 
