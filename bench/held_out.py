@@ -17,9 +17,7 @@ import argparse
 import numpy as np
 
 from expnet.core.params import Params
-from expnet.robot.perception import BlobDetector
-from expnet.sim.camera import make_renderer
-from expnet.sim.world import World
+from expnet.sim.view import in_box, placement_blobs
 from expnet.studies.bounds import bound
 from expnet.studies.peers import HELD_OUT
 from expnet.studies.setup import Budget
@@ -28,29 +26,12 @@ from expnet.sweep.run import parse_seeds
 BOXES = (*HELD_OUT, (90.0, 190.0, 15.0))
 
 
-def blobs() -> np.ndarray:
-    """(x, y) of the blob for every placement clear of the robot, 1 cm apart, 0.2-1.2 m ahead."""
-    world, detector = World(), BlobDetector()
-    camera = make_renderer(world)
-    seen = []
-    for forward in np.arange(0.2, 1.2, 0.01):
-        for left in np.arange(-0.4, 0.4, 0.01):
-            world.reset()
-            world.place_marker_relative(float(forward), float(left))
-            if world.marker_contacts_robot():
-                continue
-            blob = detector.detect(camera.render())
-            if blob.detected:
-                seen.append((blob.x, blob.y))
-    return np.array(seen)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seeds", default="0-1")
     args = parser.parse_args()
     seeds = parse_seeds(args.seeds)
-    xy = blobs()
+    xy = placement_blobs(np.arange(0.2, 1.2, 0.01), np.arange(-0.4, 0.4, 0.01))  # 1 cm apart
     print(f"{len(xy)} placements clear of the robot with a blob")
     print(
         "| box | placements in it | nearest to its centre (px) | "
@@ -60,7 +41,7 @@ def main() -> None:
     print("|---|---:|---:|" + "---:|" * len(seeds))
     for box in BOXES:
         x, y, half = box
-        inside = int(np.sum((abs(xy[:, 0] - x) <= half) & (abs(xy[:, 1] - y) <= half)))
+        inside = int(np.sum(in_box(xy, box)))
         nearest = float(np.min(np.hypot(xy[:, 0] - x, xy[:, 1] - y)))
         cells = []
         for seed in seeds:
