@@ -31,6 +31,15 @@ def progress_bars(stages: list[tuple[str, int]]) -> tuple[Any, Callable[[str, in
     return bars, lambda stage, n: bars.advance(tasks[stage], n)
 
 
+def warn_unlocked() -> None:
+    """One line on stderr when the numerical packages are not the lock's versions (not a refusal)."""
+    from expnet.io.environment import lock_warning
+
+    line = lock_warning()
+    if line is not None:
+        Console(stderr=True).print(line, style="yellow", highlight=False, markup=False)
+
+
 class PartBars:
     """``expnet reproduce``'s display: a bar per running part, and a line per part as it ends."""
 

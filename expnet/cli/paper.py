@@ -21,6 +21,7 @@ from expnet.cli.options import (
     record_path,
     study_watch,
     video_path,
+    warn_unlocked,
 )
 from expnet.core.errors import ExpnetError
 
@@ -132,6 +133,7 @@ def reproduce(
         p = load_params(params)
         budget = Budget.quick() if quick else Budget()
     record = record_path(record)  # refused before anything is touched
+    warn_unlocked()
     if resume is None:
         from expnet.viz.watch import clear
 
@@ -188,6 +190,7 @@ def sweep(
     from expnet.sweep.run import sweep as run
 
     chosen = parse_seeds(seeds)
+    warn_unlocked()
     methods, peer_budget = None, None
     if peers is not None:
         from expnet.studies.peer_runs import parse_methods
@@ -306,6 +309,7 @@ def study(
     total = {1: runs + trials, 2: 2 * runs, 3: 2 * trials}[number]
     bars, advance = progress_bars([(f"study {number}", total)])
     tick = lambda n: advance(f"study {number}", n)  # noqa: E731
+    warn_unlocked()
     from expnet.viz.watch import watching
 
     with bars, watching(observers(record, video, speed, f"study{number}")) as observer:

@@ -11,7 +11,7 @@ from rich.console import Console
 from rich.table import Table
 
 from expnet.cli.app import app, console
-from expnet.cli.options import load_params, out_dir
+from expnet.cli.options import load_params, out_dir, warn_unlocked
 from expnet.core.errors import ExpnetError
 
 METHODS_HELP = "Learners, comma-separated: en, dqn, gcdqn (goal-conditioned DQN + HER), dyna, q."
@@ -66,6 +66,7 @@ def peers(
         if importlib.util.find_spec("skrl") is None:
             raise ExpnetError("dqn and gcdqn need the peers extra: pip install 'expnet[peers]'")
     out = out_dir(out)
+    warn_unlocked()
     hours = sum(ceiling_s(m, budget) for m in methods) / 3600.0
     bars = _robot_hours_bar()
     with bars:

@@ -150,7 +150,29 @@ def write_report(
         lines += [f"### {caption}", "", f"![{caption}]({name})", ""]
     lines += ["## Parameters", "", "| parameter | value |", "|---|---|"]
     lines += [f"| `{k}` | {v} |" for k, v in results["params"].items()]
+    lines += environment_lines(results.get("environment"))
     write_atomic(path, "\n".join(lines) + "\n")
+
+
+def environment_lines(env: dict[str, Any] | None) -> list[str]:
+    """report.md's "Environment" section: what a seed's numbers depend on besides the code."""
+    if env is None:
+        return ["", "## Environment", "", "Not recorded (a results file from before 0.8)."]
+    lines = [
+        "",
+        "## Environment",
+        "",
+        "A seed's numbers are the same bit for bit under the same versions.",
+        "",
+    ]
+    lines += ["| | |", "|---|---|"]
+    lines += [
+        f"| Python | {env['implementation']} {env['python']} |",
+        f"| platform | {env['platform']} |",
+        f"| code fingerprint | `{env['code']}` |",
+    ]
+    lines += [f"| {name} | {version} |" for name, version in env["packages"].items()]
+    return lines
 
 
 def following(runs: list[dict[str, Any]]) -> float | None:

@@ -21,6 +21,7 @@ from expnet.core.errors import ExpnetError
 from expnet.core.params import Params, ParamsError
 from expnet.core.state import StateError
 from expnet.core.validate import Fields
+from expnet.io.environment import check_environment, environment
 from expnet.io.files import read_json, remove_partial_writes, write_atomic
 from expnet.io.fingerprint import code_fingerprint
 from expnet.studies.peers import HELD_OUT, METHODS, Advance, Context, PeerBudget, bounds_for, describe, parts
@@ -109,6 +110,7 @@ def run_peers(
         "schema": SCHEMA,
         "version": __version__,
         "code": code_fingerprint(),
+        "environment": environment(),
         **_header(seed, methods, params, budget, bounds),
         "held_out": [list(b) for b in HELD_OUT],
         "learners": {
@@ -252,7 +254,11 @@ def check_peers(data: Any, where: str = "peers") -> dict[str, Any]:
     """A ``peers.json`` document, field by field; returns it unchanged when valid."""
     if F.get(data, "schema", where) != SCHEMA:
         raise PeersFileError(f"{where}: not an {SCHEMA} file (schema {data.get('schema')!r})")
-    F.keys(data, {"schema", "version", "code", "held_out", "learners", *HEADER}, where)
+    F.keys(
+        data, {"schema", "version", "code", "held_out", "learners", *HEADER}, where, optional={"environment"}
+    )
+    if "environment" in data:  # recorded since 0.8
+        check_environment(data["environment"], f"{where}: environment", F)
     F.integer(data["seed"], f"{where}: seed")
     try:
         Params.from_dict(data["params"], where=f"{where}: params")

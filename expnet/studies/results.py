@@ -16,6 +16,7 @@ from expnet import __version__
 from expnet.core.errors import ExpnetError
 from expnet.core.params import Params, ParamsError
 from expnet.core.validate import Fields
+from expnet.io.environment import check_environment, environment
 from expnet.io.files import read_json, write_atomic
 
 SCHEMA = "expnet/results-v1"
@@ -43,10 +44,12 @@ def assemble_study(seed: int, params: Params, number: int, section: dict[str, An
 
 
 def assemble(seed: int, quick: bool, params: Params, **sections: dict[str, Any]) -> dict[str, Any]:
-    """The results document: header first (schema, version, seed, mode, parameters), then studies."""
+    """The results document: header first (schema, version, environment, seed, mode, parameters),
+    then studies."""
     return {
         "schema": SCHEMA,
         "version": __version__,
+        "environment": environment(),
         "seed": seed,
         "quick": quick,
         "params": params.to_dict(),
@@ -240,9 +243,14 @@ def check_study3(value: Any, at: str) -> None:
 
 def _header(data: Any, where: str, sections: set[str], optional: set[str] | None = None) -> None:
     F.keys(
-        data, {"schema", "version", "seed", "quick", "params"} | sections, where, optional=optional or set()
+        data,
+        {"schema", "version", "seed", "quick", "params"} | sections,
+        where,
+        optional={"environment"} | (optional or set()),  # recorded since 0.8
     )
     F.string(data["version"], f"{where}: version")
+    if "environment" in data:
+        check_environment(data["environment"], f"{where}: environment", F)
     F.integer(data["seed"], f"{where}: seed")
     F.boolean(data["quick"], f"{where}: quick")
     try:
@@ -283,3 +291,34 @@ def check_study(data: Any, where: str = "results") -> dict[str, Any]:
     check = {1: check_study1, 2: check_study2, 3: check_study3}[study]
     check(data[f"study{study}"], f"{where}: study{study}")
     return data
+
+
+UNCOMPARED = ("version", "environment")  # what may differ between two runs of the same numbers
+
+
+def differences(a: Any, b: Any, where: str = "", ignore: tuple[str, ...] = UNCOMPARED) -> list[str]:
+    """Where two results documents differ, field by field, as paths (``study1.runs[3].time_s: 12.1 !=
+    12.2``); top-level fields in ``ignore`` are skipped. Numbers compare exactly: a seed's results
+    are the same bit for bit under the same code and versions.
+
+    >>> differences({"seed": 0, "r": [1.0, 2.0]}, {"seed": 0, "r": [1.0, 2.5]})
+    ['r[1]: 2.0 != 2.5']
+    """
+    if isinstance(a, dict) and isinstance(b, dict):
+        found = []
+        for key in sorted(set(a) | set(b)):
+            if not where and key in ignore:
+                continue
+            at = f"{where}.{key}" if where else key
+            if key not in a or key not in b:
+                found.append(f"{at}: only in the {'second' if key in b else 'first'}")
+            else:
+                found += differences(a[key], b[key], at, ignore)
+        return found
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return [f"{where}: {len(a)} items != {len(b)}"]
+        return [
+            d for k, (x, y) in enumerate(zip(a, b, strict=True)) for d in differences(x, y, f"{where}[{k}]")
+        ]
+    return [] if a == b and type(a) is type(b) else [f"{where}: {a!r} != {b!r}"]

@@ -25,6 +25,7 @@ from expnet import __version__
 from expnet.core.errors import ExpnetError
 from expnet.core.params import Params
 from expnet.core.validate import json_number
+from expnet.io.environment import environment
 from expnet.io.files import write_atomic
 from expnet.studies.setup import Budget
 from expnet.sweep.stats import baseline_headlines, headlines, per_run_bands, summarise
@@ -239,6 +240,7 @@ def aggregate(per_seed: list[dict[str, Any]], quick: bool, params: Params) -> di
         {
             "schema": SCHEMA,
             "version": __version__,
+            "environment": environment(),
             "quick": quick,
             "params": params.to_dict(),
             "seeds": [s["seed"] for s in per_seed],
