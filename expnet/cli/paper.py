@@ -91,6 +91,13 @@ def reproduce(
     clips: Annotated[
         bool, typer.Option("--clips/--no-clips", help="Write a short MP4 clip per study for report.md.")
     ] = True,
+    trials: Annotated[
+        int | None,
+        typer.Option(
+            min=1,
+            help="Study 3's pairs of trials (EN and wander alone) \\[default: 3, the paper's; --quick: 1].",
+        ),
+    ] = None,
     workers: Annotated[
         int | None,
         typer.Option(
@@ -117,6 +124,8 @@ def reproduce(
         ]
         if quick:
             given.append("--quick")
+        if trials is not None:
+            given.append("--trials")
         if given:
             raise ExpnetError(
                 f"--resume takes the run's settings from its checkpoint; drop {', '.join(given)}"
@@ -132,6 +141,8 @@ def reproduce(
         seed = 0 if seed is None else seed
         p = load_params(params)
         budget = Budget.quick() if quick else Budget()
+        if trials is not None:
+            budget = dataclasses.replace(budget, trials=trials)
     record = record_path(record)  # refused before anything is touched
     warn_unlocked()
     if resume is None:
@@ -145,8 +156,8 @@ def reproduce(
         n = 1
     with PartBars() as bars:
         results = run(
-            out, seed=seed, quick=quick, params=p, progress=bars, resume=resume is not None, watch=watch,
-            workers=n,
+            out, seed=seed, quick=quick, params=p, budget=budget, progress=bars, resume=resume is not None,
+            watch=watch, workers=n,
         )  # fmt: skip
     from expnet.report.report import comparison_rows
 
@@ -182,6 +193,13 @@ def sweep(
         float | None,
         typer.Option(help="Robot hours a learning part of --peers \\[default: 1; --quick: 2 min]."),
     ] = None,
+    trials: Annotated[
+        int | None,
+        typer.Option(
+            min=1,
+            help="Study 3's pairs of trials (EN and wander alone) \\[default: 3, the paper's; --quick: 1].",
+        ),
+    ] = None,
 ) -> None:
     """Reproduce every seed on Dask; write per-seed results and the statistics over seeds."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
@@ -203,6 +221,11 @@ def sweep(
         raise ExpnetError("--peer-hours needs --peers")
     out = out_dir(out)
     p = load_params(params)
+    budget = None
+    if trials is not None:
+        from expnet.studies.setup import Budget
+
+        budget = dataclasses.replace(Budget.quick() if quick else Budget(), trials=trials)
     err = Console(stderr=True)
     bars = Progress(
         TextColumn("{task.description:<8}"),
@@ -223,8 +246,8 @@ def sweep(
                     bars.advance(task)
 
         summary = run(
-            chosen, out, quick=quick, params=p, baseline=baseline, peers=methods, peer_budget=peer_budget,
-            scheduler=scheduler, workers=workers, progress=progress,
+            chosen, out, quick=quick, params=p, budget=budget, baseline=baseline, peers=methods,
+            peer_budget=peer_budget, scheduler=scheduler, workers=workers, progress=progress,
         )  # fmt: skip
     h = summary["headlines"]
     table = Table("quantity", "mean", "95% CI", title=f"expnet sweep ({len(summary['seeds'])} seeds)")

@@ -37,7 +37,7 @@ POSITIVE = {
     "position_variance", "v_variance", "w_variance", "experience_prior", "experience_timeout_s",
     "frame_rate_hz", "forward_speed", "turn_speed", "failure_time", "plan_tolerance", "plan_max_sweeps",
     "hue_tolerance", "max_speed_mm_s", "max_turn_deg_s", "place_min_m", "arena_start_half_m",
-    "collision_merge_s", "wander_min_frames", "avoid_sector_deg", "avoid_stop_m", "avoid_turn_deg_s",
+    "collision_merge_s", "carry_min_s", "wander_min_frames", "avoid_sector_deg", "avoid_stop_m", "avoid_turn_deg_s",
     "avoid_clear_sector_deg", "avoid_clear_m", "q_cell_px",
 }  # fmt: skip
 NON_NEGATIVE = {"unseen_outcomes"}
@@ -160,6 +160,10 @@ class Params:
         arena_start_half_m: study 3's robot starts at x, y drawn from ±this, m.
         arena_start_min_m: ... and at least this far from the object at the centre, m.
         collision_merge_s: front-on contacts less than this apart are one collision, s.
+        carry_min_s: study 3 counts a carry when the break-beam stays on (gaps shorter than
+            ``collision_merge_s`` bridged) for at least this long, s. An object crossing the beam
+            without being held breaks it for ~0.8 s at ``forward_speed`` (0.08 m from the beam's
+            reach to the gripper's back plate); 2 s is held against the back plate, pushed along.
 
     **Study 3's wander and laser wall avoidance** (§3.3.3; the paper gives no numbers):
 
@@ -230,6 +234,7 @@ class Params:
     arena_start_half_m: float = 0.9
     arena_start_min_m: float = 0.6
     collision_merge_s: float = 1.0
+    carry_min_s: float = 2.0
     # study 3's wander and wall avoidance
     wander_turn: float = 5.0
     wander_min_frames: int = 20

@@ -106,15 +106,33 @@ def time_per_run(runs: Sequence[dict[str, Any]], title: str, path: str | Path) -
     return _save(fig, path)
 
 
-def trials(en: Sequence[float], wander: Sequence[float], ylabel: str, title: str, path: str | Path) -> Path:
-    """Figs. 9–10: one value per trial, EN beside wander only."""
-    fig, ax = plt.subplots(figsize=(5, 3.2))
+def trials(
+    en: Sequence[float],
+    wander: Sequence[float],
+    ylabel: str,
+    title: str,
+    path: str | Path,
+    carried: tuple[Sequence[float], Sequence[float]] | None = None,
+    counts: bool = False,
+) -> Path:
+    """Figs. 9–10: one value per pair of trials, EN beside wander only (the same pose); with
+    ``carried``, the part of each bar during carries (the object held between the paddles) hatched.
+    ``counts``: whole numbers on the axis."""
+    from matplotlib.ticker import MaxNLocator
+
+    fig, ax = plt.subplots(figsize=(6.2, 3.2))
     k = np.arange(1, len(en) + 1)
     ax.bar(k - 0.18, en, width=0.36, color=FOLLOW, label="EN")
-    ax.bar(k + 0.18, wander, width=0.36, color="0.6", label="wander only")
+    ax.bar(k + 0.18, wander, width=0.36, color="0.45", label="wander only")
+    if carried is not None:
+        for x, part in ((k - 0.18, carried[0]), (k + 0.18, carried[1])):
+            ax.bar(x, part, width=0.36, fill=False, hatch="///", edgecolor="white", linewidth=0)
+        ax.bar([], [], fill=False, hatch="///", edgecolor="0.2", label="of it carried (beam on)")
     ax.set_xticks(k)
-    ax.set_xlabel("trial")
+    ax.set_xlabel("pair of trials (same start pose)")
     ax.set_ylabel(ylabel)
+    if counts:
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_title(title, fontsize=10)
-    ax.legend(frameon=False)
+    ax.legend(frameon=False, loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8)
     return _save(fig, path)

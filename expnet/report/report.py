@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from statistics import mean
 from typing import Any
 
 from expnet.io.files import write_atomic
+from expnet.report.pairs import PAPER_TRIALS, study3_ratio
 from expnet.report.paper import PAPER
 
 
@@ -98,26 +100,65 @@ def comparison_rows(results: dict[str, Any]) -> list[tuple[str, str, str]]:
         )
     s3 = results.get("study3")
     if s3:
-        en = [t["time_in_view_s"] for t in s3["en"]["trials"]]
-        wa = [t["time_in_view_s"] for t in s3["wander"]["trials"]]
-        ratio = f"{mean(en) / mean(wa):.2f}×" if mean(wa) > 0 else "n/a (wander never saw it)"
+        en, wa = s3["en"]["trials"][:PAPER_TRIALS], s3["wander"]["trials"][:PAPER_TRIALS]
+        n = len(en)
+        ratio = study3_ratio(s3)
+        shown = "n/a (a side never saw it)" if math.isnan(ratio) else f"{ratio:.2f}×"
+        seen = mean(t["time_in_view_s"] for t in en), mean(t["time_in_view_s"] for t in wa)
         rows.append(
             (
-                "Study 3: time with the object in view, EN / wander",
+                f"Study 3: time with the object in view, EN / wander (paired, trials 1–{n})",
                 PAPER["study3_in_view_ratio"],
-                f"{mean(en):.1f} s / {mean(wa):.1f} s = {ratio}",
+                f"{seen[0]:.1f} s / {seen[1]:.1f} s per trial; per pair {shown}",
             )
         )
-        ce = sum(t["collisions"] for t in s3["en"]["trials"])
-        cw = sum(t["collisions"] for t in s3["wander"]["trials"])
+        loose = study3_ratio(s3, "not carried")
         rows.append(
             (
-                "Study 3: collisions with the object, EN vs wander (all trials)",
+                "Study 3: the same, time not carried (the object not held between the paddles)",
+                "",
+                "n/a" if math.isnan(loose) else f"{loose:.2f}×",
+            )
+        )
+        ce, cw = sum(t["collisions"] for t in en), sum(t["collisions"] for t in wa)
+        rows.append(
+            (
+                f"Study 3: collisions with the object, EN vs wander (trials 1–{n})",
                 PAPER["study3_collisions"],
                 f"{ce} vs {cw}",
             )
         )
     return rows
+
+
+def trial_lines(results: dict[str, Any]) -> list[str]:
+    """report.md's study-3 table: each pair of trials, from the same pose, EN beside wander."""
+    s3 = results.get("study3")
+    if not s3:
+        return []
+    lines = [
+        "",
+        "## Study 3, trial by trial",
+        "",
+        "Pair k starts the EN and the wander alone from the same pose with the same wander draws; the",
+        "EN's trials are a chain, each grounding on from the network the one before ended with. Carried:",
+        "in view while the object was held between the paddles (the break-beam on for "
+        f"{results['params']['carry_min_s']:g} s or more).",
+        "",
+        "| trial | EN: in view (carried) | wander: in view (carried) | EN / wander | carries, EN / wander |"
+        " collisions, EN / wander | EN's exits that lasted 2 s: backing, forward, turning |",
+        "|---:|---|---|---:|---|---|---|",
+    ]
+    for k, (a, b) in enumerate(zip(s3["en"]["trials"], s3["wander"]["trials"], strict=True), start=1):
+        r = a["time_in_view_s"] / b["time_in_view_s"] if b["time_in_view_s"] > 0 else math.nan
+        lines.append(
+            f"| {k} | {a['time_in_view_s']:.1f} s ({a['carried_in_view_s']:.1f} s) | "
+            f"{b['time_in_view_s']:.1f} s ({b['carried_in_view_s']:.1f} s) | {r:.2f}× | "
+            f"{a['carries']} / {b['carries']} | {a['collisions']} / {b['collisions']} | "
+            + ", ".join(f"{kept} of {made}" for made, kept in a["exits"].values())
+            + " |"
+        )
+    return lines
 
 
 def write_report(
@@ -143,6 +184,7 @@ def write_report(
         "",
         *(f"- {what}: `{name} = {results['params'].get(name)!r}`" for name, what in CHOICES),
     ]
+    lines += trial_lines(results)
     lines += health_lines(results)
     lines += story_lines(results, Path(path).parent)
     lines += ["", "## Figures", ""]

@@ -74,4 +74,6 @@ class EnController:
         return Command((float(decision.motor[0]), float(decision.motor[1])), decision.mode.value)
 
     def end(self, reached: bool | None) -> None:
-        pass
+        """The episode ended: the decision in force is over, so the next frame decides afresh (in
+        study 3, the object's next entry into view is a new episode, not the old action resumed)."""
+        self.agent.behaviour.reset()

@@ -31,11 +31,28 @@ def flicker_share(network: ExperienceNetwork) -> float:
     return float(a["link_counts"][a["time"] <= FLICKER_FRAMES].sum()) / total if total else 0.0
 
 
+def exit_edge(action: tuple[float, ...], x: float) -> int:
+    """The image edge (0 left, 1 right, 2 top, 3 bottom) through which ``action`` takes a blob at
+    column ``x`` out of view, in this camera's geometry: turning left moves it out through the right
+    edge, turning right through the left; driving forward it grows and slides out through the nearer
+    side edge (never the bottom: the camera looks down between the paddles); backing away it shrinks
+    towards the horizon, out through the top.
+
+    >>> exit_edge((100.0, 0.0), 30.0), exit_edge((100.0, 0.0), 250.0), exit_edge((-100.0, 0.0), 30.0)
+    (0, 1, 2)
+    """
+    v, w = action[0], action[1]
+    if w != 0:
+        return 1 if w > 0 else 0
+    if v > 0:
+        return 0 if x < (WIDTH - 1) / 2 else 1
+    return 2
+
+
 def nearest_edge_share(network: ExperienceNetwork, goal: Goal) -> float | None:
     """Of the edge experiences (seen ones with a link to an unseen one) that have a best action
-    towards ``goal``, the share whose best action moves the blob out through the image's nearest
-    edge: turning left moves it right, right moves it left, forward moves it down, back moves it up.
-    """
+    towards ``goal``, the share whose best action takes the blob out through the image's nearest
+    edge (``exit_edge``)."""
     route = plan(network, goal)
     cols = network.columns()
     seen = cols["detected"]
@@ -49,8 +66,7 @@ def nearest_edge_share(network: ExperienceNetwork, goal: Goal) -> float | None:
             continue
         x, y = float(cols["x"][i]), float(cols["y"][i])
         nearest = int(np.argmin([x, WIDTH - 1 - x, y, HEIGHT - 1 - y]))  # left, right, top, bottom
-        v, w = action
-        through = (1 if w > 0 else 0) if w != 0 else (3 if v > 0 else 2)  # right, left, bottom, top
+        through = exit_edge(action, x)
         total += 1
         hits += through == nearest
     return hits / total if total else None

@@ -2,7 +2,7 @@
 
 ::
 
-    study 1 ──> study 2, pre-grounded ──> study 3, EN k       (k = 1 … trials)
+    study 1 ──> study 2, pre-grounded ──> study 3, EN 1 ──> … ──> study 3, EN n   (n = trials)
     random control   bounds, study 1   bounds, study 2   study 2, fresh   study 3, wander k
 
 Every part seeds its generators from the run's seed and its own name, and takes its inputs as
@@ -45,7 +45,8 @@ class Part:
             its output (plain data: it may cross a process boundary).
         needs: the parts whose outputs it takes.
         study: the study whose recording its runs join (``"study1"`` …), or ``None``.
-        label: the name that seeds its generators, and that starts its runs' names.
+        label: the name its runs go by (observers, clips); for all but study 3's trials, also the
+            name that seeds its generators.
         steps: how many times it reports progress (its runs or trials).
     """
 
@@ -134,16 +135,29 @@ def _trial(
     checkpoint: SaveState | None,
     observer: Observer | None = None,
 ) -> Output:
-    def compute() -> Output:
-        net = network_from_dict(inputs[PRE]["network"]) if side == "en" else None
-        return study3.run_trial(
-            seed, study3.trial_name(side, trial), params, budget.duration_s, net, observer
-        )
+    """A study-3 trial; an EN trial's output also carries the network it ended with (the next EN
+    trial's start): ``{"trial": ..., "network": ...}``."""
+    name = study3.trial_name(trial)
 
-    result = _once(compute, partial(check_trial, steered=side == "en"), state, checkpoint)
+    def compute() -> Output:
+        if side == "wander":
+            return study3.run_trial(seed, name, params, budget.duration_s, None, observer)
+        before = inputs[PRE if trial == 0 else en_part(trial - 1)]["network"]
+        net = network_from_dict(before)
+        result = study3.run_trial(seed, name, params, budget.duration_s, net, observer)
+        return {"trial": result, "network": network_to_dict(net)}
+
+    check = partial(check_trial, steered=False) if side == "wander" else _check_en_trial
+    result = _once(compute, check, state, checkpoint)
     if progress:
         progress(1)
     return result
+
+
+def _check_en_trial(value: Any, where: str) -> Output:
+    FIELDS.keys(value, {"trial", "network"}, where)
+    network_from_dict(value["network"])  # refused in one line if damaged
+    return {"trial": check_trial(value["trial"], f"{where}.trial", steered=True), "network": value["network"]}
 
 
 STUDY1, PRE, FRESH = "study 1", "study 2, pre-grounded", "study 2, fresh"
@@ -176,8 +190,9 @@ def parts(budget: Budget) -> list[Part]:
     ]
     for k in range(budget.trials):
         for side, name in (("en", en_part(k)), ("wander", wander_part(k))):
-            needs = (PRE,) if side == "en" else ()
-            listed.append(Part(name, partial(_trial, side, k), needs, "study3", study3.trial_name(side, k)))
+            needs = ((PRE,) if k == 0 else (en_part(k - 1),)) if side == "en" else ()
+            label = study3.run_label(side, study3.trial_name(k))
+            listed.append(Part(name, partial(_trial, side, k), needs, "study3", label))
     return listed
 
 
@@ -197,7 +212,7 @@ def assemble_sections(budget: Budget, outputs: dict[str, Output]) -> dict[str, A
     pre, fresh = outputs[PRE], outputs[FRESH]
     net2 = network_from_dict(pre["network"])
     s2 = study2.section(study2.GOAL_BOX, tuple(pre["before"]), (net2.n_experiences, net2.n_links), pre, fresh)
-    en = [outputs[en_part(k)] for k in range(budget.trials)]
+    en = [outputs[en_part(k)]["trial"] for k in range(budget.trials)]
     wander = [outputs[wander_part(k)] for k in range(budget.trials)]
     return {
         "study1": s1,
@@ -209,8 +224,9 @@ def assemble_sections(budget: Budget, outputs: dict[str, Output]) -> dict[str, A
 
 def summary(part: Part, output: Output) -> str:
     """One line on what a finished part did, in robot time."""
-    if "time_in_view_s" in output:  # a study-3 trial
-        return f"object in view {output['time_in_view_s']:.0f} s, {output['collisions']} collisions"
+    trial = output.get("trial", output)
+    if "time_in_view_s" in trial:  # a study-3 trial
+        return f"object in view {trial['time_in_view_s']:.0f} s, {trial['collisions']} collisions"
     if part.name == STUDY1:
         runs = output["section"]["runs"]
     else:

@@ -128,26 +128,90 @@ def runs_to_goal(
     )  # fmt: skip
 
 
-def count_onsets(flags: list[bool], gap: int) -> int:
-    """Rising edges of a per-frame flag, merging onsets fewer than ``gap`` frames after the last
-    true frame (one collision, however long the contact lasts or flickers)."""
-    onsets, last_true = 0, -(10**9)
+def spans(flags: list[bool], gap: int) -> list[tuple[int, int]]:
+    """The stretches ``[start, stop)`` of a per-frame flag, merging a stretch that starts fewer than
+    ``gap`` frames after the last true frame into the one before (a contact that flickers is one).
+
+    >>> spans([False, True, True, False, True, False, False, False, True], gap=2)
+    [(1, 5), (8, 9)]
+    """
+    found: list[tuple[int, int]] = []
+    last_true = -(10**9)
     for k, flag in enumerate(flags):
         if flag:
             if k - last_true > gap:
-                onsets += 1
+                found.append((k, k + 1))
+            else:
+                found[-1] = (found[-1][0], k + 1)
             last_true = k
-    return onsets
+    return found
 
 
-def trial_dict(in_view: int, steered: int, contacts: list[bool], params: Params) -> dict[str, Any]:
-    """A trial entry of results.json from its frames in view, those of them the steering controller
-    drove (not the wander or the wall avoidance), and per-frame front-on contacts."""
-    gap = frames_for(params.collision_merge_s, params)
+def count_onsets(flags: list[bool], gap: int) -> int:
+    """Rising edges of a per-frame flag, merging onsets fewer than ``gap`` frames after the last
+    true frame (one collision, however long the contact lasts or flickers)."""
+    return len(spans(flags, gap))
+
+
+def carries(beam: list[bool], params: Params) -> list[tuple[int, int]]:
+    """The carries of a trial: stretches of break-beam (gaps shorter than ``collision_merge_s``
+    bridged) lasting at least ``carry_min_s``, the object held between the paddles and pushed."""
+    gap, least = frames_for(params.collision_merge_s, params), frames_for(params.carry_min_s, params)
+    return [(a, b) for a, b in spans(beam, gap) if b - a >= least]
+
+
+LASTING_EXIT_S = 2.0  # an exit after which the object stays out of view this long has cleared it
+
+
+EXIT_ACTIONS = ("backward", "forward", "turn")
+
+
+def action_kind(motor: tuple[float, float]) -> str:
+    """Which of Table 3's kinds of action a command is: ``"turn"`` (in place, or any turn with no
+    translation), ``"backward"`` or ``"forward"``."""
+    v = motor[0]
+    if v < 0:
+        return "backward"
+    return "forward" if v > 0 else "turn"
+
+
+def exits(seen: list[bool], steered: list[str | None], params: Params) -> dict[str, list[int]]:
+    """The steering controller's exits, by the kind of action that made them (the object leaving
+    the view on a frame it drove with that action; ``steered[k]`` is the kind, or ``None`` when it did
+    not drive), each as [exits, those that lasted ``LASTING_EXIT_S``: the object not back in view
+    within that time, before the trial's end].
+
+    >>> exits([True, False, True, True, False, False, False], ["turn", None, "backward", "backward", None, None, None],
+    ...       Params(frame_rate_hz=1.0))
+    {'backward': [1, 1], 'forward': [0, 0], 'turn': [1, 0]}
+    """
+    lasting = frames_for(LASTING_EXIT_S, params)
+    made = {kind: [0, 0] for kind in EXIT_ACTIONS}
+    for k in range(1, len(seen)):
+        kind = steered[k - 1]
+        if seen[k - 1] and not seen[k] and kind is not None:
+            made[kind][0] += 1
+            made[kind][1] += k + lasting <= len(seen) and not any(seen[k : k + lasting])
+    return made
+
+
+def trial_dict(
+    seen: list[bool], steered: list[str | None], contacts: list[bool], beam: list[bool], params: Params
+) -> dict[str, Any]:
+    """A trial entry of results.json from per-frame records: the object in view; the kind of action
+    the steering controller drove with (``action_kind``; ``None`` when the wander or the wall
+    avoidance drove); a front-on contact; the break-beam. Time in view is split into carried (during
+    a carry) and not; the steering's exits are counted by kind of action (``exits``)."""
+    gap, hz = frames_for(params.collision_merge_s, params), params.frame_rate_hz
+    held = carries(beam, params)
+    carried = sum(sum(seen[a:b]) for a, b in held)
     return {
-        "time_in_view_s": in_view / params.frame_rate_hz,
-        "steered_in_view_s": steered / params.frame_rate_hz,
+        "time_in_view_s": sum(seen) / hz,
+        "carried_in_view_s": carried / hz,
+        "carries": len(held),
+        "steered_in_view_s": sum(s is not None and v for s, v in zip(steered, seen, strict=True)) / hz,
         "collisions": count_onsets(contacts, gap),
+        "exits": exits(seen, steered, params),
     }
 
 
@@ -174,15 +238,19 @@ def _arena_trial(
 ) -> dict[str, Any]:
     params = agent.params
     controller.begin()
-    in_view, steered, contacts = 0, 0, []
+    in_view: list[bool] = []
+    steered: list[str | None] = []
+    contacts: list[bool] = []
+    beam: list[bool] = []
     for _ in range(frames_for(duration_s, params)):
         seen = agent.perceive()
         detected = bool(seen.sensation["detected"])
         command = controller.command(seen)
         if observer is not None:
             observer.frame(seen, command)
-        in_view += detected
-        steered += detected and command.mode in STEERING
+        in_view.append(detected)
+        steered.append(action_kind(command.motor) if command.mode in STEERING else None)
+        beam.append(bool(seen.sensation["haptic"]))
         agent.drive(*command.motor)
         contacts.append(world.marker_contacts_robot(front_only=True))
-    return trial_dict(in_view, steered, contacts, params)
+    return trial_dict(in_view, steered, contacts, beam, params)

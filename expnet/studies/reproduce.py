@@ -109,12 +109,13 @@ def draw_figures(
         "Figure 9: study 3, time with the object in view": (
             fig.trials,
             ([t["time_in_view_s"] for t in en], [t["time_in_view_s"] for t in wa], "time in view (s)",
-             f"Study 3: {s3['duration_s']:.0f} s trials", out / "fig9_time_in_view.png"),
+             f"Study 3: keep the object out of view ({s3['duration_s']:.0f} s trials)", out / "fig9_time_in_view.png",
+             ([t["carried_in_view_s"] for t in en], [t["carried_in_view_s"] for t in wa])),
         ),
         "Figure 10: study 3, collisions with the object": (
             fig.trials,
             ([t["collisions"] for t in en], [t["collisions"] for t in wa], "collisions",
-             "Study 3: front-on collisions", out / "fig10_collisions.png"),
+             "Study 3: front-on collisions with the object", out / "fig10_collisions.png", None, True),
         ),
     }  # fmt: skip
     paths = map_calls(workers, list(calls.values()))

@@ -23,7 +23,9 @@ SCHEMA = "expnet/results-v1"
 STUDY_SCHEMA = "expnet/study-v1"  # one study on its own (``expnet study N``)
 RUN_KEYS = {"run", "time_s", "explore_s", "follow_s", "reached", "experiences", "links"}
 RANDOM_KEYS = {"time_s", "reached"}
-TRIAL_KEYS = {"time_in_view_s", "steered_in_view_s", "collisions"}
+TRIAL_KEYS = {
+    "time_in_view_s", "carried_in_view_s", "carries", "steered_in_view_s", "collisions", "exits",
+}  # fmt: skip
 
 
 class ResultsFileError(ExpnetError, ValueError):
@@ -154,6 +156,13 @@ def check_trial(entry: Any, where: str, steered: bool | None = None) -> dict[str
     in_view = F.number(entry["time_in_view_s"], f"{where}.time_in_view_s", 0.0)
     if F.number(entry["steered_in_view_s"], f"{where}.steered_in_view_s", 0.0) > in_view + 1e-6:
         raise ResultsFileError(f"{where}.steered_in_view_s: longer than the time in view")
+    if F.number(entry["carried_in_view_s"], f"{where}.carried_in_view_s", 0.0) > in_view + 1e-6:
+        raise ResultsFileError(f"{where}.carried_in_view_s: longer than the time in view")
+    F.integer(entry["carries"], f"{where}.carries", 0)
+    if F.integer(entry["lasting_exits"], f"{where}.lasting_exits", 0) > F.integer(
+        entry["exits"], f"{where}.exits", 0
+    ):
+        raise ResultsFileError(f"{where}.lasting_exits: more than the exits")
     F.integer(entry["collisions"], f"{where}.collisions", 0)
     return entry
 

@@ -1,7 +1,13 @@
 """Study 3 (§3.3.3): avoid the object in a walled arena with the network from studies 1 and 2
-(goal ``not detected``), against wander only. Metrics: time with the object in view, and front-on
-collisions: onsets of contact between the object and the robot's front (the chassis' front face or
-the gripper), merged when less than 1 s apart."""
+(goal ``not detected``), against wander only. Metrics: time with the object in view (split into
+carried, the object held between the paddles, and not), and front-on collisions: onsets of contact
+between the object and the robot's front (the chassis' front face or the gripper), merged when less
+than 1 s apart.
+
+Trials are paired: EN trial k and wander trial k start from the same pose with the same wander
+draws and sensor noise (both are seeded by ``trial_name(k)``), so each pair differs only in the EN's
+steering. The EN grounds as it goes ("learnt and used simultaneously", §3): trial k starts from the
+network trial k − 1 ended with, the first from study 2's."""
 
 from __future__ import annotations
 
@@ -31,7 +37,8 @@ def run_trial(
     network: ExperienceNetwork | None,
     observer: Observer | None = None,
 ) -> dict[str, Any]:
-    """One trial in the arena: the wander steered by the EN (when ``network`` is given), or alone."""
+    """One trial in the arena: the wander steered by the EN (when ``network`` is given), or alone.
+    An EN trial grounds ``network`` in place (the caller copies it to keep the one it started from)."""
     setup, wander_rng = Setup.arena(seed, name, params)
     if network is None:  # wander only: the network is grown but never consulted
         agent, steer = setup.agent(ExperienceNetwork.pioneer(params), None), None
@@ -39,7 +46,8 @@ def run_trial(
         agent = setup.agent(network, GOAL)
         steer = EnController(agent, GOAL)
     wander = Wander(wander_rng, params, setup.robot.laser.angles, steer)
-    trial = arena_trial(agent, wander, setup.robot.world, duration_s, observer, name)
+    side = "wander" if network is None else "en"
+    trial = arena_trial(agent, wander, setup.robot.world, duration_s, observer, run_label(side, name))
     if network is not None:
         trial["diagnostics"] = diagnostics(agent.health, agent.network)
     return trial
@@ -56,39 +64,48 @@ def run_study3(
     checkpoint: SaveState | None = None,
     observer: Observer | None = None,
 ) -> dict[str, Any]:
-    """Study 3: ``budget.trials`` trials of ``budget.duration_s`` each, EN and wander only.
+    """Study 3: ``budget.trials`` pairs of trials of ``budget.duration_s`` each, EN and wander only;
+    the EN trials a chain, each from the network the one before ended with.
 
-    Trials are independent (each starts from ``network`` and its own seed), so the checkpoint state
-    is just the trials done: ``{"en": [...], "wander": [...]}``.
+    The checkpoint state is the trials done and the network the next EN trial starts from:
+    ``{"en": [...], "wander": [...], "network": {...}}``.
     """
     done: dict[str, list[dict[str, Any]]] = {"en": [], "wander": []}
+    net = network_from_dict(network_to_dict(network))  # grounded in the arena; the caller's is kept
     if state is not None:
-        FIELDS.keys(state, set(done), "state")
+        FIELDS.keys(state, {*done, "network"}, "state")
         for side in done:
             done[side] = [
                 check_trial(t, f"{side}[{k}]") for k, t in enumerate(FIELDS.list(state[side], side))
             ]
         if not 0 <= len(done["en"]) - len(done["wander"]) <= 1 or len(done["en"]) > budget.trials:
             raise StateError(f"en, wander: {len(done['en'])} and {len(done['wander'])} trials do not fit")
+        net = network_from_dict(state["network"])
         if progress:
             progress(len(done["en"]) + len(done["wander"]))
     for trial in range(budget.trials):
         for side in ("en", "wander"):
             if len(done[side]) > trial:
                 continue
-            net = network_from_dict(network_to_dict(network)) if side == "en" else None
-            name = trial_name(side, trial)
-            done[side].append(run_trial(seed, name, params, budget.duration_s, net, observer))
+            steering = net if side == "en" else None
+            done[side].append(
+                run_trial(seed, trial_name(trial), params, budget.duration_s, steering, observer)
+            )
             if checkpoint:
-                checkpoint({k: list(v) for k, v in done.items()})
+                checkpoint({**{k: list(v) for k, v in done.items()}, "network": network_to_dict(net)})
             if progress:
                 progress(1)
     return section(budget.duration_s, done["en"], done["wander"], network)
 
 
-def trial_name(side: str, trial: int) -> str:
-    """The name that seeds a trial's generators: ``"study3-en-0"``, ``"study3-wander-2"``."""
-    return f"study3-{side}-{trial}"
+def trial_name(trial: int) -> str:
+    """The name that seeds pair ``trial``'s generators, the same for its EN and wander trials."""
+    return f"study3-{trial}"
+
+
+def run_label(side: str, name: str) -> str:
+    """What observers call a trial: ``"study3-en-0"``, ``"study3-wander-2"``."""
+    return name.replace("study3-", f"study3-{side}-", 1)
 
 
 def section(

@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from expnet.report.pairs import PAPER_TRIALS, study3_ratio
+
 
 def _mean_time(runs: list[dict[str, Any]]) -> float:
     return mean(r["time_s"] for r in runs)
@@ -33,8 +35,7 @@ def headlines(results: dict[str, Any]) -> dict[str, float]:
     s1, s2, s3 = results["study1"], results["study2"], results["study3"]
     random, grounded = s1["random"]["mean_time_s"], s1["grounded_time_s"]
     pre, fresh = s2["pregrounded"]["runs"], s2["fresh"]["runs"]
-    en = [t["time_in_view_s"] for t in s3["en"]["trials"]]
-    wander = [t["time_in_view_s"] for t in s3["wander"]["trials"]]
+    en, wander = s3["en"]["trials"][:PAPER_TRIALS], s3["wander"]["trials"][:PAPER_TRIALS]
     return {
         "study1_random_s": random,
         "study1_grounded_s": grounded,
@@ -45,13 +46,28 @@ def headlines(results: dict[str, Any]) -> dict[str, float]:
         "study2_fresh_first10_s": _mean_time(fresh[:10]),
         "study2_pregrounded_reached": mean(r["reached"] for r in pre),
         "study2_fresh_reached": mean(r["reached"] for r in fresh),
-        "study3_en_in_view_s": mean(en),
-        "study3_wander_in_view_s": mean(wander),
-        "study3_in_view_ratio": _ratio(mean(en), mean(wander)),
-        "study3_en_collisions": float(sum(t["collisions"] for t in s3["en"]["trials"])),
-        "study3_wander_collisions": float(sum(t["collisions"] for t in s3["wander"]["trials"])),
+        "study3_en_in_view_s": mean(t["time_in_view_s"] for t in en),
+        "study3_wander_in_view_s": mean(t["time_in_view_s"] for t in wander),
+        "study3_en_carried_s": mean(t.get("carried_in_view_s", math.nan) for t in en),
+        "study3_wander_carried_s": mean(t.get("carried_in_view_s", math.nan) for t in wander),
+        "study3_en_carries": float(sum(t.get("carries", math.nan) for t in en)),
+        "study3_wander_carries": float(sum(t.get("carries", math.nan) for t in wander)),
+        "study3_en_collisions": float(sum(t["collisions"] for t in en)),
+        "study3_wander_collisions": float(sum(t["collisions"] for t in wander)),
+        **exit_shares(en),
         **paired(results),
     }
+
+
+def exit_shares(trials: list[dict[str, Any]]) -> dict[str, float]:
+    """The EN's exits by kind of action: how many per trial, and the share that lasted 2 s."""
+    found = {}
+    for kind in ("backward", "forward", "turn"):
+        made = sum(t["exits"][kind][0] for t in trials if "exits" in t) if trials else 0
+        kept = sum(t["exits"][kind][1] for t in trials if "exits" in t) if trials else 0
+        found[f"study3_{kind}_exits"] = made / len(trials) if trials and "exits" in trials[0] else math.nan
+        found[f"study3_{kind}_exits_lasting"] = _ratio(kept, made)
+    return found
 
 
 GROUNDED_AFTER = 5  # study 1's runs after this many count as grounded
@@ -74,12 +90,16 @@ def paired(results: dict[str, Any]) -> dict[str, float]:
     d1, d3 = s1.get("diagnostics") or {}, s3["en"].get("diagnostics") or {}
     bounds = results.get("bounds") or {}  # since 0.5
     edge = d3.get("nearest_edge_share")
+    en, wander = s3["en"]["trials"], s3["wander"]["trials"]
+    first = slice(0, PAPER_TRIALS)
     return {
+        "study3_in_view_ratio": study3_ratio(s3),
+        "study3_not_carried_ratio": study3_ratio(s3, "not carried"),
+        "study3_later_in_view_ratio": study3_ratio(s3, trials=slice(PAPER_TRIALS, None)),
         "study2_pre_over_study1": _ratio(pre, s1["grounded_time_s"]),
         "study2_fresh_minus_pre_s": _mean_time(s2["fresh"]["runs"][:10]) - pre,
         "study3_collisions_en_minus_wander": float(
-            sum(t["collisions"] for t in s3["en"]["trials"])
-            - sum(t["collisions"] for t in s3["wander"]["trials"])
+            sum(a["collisions"] - b["collisions"] for a, b in zip(en[first], wander[first], strict=True))
         ),
         "grounded_runs_following_over_120s": float(sum(r["follow_s"] > LONG_FOLLOW_S for r in grounded_runs)),
         "study1_short_link_share": float(d1.get("short_link_share", math.nan)),

@@ -113,3 +113,22 @@ def test_the_decision_at_a_timeout_plans_over_the_stall_it_grounds():
     (stall,) = [link for link in net.links if link.source == link.target == top]
     assert stall.time == params.timeout_frames and stall.motor == pytest.approx((100.0, 0.0))
     assert seen[1] == (2, True)
+
+
+def test_the_en_controller_decides_afresh_after_its_episode_ends():
+    """Study 3: when the object leaves the view, its next entry is a new episode. The decision in
+    force is dropped (the next frame decides afresh, drawing on the behaviour's generator), not
+    resumed on re-entry with the old command."""
+    robot = ScriptedRobot()
+    net = ExperienceNetwork.pioneer()
+    behaviour = Behaviour(net, goal(detected=False), np.random.default_rng(0), Params())
+    agent = Agent(robot, net, behaviour)
+    controller = EnController(agent, goal(detected=False))
+    seen = agent.perceive()
+    controller.command(seen)
+    draws = behaviour.get_state()["rng"]
+    behaviour.step(seen.experience)  # the same experience, within E_timeout: the decision holds
+    assert not behaviour.decided and behaviour.get_state()["rng"] == draws
+    controller.end(True)
+    behaviour.step(seen.experience)
+    assert behaviour.decided and behaviour.get_state()["rng"] != draws

@@ -29,7 +29,10 @@ def test_the_short_link_share_counts_traversals():
         ((10, 120), RIGHT, True),  # near the left edge: turning right moves the blob left, out
         ((10, 120), LEFT, False),
         ((310, 120), LEFT, True),
-        ((160, 230), FWD, True),  # near the bottom: driving on moves it down, out
+        ((160, 230), FWD, False),  # near the bottom, but driving on takes it out through a side
+        ((30, 200), FWD, True),  # near the left edge: driving on, it slides out through the left
+        ((290, 150), FWD, True),  # near the right edge: out through the right
+        ((30, 200), BACK, False),  # backing off takes it out through the top, not the near left
         ((160, 8), BACK, True),  # near the top: backing off moves it up
         ((160, 8), FWD, False),
     ],
