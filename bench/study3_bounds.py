@@ -33,7 +33,7 @@ from expnet.robot.control import Command, EnController
 from expnet.robot.wander import Wander
 from expnet.studies.protocol import arena_trial
 from expnet.studies.setup import Setup
-from expnet.studies.study3 import GOAL
+from expnet.studies.study3 import GOAL, trial_name
 from expnet.sweep.run import parse_seeds
 
 TRIALS = 3
@@ -73,7 +73,7 @@ def trial(job: tuple[str, int, int, str]) -> tuple[str, int, float]:
     sweep_dir, seed, k, rule = job
     results = json.loads((Path(sweep_dir) / f"seed-{seed:03d}" / "results.json").read_text())
     params = Params.from_dict(results["params"])
-    setup, wander_rng = Setup.arena(seed, f"study3-en-{k}", params)
+    setup, wander_rng = Setup.arena(seed, trial_name(k), params)
     if rule == "nearest edge":
         agent = setup.agent(ExperienceNetwork.pioneer(params), None)  # grown, never consulted
         steer: Any = NearestEdge(params)

@@ -160,3 +160,27 @@ def test_reproduce_help_shows_its_defaults_through_the_console_command():
     text = " ".join(out.stdout.split())
     assert "Seed of every random generator of the run [default: 0]." in text
     assert "figures and report.md [default: results]." in text
+
+
+def test_version_prints_the_packages_version():
+    from expnet import __version__
+
+    result = invoke("--version")
+    assert result.exit_code == 0 and result.output.strip() == f"expnet {__version__}"
+
+
+@pytest.mark.parametrize(
+    ("files", "command", "held"),
+    [
+        ({"results.json": {"schema": "expnet/results-v1"}}, ("study", 1, "--runs", 1), "expnet reproduce"),
+        ({"sweep.json": {"schema": "expnet/sweep-v1"}}, ("study", 1, "--runs", 1), "expnet sweep"),
+        ({"results.json": {"schema": "expnet/study-v1"}}, ("reproduce", "--quick"), "expnet study"),
+        ({"peers.json": {"schema": "expnet/peers-v1"}}, ("reproduce", "--quick"), "expnet peers"),
+    ],
+)
+def test_a_command_refuses_a_folder_holding_another_commands_results(tmp_path, files, command, held):
+    for name, doc in files.items():
+        (tmp_path / name).write_text(json.dumps(doc))
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    one_line_error((*command, "--out", tmp_path), f"holds {held}'s results")
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before  # nothing touched

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import typer
 from rich.console import Console
 
@@ -14,6 +16,19 @@ app = typer.Typer(
 console = Console()
 
 
+def _version(shown: bool) -> None:
+    if shown:
+        from expnet import __version__
+
+        console.print(f"expnet {__version__}")
+        raise typer.Exit()
+
+
 @app.callback()
-def root() -> None:
+def root(
+    version: Annotated[
+        bool,
+        typer.Option("--version", callback=_version, is_eager=True, help="Print expnet's version and exit."),
+    ] = False,
+) -> None:
     """Experience Networks (Glover et al., ACRA 2010): grow, plan, reproduce the paper."""

@@ -72,7 +72,32 @@ class PartBars:
         self.bars.console.print(f"[green]done[/] {part:<22} {line} ({seconds:.1f} s)")
 
 
-def out_dir(out: Path) -> Path:
+OWNED = {"results-v1": "expnet reproduce", "study-v1": "expnet study"}  # results.json's schema → writer
+OTHERS = {"sweep.json": "expnet sweep", "peers.json": "expnet peers"}
+
+
+def owner(out: Path) -> str | None:
+    """Which command's results a folder holds (by its files), or ``None``."""
+    import json
+
+    for name, command in OTHERS.items():
+        if (out / name).is_file():
+            return command
+    try:
+        schema = json.loads((out / "results.json").read_text(encoding="utf-8")).get("schema", "")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return OWNED.get(str(schema).removeprefix("expnet/"))
+
+
+def out_dir(out: Path, command: str | None = None) -> Path:
+    """``--out``, made and checked writable; with ``command``, refused when it holds another
+    command's results (a second command would overwrite some of its files and leave the rest)."""
+    if command is not None and out.is_dir() and (held := owner(out)) not in (None, command):
+        raise ExpnetError(
+            f"--out {out} holds {held}'s results; {command} would overwrite part of them: "
+            "choose another --out, or delete the folder first"
+        )
     if out.exists() and not out.is_dir():
         raise ExpnetError(f"--out {out} exists and is not a folder")
     try:

@@ -137,7 +137,7 @@ def reproduce(
         seed, quick, budget = ck.seed, ck.quick, ck.budget
         p = ck.params
     else:
-        out = out_dir(out or Path("results"))
+        out = out_dir(out or Path("results"), "expnet reproduce")
         seed = 0 if seed is None else seed
         p = load_params(params)
         budget = Budget.quick() if quick else Budget()
@@ -219,7 +219,7 @@ def sweep(
             peer_budget = dataclasses.replace(PeerBudget.quick() if quick else PeerBudget(), hours=peer_hours)
     elif peer_hours is not None:
         raise ExpnetError("--peer-hours needs --peers")
-    out = out_dir(out)
+    out = out_dir(out, "expnet sweep")
     p = load_params(params)
     budget = None
     if trials is not None:
@@ -325,7 +325,7 @@ def study(
         raise ExpnetError(
             f"study {number} starts from a grounded network: give --network FILE (e.g. from study 1)"
         )
-    out = out_dir(out)
+    out = out_dir(out, "expnet study")
     budget = Budget(
         runs=runs, random_trials=trials, trials=trials, duration_s=duration, run_limit_s=time_limit
     )

@@ -65,7 +65,7 @@ def peers(
 
         if importlib.util.find_spec("skrl") is None:
             raise ExpnetError("dqn and gcdqn need the peers extra: pip install 'expnet[peers]'")
-    out = out_dir(out)
+    out = out_dir(out, "expnet peers")
     warn_unlocked()
     hours = sum(ceiling_s(m, budget) for m in methods) / 3600.0
     bars = _robot_hours_bar()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
+import secrets
 from pathlib import Path
 from typing import Any
 
@@ -15,18 +15,25 @@ from expnet.core.validate import strict_json
 def write_atomic(path: str | Path, text: str) -> None:
     """Write ``text`` to ``path`` so that a crash leaves either the old file or the new one, whole.
 
-    The text goes to a temporary file in the same folder, is flushed to disk, then renamed over the
-    target (``os.replace`` is atomic on POSIX and Windows).
+    The text goes to a temporary file in the same folder (created with mode 0666 less the umask,
+    as a plain ``open`` would; the process's umask is never changed), is flushed to disk, then
+    renamed over the target (``os.replace`` is atomic on POSIX and Windows), and the folder is
+    flushed too, so that the rename itself survives a power loss.
     """
     path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    for _ in range(100):  # a name nobody else holds (O_EXCL), as mkstemp finds one
+        tmp = folder / f".{path.name}.{secrets.token_hex(4)}.tmp"
+        try:
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+            break
+        except FileExistsError:
+            continue
+        except OSError as err:
+            raise ExpnetError(f"cannot write {path}: {err.strerror or err}") from None
+    else:
+        raise ExpnetError(f"cannot write {path}: no free temporary name in {folder}")
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
-    except OSError as err:
-        raise ExpnetError(f"cannot write {path}: {err.strerror or err}") from None
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # the permissions of a plainly created file, not mkstemp's 0600
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(text)
             f.flush()
@@ -36,6 +43,20 @@ def write_atomic(path: str | Path, text: str) -> None:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+    _fsync_folder(folder)
+
+
+def _fsync_folder(folder: Path) -> None:
+    """Flush a folder's entries (the rename) to disk, where the platform allows it (POSIX)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return  # Windows opens no folders; the rename is already durable there
+    try:
+        with contextlib.suppress(OSError):
+            os.fsync(fd)
+    finally:
+        os.close(fd)
 
 
 PARTIAL = (".*.tmp", ".*.tmp.png")  # what write_atomic and the figures write before their rename

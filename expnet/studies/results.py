@@ -159,10 +159,13 @@ def check_trial(entry: Any, where: str, steered: bool | None = None) -> dict[str
     if F.number(entry["carried_in_view_s"], f"{where}.carried_in_view_s", 0.0) > in_view + 1e-6:
         raise ResultsFileError(f"{where}.carried_in_view_s: longer than the time in view")
     F.integer(entry["carries"], f"{where}.carries", 0)
-    if F.integer(entry["lasting_exits"], f"{where}.lasting_exits", 0) > F.integer(
-        entry["exits"], f"{where}.exits", 0
-    ):
-        raise ResultsFileError(f"{where}.lasting_exits: more than the exits")
+    F.keys(entry["exits"], {"backward", "forward", "turn"}, f"{where}.exits")
+    for kind, counts in entry["exits"].items():
+        made, kept = (
+            F.integer(c, f"{where}.exits.{kind}", 0) for c in F.list(counts, f"{where}.exits.{kind}", 2)
+        )
+        if kept > made:
+            raise ResultsFileError(f"{where}.exits.{kind}: more lasting exits than exits")
     F.integer(entry["collisions"], f"{where}.collisions", 0)
     return entry
 

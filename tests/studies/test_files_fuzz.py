@@ -78,7 +78,9 @@ def test_damaged_results_are_refused(results, data, value, delete):
     path = data.draw(st.sampled_from([p for p in paths(doc) if p]))
     old = damage(doc, path, value, delete)
     if not refused(lambda: check_results(doc)):
-        assert not delete or path == ("bounds",), f"deleting {path} was accepted"  # bounds: since 0.5
+        optional = path == ("bounds",) or path == ("environment",)  # since 0.5 and 0.8
+        optional |= path[:2] == ("environment", "packages") and len(path) == 3  # not every one is installed
+        assert not delete or optional, f"deleting {path} was accepted"
         nullable = path[-1] == "nearest_edge_share"  # null where no edge experience has an action
         assert same_kind(old, value) or (old is None) == (value is None) or (nullable and value is None), (
             f"{path}: {old!r} → {value!r}"

@@ -94,6 +94,10 @@ def test_seed_lists():
             parse_seeds(bad)
 
 
+def trial(in_view, carried, collisions):
+    return {"time_in_view_s": in_view, "carried_in_view_s": carried, "collisions": collisions}
+
+
 def test_paired_comparisons_and_health_by_hand():
     run = lambda t, follow=0.0: {"time_s": t, "follow_s": follow, "reached": True}  # noqa: E731
     results = {
@@ -108,16 +112,20 @@ def test_paired_comparisons_and_health_by_hand():
         },
         "study3": {
             "en": {
-                "trials": [{"collisions": 3}, {"collisions": 4}],
+                "trials": [trial(10, 0, 3), trial(40, 20, 4), trial(5, 0, 1), trial(1, 0, 9)],
                 "diagnostics": {"nearest_edge_share": 0.25},
             },
-            "wander": {"trials": [{"collisions": 5}, {"collisions": 6}]},
+            "wander": {"trials": [trial(20, 0, 5), trial(10, 10, 6), trial(5, 0, 1), trial(4, 0, 0)]},
         },
     }
     p = paired(results)
     assert p["study2_pre_over_study1"] == 2.0  # 40 / 20
     assert p["study2_fresh_minus_pre_s"] == 30.0  # 70 − 40
-    assert p["study3_collisions_en_minus_wander"] == -4.0  # 7 − 11
+    assert p["study3_collisions_en_minus_wander"] == -4.0  # pairs 1–3: (3 − 5) + (4 − 6) + (1 − 1)
+    # pairs 1–3 in view: 0.5, 4, 1, geometric mean 2^(1/3); not carried: 10/20 and 5/5 (wander's 0 left out)
+    assert p["study3_in_view_ratio"] == pytest.approx(2 ** (1 / 3))
+    assert p["study3_not_carried_ratio"] == pytest.approx(math.sqrt(0.5))
+    assert p["study3_later_in_view_ratio"] == pytest.approx(0.25)  # pair 4 alone
     assert p["grounded_runs_following_over_120s"] == 2.0  # runs 1–5 are not grounded yet
     assert (p["study1_short_link_share"], p["study3_nearest_edge_share"]) == (0.05, 0.25)
     del results["study1"]["diagnostics"], results["study3"]["en"]["diagnostics"]
