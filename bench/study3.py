@@ -4,7 +4,8 @@ cached; then the paired arena trials are run for one or more readings, side by s
 Run: python bench/study3.py --seeds 0-29 [--trials 3] [--cache DIR] [--unchained] [--set name=value ...]
 
 ``--unchained`` starts every EN trial from the study-2 network (0.7's protocol) instead of the
-chain. ``--set`` changes a ``Params`` field for the arena only (the cached networks are made with
+chain; ``--keep-decision`` leaves the EN's decision in force when the object leaves the view
+(0.7's ``EnController.end``, which did nothing), to measure that fix alone. ``--set`` changes a ``Params`` field for the arena only (the cached networks are made with
 the defaults). Prints one line per seed and, over seeds, the means and 95% bootstrap intervals of
 the headlines (the same functions as ``expnet sweep``: paired ratios, carries, collisions, exits).
 """
@@ -49,8 +50,12 @@ def network_after_study2(seed: int, cache: Path) -> dict[str, Any]:
     return net
 
 
-def run_seed(job: tuple[int, Path, int, bool, dict[str, Any]]) -> tuple[int, dict[str, Any]]:
-    seed, cache, trials, unchained, changes = job
+def run_seed(job: tuple[int, Path, int, bool, bool, dict[str, Any]]) -> tuple[int, dict[str, Any]]:
+    seed, cache, trials, unchained, keep, changes = job
+    if keep:
+        from expnet.robot.control import EnController
+
+        EnController.end = lambda self, reached: None  # type: ignore[method-assign]
     start = network_after_study2(seed, cache)
     params = Params().replace(**changes)
     en, wander = [], []
@@ -70,6 +75,7 @@ def main() -> None:
     parser.add_argument("--cache", type=Path, default=Path("out/study3-cache"))
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--unchained", action="store_true")
+    parser.add_argument("--keep-decision", action="store_true")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
     parser.add_argument("--json", type=Path, help="write the per-seed sections here")
     args = parser.parse_args()
@@ -77,7 +83,7 @@ def main() -> None:
     args.cache.mkdir(parents=True, exist_ok=True)
     seeds = parse_seeds(args.seeds)
     began = time.perf_counter()
-    jobs = [(s, args.cache, args.trials, args.unchained, changes) for s in seeds]
+    jobs = [(s, args.cache, args.trials, args.unchained, args.keep_decision, changes) for s in seeds]
     with Pool(args.workers) as pool:
         sections = dict(pool.imap_unordered(run_seed, jobs))
     rows: dict[str, list[float]] = {}

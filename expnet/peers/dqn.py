@@ -9,9 +9,13 @@ Polyak 0.005, a target update every 10 updates) and its examples' Q-network (two
 ``explore_fraction`` of the budget.
 
 **Observation**: the perceived blob and the break-beam, ``(detected, x / 320, y / 240, beam)``
-(``x`` and ``y`` 0 when nothing is detected). **Reward**: −1 a frame, 0 on reaching the goal, which
-ends the episode (``terminated``); an episode cut off (the object out of view, the run's time
-limit) is ``truncated``. **Actions**: indices into the caller's action list (Table 3's four).
+(``x`` and ``y`` 0 when nothing is detected). **Reward**: −1 a frame; an episode ends in one of
+three ways (``OUTCOMES``), the same for every learner: **reached** (reward 0, terminal); **lost**,
+the object out of view in studies 1–2 (terminal, reward −``failure_frames``: the EN's F, the cost
+of an outcome with no path to the goal, 600 frames); **cut off** by a time limit, where no next
+observation is sensed, so the last frame's transition is not stored (bootstrapping from the frame
+the action was chosen at would teach a self-loop). **Actions**: indices into the caller's action
+list (Table 3's four).
 
 ε-greedy is ours, drawn from the ``rng`` passed in: skrl 2.1.1's own draws its random actions
 from a copy of the action space's generator made afresh for each draw
@@ -32,6 +36,8 @@ from numpy.typing import NDArray
 
 WIDTH, HEIGHT = 320.0, 240.0
 SIZE = 4
+REACHED, LOST, CUT_OFF = "reached", "lost", "cut off"
+OUTCOMES = (REACHED, LOST, CUT_OFF)
 
 
 def observation(sensation: Mapping[str, Any]) -> NDArray[np.float32]:
@@ -51,6 +57,7 @@ class DQNLearner:
         seed: seeds skrl's generators (replay sampling, initial weights).
         budget_frames: the learning budget, in frames: ε's schedule is a fraction of it.
         size: the observation's length (``SIZE``; more for a goal-conditioned observation).
+        failure_frames: the cost of losing the object, frames (the EN's ``failure_time``).
     """
 
     def __init__(
@@ -69,6 +76,7 @@ class DQNLearner:
         initial_epsilon: float = 1.0,
         final_epsilon: float = 0.05,
         memory_size: int = 100_000,
+        failure_frames: float = 600.0,
     ) -> None:
         import gymnasium
         from skrl.agents.jax.dqn import DQN, DQN_CFG
@@ -93,7 +101,7 @@ class DQNLearner:
         }
         for role, model in models.items():
             model.init_state_dict(role=role)
-        self.rng, self.n_actions = rng, n_actions
+        self.rng, self.n_actions, self.failure_frames = rng, n_actions, float(failure_frames)
         self._decay = max(1.0, explore_fraction * self.budget)
         self.initial_epsilon, self.final_epsilon = initial_epsilon, final_epsilon
         cfg = DQN_CFG(
@@ -160,10 +168,16 @@ class DQNLearner:
         self._last = (obs, index)
         return index
 
-    def end(self, obs: NDArray[np.float32], reached: bool) -> None:
-        """The episode ended at ``obs``: in the goal (reward 0, terminated) or cut off (truncated)."""
-        if self._last is not None:
-            self._record(obs, 0.0 if reached else -1.0, terminated=reached, truncated=not reached)
+    def end(self, obs: NDArray[np.float32] | None, outcome: str) -> None:
+        """The episode ended (``outcome``, one of ``OUTCOMES``) at ``obs`` (``None`` when cut off:
+        nothing was sensed after the last action); see the module docstring."""
+        if outcome not in OUTCOMES:
+            raise ValueError(f"outcome {outcome!r}: one of {', '.join(OUTCOMES)}")
+        if self._last is not None and outcome != CUT_OFF:
+            if obs is None:
+                raise ValueError(f"an episode {outcome} needs the observation it ended at")
+            reward = 0.0 if outcome == REACHED else -self.failure_frames
+            self._record(obs, reward, terminated=True, truncated=False)
         self._last = None
 
     def _record(self, obs: NDArray[np.float32], reward: float, *, terminated: bool, truncated: bool) -> None:

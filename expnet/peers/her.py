@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from expnet.peers.dqn import HEIGHT, SIZE, WIDTH, DQNLearner
+from expnet.peers.dqn import CUT_OFF, HEIGHT, SIZE, WIDTH, DQNLearner
 
 Box = tuple[float, float, float]  # centre x, centre y, half-size (px)
 HAPTIC = None  # the goal "the beam is broken"
@@ -135,11 +135,14 @@ class GoalDQN:
         return action
 
     def end(
-        self, observation: NDArray[np.float32], achieved: tuple[float, float] | None, reached: bool
+        self, observation: NDArray[np.float32] | None, achieved: tuple[float, float] | None, outcome: str
     ) -> None:
-        """The episode ended; its relabelled copy joins the replay memory (no extra update)."""
-        self._remember(observation, achieved)
-        self.dqn.end(with_goal(observation, self.goal), reached)
+        """The episode ended (``outcome``: ``DQNLearner.end``'s; ``observation`` ``None`` when cut
+        off); its relabelled copy joins the replay memory (no extra update). A cut-off episode is
+        relabelled up to its last sensed step."""
+        if outcome != CUT_OFF and observation is not None:
+            self._remember(observation, achieved)
+        self.dqn.end(None if observation is None else with_goal(observation, self.goal), outcome)
         memory = self.dqn.agent.memory
         half = self.half if self.goal is HAPTIC else self.goal[2]
         for obs, action, reward, after, terminated in relabel_future(

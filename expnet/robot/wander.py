@@ -111,8 +111,9 @@ class Wander:
         if self.steer is not None:
             if detected:
                 steered = self.steer.command(seen)
-            elif self._was_seen:
-                self.steer.end(True)  # study 3's goal: the object out of view
+            elif self._was_seen:  # study 3's goal, the object out of view: the steering's episode ends
+                self.steer.reached(seen)  # on this frame (a policy learns from where it ended)
+                self.steer.end(True)
         self._was_seen = detected
         factor, away = avoid_walls(scan, self.angles, p, self._sectors)
         if self.hold > 0:

@@ -20,10 +20,11 @@ from expnet import __version__
 from expnet.core.errors import ExpnetError
 from expnet.core.params import Params, ParamsError
 from expnet.core.state import StateError
-from expnet.core.validate import Fields
+from expnet.core.validate import Fields, shorten
 from expnet.io.environment import check_environment, environment
 from expnet.io.files import read_json, remove_partial_writes, write_atomic
 from expnet.io.fingerprint import code_fingerprint
+from expnet.studies.criterion import OUTCOMES, REACHED
 from expnet.studies.peers import HELD_OUT, METHODS, Advance, Context, PeerBudget, bounds_for, describe, parts
 from expnet.studies.results import check_trial
 
@@ -208,9 +209,15 @@ def check_part(method: str, name: str, section: Any, where: str) -> dict[str, An
         spent = 0.0
         for k, run in enumerate(F.list(section["runs"], f"{where}.runs")):
             at = f"{where}.runs[{k}]"
-            F.keys(run, {"time_s", "reached", "robot_s"}, at)
+            F.keys(run, {"time_s", "reached", "robot_s"}, at, optional={"outcome"})  # since 0.8
             spent += F.number(run["time_s"], f"{at}.time_s", 0.0)
-            F.boolean(run["reached"], f"{at}.reached")
+            reached = F.boolean(run["reached"], f"{at}.reached")
+            if "outcome" in run and (
+                run["outcome"] not in OUTCOMES or (run["outcome"] == REACHED) != reached
+            ):
+                raise PeersFileError(
+                    f"{at}.outcome: {shorten(run['outcome'])} does not fit reached={reached}"
+                )
             if abs(F.number(run["robot_s"], f"{at}.robot_s", 0.0) - spent) > 1e-6 * max(1.0, spent):
                 raise PeersFileError(f"{at}.robot_s: {run['robot_s']} is not the runs' sum so far ({spent})")
         if abs(F.number(section["robot_s"], f"{where}.robot_s", 0.0) - spent) > 1e-6 * max(1.0, spent):

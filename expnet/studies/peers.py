@@ -1,12 +1,14 @@
-"""The EN and the learners people would use instead, through one protocol in robot time (issue 22).
+"""The EN and the learners people would use instead, through one protocol in robot time.
 
 Every learner meets the same robot, experimenter, placements and arena poses (each part's set-up is
-seeded by the part's name alone), Table 3's four actions at 10 Hz and the same goals:
+seeded by the part's name alone, ``peer-…``; a learner's own generators by ``learner-…`` names, so
+that none draws the robot's sensor noise), Table 3's four actions at 10 Hz and the same goals:
 
 1. **study 1**: study 1's goal (the beam) from nothing, until ``hours`` of robot time are spent or
-   the criterion has held for ``hold`` runs. The criterion: the mean of ``WINDOW`` consecutive runs
-   within ``FACTOR`` × the bound the hand-written controller sets on the same seed
-   (``expnet.studies.bounds``).
+   the criterion has held for ``hold`` consecutive runs. The criterion
+   (``expnet.studies.criterion``): 5 consecutive runs, each reaching the goal, averaging within
+   1.5 × the bound the hand-written controller sets on the same seed (``expnet.studies.bounds``);
+   a run the budget cut off is no evidence and counts for nothing.
 2. **study 2**: study 2's box, to the same criterion against study 2's bound, from what study 1
    left (the EN's network, DQN's and the goal-conditioned DQN's weights, the tables), and, for the
    EN, DQN and the tables, also from nothing (**study 2, fresh**). The goal-conditioned DQN first
@@ -41,7 +43,7 @@ from expnet.core.network import ExperienceNetwork
 from expnet.core.params import Params
 from expnet.core.seeds import generators
 from expnet.io.network_file import network_from_dict, network_to_dict
-from expnet.peers.dqn import DQNLearner, observation
+from expnet.peers.dqn import CUT_OFF, LOST, REACHED, DQNLearner, observation
 from expnet.peers.her import HAPTIC as BEAM
 from expnet.peers.her import GoalDQN, Target
 from expnet.robot.agent import Agent, Perceived
@@ -49,6 +51,9 @@ from expnet.robot.control import Command, Controller, EnController
 from expnet.robot.wander import Wander
 from expnet.studies.baseline import learner_for
 from expnet.studies.bounds import bound
+from expnet.studies.criterion import CUT_OFF as RUN_CUT_OFF
+from expnet.studies.criterion import FAILED, Criterion
+from expnet.studies.criterion import REACHED as RUN_REACHED
 from expnet.studies.protocol import arena_trial, frames_for, run_to_goal
 from expnet.studies.setup import Budget, Limits, Setup
 from expnet.studies.study1 import GOAL as HAPTIC
@@ -56,7 +61,6 @@ from expnet.studies.study2 import GOAL_BOX
 from expnet.studies.study3 import GOAL as UNDETECTED
 from expnet.studies.study3 import run_trial
 
-WINDOW, FACTOR = 5, 1.5  # the criterion: 5 consecutive runs averaging within 1.5× the bound
 METHODS = ("en", "dqn", "gcdqn", "dyna", "q")
 # (x, y, half) px: far right, the middle, near left. The near-left box was (90, 190) until 0.7.1, but
 # there the object would have to stand inside the left paddle (the rows below ~160 left of x ~105
@@ -90,6 +94,11 @@ class PeerBudget(Limits):
     def seconds(self) -> float:
         return self.hours * 3600.0
 
+    @property
+    def criterion(self) -> Criterion:
+        """The criterion this budget stops a part by: 5 runs within 1.5× the bound, held ``hold``."""
+        return Criterion(hold=self.hold)
+
     @classmethod
     def quick(cls) -> PeerBudget:
         """A smoke test: two robot minutes a part, small evaluations."""
@@ -102,13 +111,16 @@ class PeerBudget(Limits):
 
 class Policy(Protocol):
     """A learner's side of a run: ``act`` chooses the motor command for a sensation (learning from
-    the frame that led to it, when it learns); ``end`` closes the episode (``None``: cut off)."""
+    the frame that led to it, when it learns); ``end(sensation, outcome)`` closes the episode, at the
+    sensation it ended at (``None`` when cut off: nothing was sensed after the last action), with
+    one of ``OUTCOMES``: every learner meets the same three, each mapped to its own target in the
+    open (docs/paper.md, "The peers")."""
 
     def begin(self) -> None: ...
 
     def act(self, sensation: Mapping[str, Any]) -> Motor: ...
 
-    def end(self, sensation: Mapping[str, Any], reached: bool | None) -> None: ...
+    def end(self, sensation: Mapping[str, Any] | None, outcome: str) -> None: ...
 
 
 class DQNPolicy:
@@ -124,9 +136,9 @@ class DQNPolicy:
         obs = observation(sensation)
         return self.actions[self.learner.act(obs) if self.learning else self.learner.greedy(obs)]
 
-    def end(self, sensation: Mapping[str, Any], reached: bool | None) -> None:
+    def end(self, sensation: Mapping[str, Any] | None, outcome: str) -> None:
         if self.learning:
-            self.learner.end(observation(sensation), bool(reached))
+            self.learner.end(None if sensation is None else observation(sensation), outcome)
 
 
 def _achieved(sensation: Mapping[str, Any]) -> tuple[float, float] | None:
@@ -150,9 +162,12 @@ class GoalPolicy:
             return self.actions[self.learner.act(obs, _achieved(sensation))]
         return self.actions[self.learner.greedy(obs, self.goal)]
 
-    def end(self, sensation: Mapping[str, Any], reached: bool | None) -> None:
+    def end(self, sensation: Mapping[str, Any] | None, outcome: str) -> None:
         if self.learning:
-            self.learner.end(observation(sensation), _achieved(sensation), bool(reached))
+            if sensation is None:
+                self.learner.end(None, None, outcome)
+            else:
+                self.learner.end(observation(sensation), _achieved(sensation), outcome)
 
 
 class TablePolicy:
@@ -171,20 +186,20 @@ class TablePolicy:
             return self.learner.step(state)
         return self.learner.actions[int(np.argmax(self.learner.q[state]))]
 
-    def end(self, sensation: Mapping[str, Any], reached: bool | None) -> None:
+    def end(self, sensation: Mapping[str, Any] | None, outcome: str) -> None:
         if not self.learning:
             return
-        if reached is None:
-            self.learner.reset()  # cut off: no update, as the baseline does
+        if outcome == CUT_OFF:
+            self.learner.reset()  # no next state sensed: no update, as the baseline does
         else:
-            self.learner.end(reached=reached)
+            self.learner.end(reached=outcome == REACHED)  # lost: the failure cost F
 
 
 class PolicyController:
     """A policy as the protocol's controller (``run_to_goal``) or as the wander's steering: the run
-    ends when the *sensation* is a goal (a policy has no experiences). The wander says only that
-    the object left the view (``end(True)``), so an episode ends on the last sensation the policy
-    saw; a transition that ends an episode teaches only its reward, so nothing is lost."""
+    ends when the *sensation* is a goal (a policy has no experiences). ``reached(seen)`` is asked of
+    every frame that can end an episode (the wander asks it of the frame the object left the view
+    on), so ``end`` hands the policy the sensation its episode ended at."""
 
     def __init__(self, policy: Policy, goal: Goal) -> None:
         self.policy, self.goal = policy, goal
@@ -202,15 +217,13 @@ class PolicyController:
         return Command(self.policy.act(seen.sensation), "explore")
 
     def end(self, reached: bool | None) -> None:
-        self.policy.end(self._seen, reached)
+        if reached is None:
+            self.policy.end(None, CUT_OFF)
+        else:
+            self.policy.end(self._seen, REACHED if reached else LOST)
 
 
 # -- the protocol's pieces ----------------------------------------------------------------------
-
-
-def met(times: list[float], bound_s: float) -> bool:
-    """Whether the last ``WINDOW`` runs average within ``FACTOR`` × the bound."""
-    return len(times) >= WINDOW and sum(times[-WINDOW:]) / WINDOW <= FACTOR * bound_s
 
 
 Make = Callable[[Setup], tuple[Agent, Controller]]
@@ -235,28 +248,30 @@ def learn(
     bound_s: float,
     advance: Advance | None = None,
 ) -> tuple[Data, Agent]:
-    """Runs to ``target`` until the budget's robot time is spent or the criterion has held for
-    ``hold`` runs: each run's time, whether it reached, and the robot time spent when it ended;
-    the robot time at which the criterion was first met (``None``: never). Also the agent (the
-    EN's holds its network)."""
+    """Runs to ``target`` until the budget's frames are spent or the criterion (``budget.criterion``)
+    has held for ``hold`` consecutive runs: each run's time, its outcome (reached; failed at the
+    run's time limit; cut off by the budget) and the robot time spent when it ended; the robot time
+    at which the streak that held began (``None``: none held). Robot time is counted in whole
+    frames. Also the agent (the EN's holds its network)."""
     setup = Setup(seed, name, params)
     agent, controller = make(setup)
     place = setup.placer(target)
-    limit = frames_for(budget.run_limit_s, params)
+    limit, total = frames_for(budget.run_limit_s, params), frames_for(budget.seconds, params)
+    criterion, hz = budget.criterion, params.frame_rate_hz
     runs: list[Data] = []
-    spent, first, held = 0.0, None, 0
-    while spent < budget.seconds and held < budget.hold:
-        left = max(1, frames_for(budget.seconds - spent, params))
+    spent, first = 0, None
+    while spent < total and first is None:
+        left = total - spent
         record = run_to_goal(agent, controller, place, min(limit, left))
-        seconds = record.frames / params.frame_rate_hz
-        spent += seconds
-        runs.append({"time_s": seconds, "reached": record.reached, "robot_s": spent})
-        if met([r["time_s"] for r in runs], bound_s):
-            first = spent if first is None else first
-            held += 1
+        spent += record.frames
+        failed = FAILED if record.frames >= limit else RUN_CUT_OFF  # the run's limit, or the budget's
+        outcome = RUN_REACHED if record.reached else failed
+        runs.append({"time_s": record.frames / hz, "reached": record.reached, "outcome": outcome,
+                     "robot_s": spent / hz})  # fmt: skip
+        first = criterion.streak(runs, bound_s)[0]
         if advance:
-            advance(seconds)
-    return {"runs": runs, "criterion_robot_s": first, "robot_s": spent, "bound_s": bound_s}, agent
+            advance(record.frames / hz)
+    return {"runs": runs, "criterion_robot_s": first, "robot_s": spent / hz, "bound_s": bound_s}, agent
 
 
 def zero_shot(
@@ -288,13 +303,13 @@ def policy_trial(seed: int, name: str, params: Params, duration_s: float, policy
     return trial
 
 
-def train_in_arena(seed: int, tag: str, params: Params, budget: PeerBudget, policy: Policy,
+def train_in_arena(seed: int, params: Params, budget: PeerBudget, policy: Policy,
                    advance: Advance | None = None) -> Data:  # fmt: skip
     """Arena trials with ``policy`` learning, until the budget's robot time is spent."""
     spent, trials = 0.0, 0
     while spent < budget.seconds:
         duration = min(budget.duration_s, budget.seconds - spent)
-        policy_trial(seed, f"peer-{tag}-study3-train-{trials}", params, duration, policy)
+        policy_trial(seed, f"peer-study3-train-{trials}", params, duration, policy)
         spent, trials = spent + duration, trials + 1
         if advance:
             advance(duration)
@@ -413,7 +428,7 @@ def dqn_learner(c: Context, name: str, weights: Data | None = None, *, goal_cond
          **settings: Any) -> Any:  # fmt: skip
     """A fresh learner seeded by ``name``, starting from ``weights`` (then ε starts at its floor:
     fine-tuning exploits what it was given)."""
-    rng = generators(c.seed, f"peer-{name}", 1)[0]
+    rng = generators(c.seed, f"learner-{name}", 1)[0]  # its own stream, never a set-up's (``peer-…``)
     if weights is not None:
         settings["initial_epsilon"] = settings.get("final_epsilon", 0.05)
     seed = int(rng.integers(2**31))
@@ -449,7 +464,7 @@ def _dqn_parts() -> list[Part]:
 
     def study3(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
         learner = dqn_learner(c, "study3")
-        training = train_in_arena(c.seed, "dqn", c.params, c.budget, DQNPolicy(learner, c.actions), advance)
+        training = train_in_arena(c.seed, c.params, c.budget, DQNPolicy(learner, c.actions), advance)
         greedy = DQNPolicy(learner, c.actions, learning=False)
 
         def steer(name: str) -> Data:
@@ -467,7 +482,7 @@ def _gcdqn_parts() -> list[Part]:
     def study1(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
         learner = dqn_learner(c, "gc-study1", goal_conditioned=True)
         policy = GoalPolicy(learner, BEAM, c.actions)
-        section, _ = learn(c.seed, "peer-gc-study1", with_policy(policy, HAPTIC, c.params), HAPTIC, c.params,
+        section, _ = learn(c.seed, "peer-study1", with_policy(policy, HAPTIC, c.params), HAPTIC, c.params,
                            c.budget, c.bounds["study1"], advance)  # fmt: skip
         return section, {"weights": learner.dqn.weights()}
 
@@ -483,7 +498,7 @@ def _gcdqn_parts() -> list[Part]:
     def study2(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
         learner = dqn_learner(c, "gc-study2", carry["study 1"]["weights"], goal_conditioned=True)
         policy = GoalPolicy(learner, GOAL_BOX, c.actions)
-        section, _ = learn(c.seed, "peer-gc-study2", with_policy(policy, BOX, c.params), BOX, c.params,
+        section, _ = learn(c.seed, "peer-study2", with_policy(policy, BOX, c.params), BOX, c.params,
                            c.budget, c.bounds["study2"], advance)  # fmt: skip
         return section, {}
 
@@ -502,7 +517,7 @@ def _gcdqn_parts() -> list[Part]:
 
 
 def _table(c: Context, name: str, kind: str, table: Data | None) -> QLearner:
-    learner = learner_for(c.seed, f"peer-{name}", c.params, kind)
+    learner = learner_for(c.seed, f"learner-{kind}-{name}", c.params, kind)  # not a set-up's stream
     if table is not None:
         set_table(learner, table)
     return learner
@@ -550,7 +565,7 @@ def _table_parts(kind: str) -> list[Part]:
     def study3(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
         learner = _table(c, "study3", kind, carry["study 2"]["table"])
         policy = TablePolicy(learner, c.params.q_cell_px)
-        training = train_in_arena(c.seed, kind, c.params, c.budget, policy, advance)
+        training = train_in_arena(c.seed, c.params, c.budget, policy, advance)
         greedy = TablePolicy(learner, c.params.q_cell_px, learning=False)
 
         def steer(name: str) -> Data:
@@ -584,7 +599,7 @@ def describe(method: str, params: Params) -> str:
     if method == "dqn":
         return DQN_SETTINGS + "; one network per goal"
     if method == "gcdqn":
-        return DQN_SETTINGS + "; the goal as 4 more inputs, HER (final strategy)"
+        return DQN_SETTINGS + "; the goal as 4 more inputs, HER (future strategy, k = 4)"
     from expnet.studies.baseline import describe as table
 
     return table(learner_for(0, "describe", params, method))

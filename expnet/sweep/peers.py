@@ -16,6 +16,7 @@ import numpy as np
 from matplotlib.ticker import ScalarFormatter
 
 from expnet.report.figures import _save, plt
+from expnet.studies.criterion import CUT_OFF, Criterion, outcome
 from expnet.sweep.stats import bootstrap_ci, summarise
 
 NAMES = {
@@ -38,19 +39,31 @@ COLUMNS = (
 )
 
 
+def counted_runs(doc: dict[str, Any], part: dict[str, Any]) -> list[dict[str, Any]]:
+    """A learning part's runs, each knowing the part's budget (to tell a cut-off run in a file from
+    before 0.8, whose runs carry no outcome)."""
+    budget_s = doc["budget"]["hours"] * 3600.0
+    return [{**r, "budget_s": budget_s} for r in part["runs"]]
+
+
+def criterion_s(doc: dict[str, Any], part: dict[str, Any]) -> float | None:
+    """The robot time at which the part's criterion began to hold (``expnet.studies.criterion``),
+    recomputed from its runs: the same definition as the protocol that stopped it."""
+    criterion = Criterion(hold=doc["budget"]["hold"])
+    return criterion.streak(counted_runs(doc, part), part["bound_s"])[0]
+
+
 def seed_row(doc: dict[str, Any], method: str) -> dict[str, float | None]:
     """One learner's numbers on one seed (``None``: a criterion not met within the budget)."""
     parts = doc["learners"][method]["parts"]
-    runs = parts["study 1"]["runs"]
-    last = [r["time_s"] for r in runs[-5:]]
     row: dict[str, float | None] = {
-        "study1_criterion_s": parts["study 1"]["criterion_robot_s"],
-        "study1_last5_s": sum(last) / len(last) if last else None,
+        "study1_criterion_s": criterion_s(doc, parts["study 1"]),
+        "study1_last5_s": Criterion().last_runs_s(counted_runs(doc, parts["study 1"])),
     }
     if "study 2" in parts:
-        row["study2_criterion_s"] = parts["study 2"]["criterion_robot_s"]
+        row["study2_criterion_s"] = criterion_s(doc, parts["study 2"])
     if "study 2, fresh" in parts:
-        row["study2_fresh_criterion_s"] = parts["study 2, fresh"]["criterion_robot_s"]
+        row["study2_fresh_criterion_s"] = criterion_s(doc, parts["study 2, fresh"])
     if "study 2, zero-shot" in parts:
         zero = parts["study 2, zero-shot"]
         row["study2_zero_shot"] = zero["reached"] / len(zero["runs"])
@@ -143,14 +156,20 @@ def learning_curves(docs: list[dict[str, Any]], path: Path, bins: int = 16) -> P
             have = [d for d in docs if method in d["learners"] and part in d["learners"][method]["parts"]]
             if not have:
                 continue
-            grid = np.array([_binned(d["learners"][method]["parts"][part]["runs"], edges) for d in have])
+            grid = np.array([
+                _binned([r for r in counted_runs(d, d["learners"][method]["parts"][part]) if outcome(r) != CUT_OFF],
+                        edges)
+                for d in have
+            ])  # fmt: skip
             mean = np.array([np.nanmean(c) if np.any(~np.isnan(c)) else math.nan for c in grid.T])
             band = np.array([bootstrap_ci(c, rng, resamples=2000) for c in grid.T])
             ax.plot(centres, mean, "o-", ms=3, color=COLOURS[method], label=NAMES[method])
             ax.fill_between(centres, band[:, 0], band[:, 1], color=COLOURS[method], alpha=0.15, lw=0)
         bound = float(np.mean([d["bounds"][study] for d in docs]))
         ax.axhline(bound, color="0.3", lw=1, label="hand-written controller (the bound)")
-        ax.axhline(1.5 * bound, color="0.3", lw=1, ls="--", label="1.5 × the bound (the criterion)")
+        ax.axhline(
+            Criterion().factor * bound, color="0.3", lw=1, ls="--", label="1.5 × the bound (the criterion)"
+        )
         ax.set(
             xscale="log", yscale="log", xlabel="robot time spent (s)", title=title, xlim=(edges[0], edges[-1])
         )

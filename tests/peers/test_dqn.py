@@ -5,7 +5,7 @@ import pytest
 
 pytest.importorskip("skrl")
 
-from expnet.peers.dqn import DQNLearner, observation
+from expnet.peers.dqn import CUT_OFF, LOST, REACHED, DQNLearner, observation
 
 GOAL = 6
 
@@ -23,7 +23,10 @@ def episodes(choose, end, frames, limit=50):
         cell = min(max(cell + (1 if choose(observation(sensed(cell))) == 0 else -1), 0), GOAL)
         steps += 1
         if cell == GOAL or steps >= limit:
-            end(observation(sensed(cell)), cell == GOAL)
+            if cell == GOAL:
+                end(observation(sensed(cell)), REACHED)
+            else:
+                end(None, CUT_OFF)  # the time limit: nothing sensed after the last action
             lengths.append(steps)
             cell, steps = 0, 0
     return lengths
@@ -43,7 +46,7 @@ def test_the_observation_is_the_blob_and_the_beam_scaled():
 
 def test_dqn_beats_random_within_a_few_thousand_frames():
     rng = np.random.default_rng(0)
-    random = episodes(lambda obs: int(rng.integers(2)), lambda obs, reached: None, 3000)
+    random = episodes(lambda obs: int(rng.integers(2)), lambda obs, outcome: None, 3000)
     dqn = DQNLearner(  # a memory that just holds every frame: skrl copies it on each write
         2,
         np.random.default_rng(1),
@@ -56,7 +59,7 @@ def test_dqn_beats_random_within_a_few_thousand_frames():
     learned = episodes(dqn.act, dqn.end, 10_000)
     assert np.mean(random) > 20  # a random walk needs ~GOAL² frames
     assert np.mean(learned[-10:]) < np.mean(random) / 2, learned[-10:]  # still exploring 5% of frames
-    greedy = episodes(dqn.greedy, lambda obs, reached: None, 6)
+    greedy = episodes(dqn.greedy, lambda obs, outcome: None, 6)
     assert greedy == [GOAL]  # the learned policy walks straight to the goal: the optimum
 
 
@@ -77,3 +80,35 @@ def test_weights_carry_a_network_exactly():
     assert b.epsilon() == 0.05
     probes = np.random.default_rng(2).uniform(0, 1, size=(50, 4)).astype(np.float32)
     assert [a.greedy(o) for o in probes] == [b.greedy(o) for o in probes]
+
+
+def test_losing_the_object_is_a_failure_dqn_learns_to_avoid():
+    """A corridor whose left end loses the object (terminal, at the EN's failure cost): DQN must
+    value stepping into it below walking to the goal. With a lost object stored as truncated with
+    reward −1, as in 0.7, it bootstraps from an observation no transition trains and values losing
+    (≈ −1) above the walk (≈ −3)."""
+    dqn = DQNLearner(2, np.random.default_rng(3), 3, budget_frames=6000, learning_starts=200,
+                     explore_fraction=0.5, memory_size=8192)  # fmt: skip
+    lost = {"detected": False, "x": 0.0, "y": 0.0, "haptic": False}
+    cell, steps = 2, 0
+    for _ in range(6000):
+        action = dqn.act(observation(sensed(cell)))
+        cell, steps = cell + (1 if action == 0 else -1), steps + 1
+        if cell < 0:
+            dqn.end(observation(lost), LOST)
+        elif cell == GOAL:
+            dqn.end(observation(sensed(cell)), REACHED)
+        elif steps < 40:
+            continue
+        else:
+            dqn.end(None, CUT_OFF)
+        cell, steps = 2, 0
+    # next to the loss, and one step from the goal, the learned policy steps right
+    assert dqn.greedy(observation(sensed(0))) == 0
+    assert dqn.greedy(observation(sensed(GOAL - 1))) == 0
+
+
+def test_an_unknown_outcome_is_refused():
+    dqn = DQNLearner(2, np.random.default_rng(0), 0, budget_frames=10)
+    with pytest.raises(ValueError, match="outcome 'timeout'"):
+        dqn.end(None, "timeout")

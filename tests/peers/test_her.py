@@ -5,7 +5,7 @@ import pytest
 
 pytest.importorskip("skrl")
 
-from expnet.peers.dqn import observation
+from expnet.peers.dqn import CUT_OFF, REACHED, observation
 from expnet.peers.her import GoalDQN, Step, in_box, relabel, relabel_future, with_goal
 
 CELLS = 6
@@ -89,7 +89,10 @@ def test_one_network_reaches_goals_it_never_trained_on():
             frames, steps = frames + 1, steps + 1
             cell = min(max(cell + (1 if action == 0 else -1), 0), CELLS)
             if cell == goal or steps >= 30:
-                gc.end(seen(cell), (x(cell), 120.0), cell == goal)
+                if cell == goal:
+                    gc.end(seen(cell), (x(cell), 120.0), REACHED)
+                else:
+                    gc.end(None, None, CUT_OFF)
                 break
 
     def greedy_steps(goal):

@@ -10,6 +10,7 @@ import pytest
 pytest.importorskip("skrl")
 
 from expnet.core.params import Params
+from expnet.studies.criterion import Criterion
 from expnet.studies.peer_runs import (
     CHECKPOINT,
     FILE,
@@ -19,22 +20,108 @@ from expnet.studies.peer_runs import (
     read_peers,
     run_peers,
 )
-from expnet.studies.peers import METHODS, PeerBudget, TablePolicy, get_table, met, parts, set_table
+from expnet.studies.peers import METHODS, PeerBudget, TablePolicy, get_table, parts, set_table
 
 TINY = PeerBudget(hours=30 / 3600, hold=1, run_limit_s=10.0, zero_shot_runs=1, zero_shot_limit_s=4.0,
                   trials=1, duration_s=4.0)  # fmt: skip
 
 
+SET_UPS: list[tuple[str, str]] = []  # (learner, the name of each set-up its learning parts made)
+
+
 @pytest.fixture(scope="module")
 def everyone(tmp_path_factory):
-    """All five learners on seed 6, within half a robot minute a part."""
+    """All five learners on seed 6, within half a robot minute a part; the set-ups' names recorded."""
+    import expnet.studies.peers as peers_module
+
     out = tmp_path_factory.mktemp("peers")
-    return out, run_peers(out, 6, list(METHODS), Params(), TINY)
+    current = [""]
+
+    class Recorded(peers_module.Setup):
+        def __init__(self, seed, name, params, *args, **kw):
+            SET_UPS.append((current[0], name))
+            super().__init__(seed, name, params, *args, **kw)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(peers_module, "Setup", Recorded)
+        doc = run_peers(out, 6, list(METHODS), Params(), TINY, started=lambda m, p: current.__setitem__(0, m))
+    return out, doc
 
 
-def test_the_criterion_is_five_runs_within_one_and_a_half_bounds():
-    assert met([9.0] * 5, 6.0) and not met([9.0] * 4, 6.0) and not met([9.1] * 5, 6.0)
-    assert met([100.0, 9.0, 9.0, 9.0, 9.0, 9.0], 6.0)  # the last five count, not the first
+def run(t, reached=True, robot_s=0.0, outcome=None):
+    entry = {"time_s": t, "reached": reached, "robot_s": robot_s}
+    return entry if outcome is None else {**entry, "outcome": outcome}
+
+
+def test_the_criterion_is_five_reached_runs_within_one_and_a_half_bounds():
+    c = Criterion()
+    assert c.window_met([run(9.0)] * 5, 6.0) and not c.window_met([run(9.0)] * 4, 6.0)
+    assert not c.window_met([run(9.1)] * 5, 6.0)
+    assert c.window_met([run(100.0), *[run(9.0)] * 5], 6.0)  # the last five count, not the first
+    # 0.7 counted runs that never reached: the goal-conditioned DQN's seed 0, study 1, was "met" by
+    # its last five (docs/data/peers/seed0.json), the last two cut off by the budget; bound 8.425 s
+    times = [
+        run(15.9),
+        run(3.6),
+        run(24.2),
+        run(4.8, False, outcome="cut off"),
+        run(0.1, False, outcome="cut off"),
+    ]
+    assert sum(r["time_s"] for r in times) / 5 <= 1.5 * 8.425 and not c.window_met(times, 8.425)
+    assert not c.window_met([*times[:2], run(4.8, False, outcome="failed")] + [run(1.0)] * 4, 8.425)
+    # a run the budget cut off is no evidence: the window is the five before it
+    assert c.window_met([*[run(9.0)] * 5, run(0.1, False, outcome="cut off")], 6.0)
+
+
+def test_the_criterion_holds_for_consecutive_runs_and_its_time_is_that_streaks_start():
+    c = Criterion(window=1, factor=1.0, hold=3)
+    runs = [
+        run(1.0, robot_s=1.0),
+        run(1.0, robot_s=2.0),
+        run(5.0, robot_s=7.0),
+    ]  # a transient hit, then a miss
+    runs += [run(1.0, robot_s=8.0 + k) for k in range(3)]
+    assert c.streak(runs[:5], 2.0) == (None, 2)  # held 2 + 2 runs: 4 in all, but never 3 in a row
+    assert c.streak(runs, 2.0) == (8.0, 3)  # the streak that held began at 8 s, not at the first hit
+
+
+def test_a_pre_0_8_file_tells_a_cut_off_run_by_the_budget():
+    from expnet.studies.criterion import CUT_OFF, FAILED, outcome
+
+    assert outcome({"time_s": 0.1, "reached": False, "robot_s": 3600.1, "budget_s": 3600.0}) == CUT_OFF
+    assert outcome({"time_s": 120.0, "reached": False, "robot_s": 200.0, "budget_s": 3600.0}) == FAILED
+
+
+def test_every_learner_meets_the_same_placements(everyone):
+    names = {}
+    for learner, name in SET_UPS:
+        names.setdefault(learner, set()).add(name)
+    assert names["gcdqn"] & {"peer-study1", "peer-study2"} == {"peer-study1", "peer-study2"}
+    for learner in ("dqn", "dyna", "q"):
+        assert {"peer-study1", "peer-study2", "peer-study2-fresh"} <= names[learner]
+        assert names[learner] - {"peer-study1", "peer-study2", "peer-study2-fresh"} <= {
+            *(f"peer-study3-{k}" for k in range(TINY.trials)),
+            *(f"peer-study3-train-{k}" for k in range(20)),
+        }
+
+
+def test_no_learner_draws_the_robots_sensor_noise():
+    """0.7's DQN and Q-learner were seeded by their part's set-up name: their ε-greedy draws were
+    the camera noise of the same part."""
+    from expnet.core.seeds import generators
+    from expnet.studies.peers import Context, _table, dqn_learner
+
+    c = Context(3, Params(), TINY, {"study1": 5.0, "study2": 5.0})
+    noise = generators(3, "peer-study1", 3)[0].random(4).tolist()
+    assert _table(c, "study1", "q", None).rng.random(4).tolist() != noise
+    pytest.importorskip("skrl")
+    assert dqn_learner(c, "study1").rng.random(4).tolist() != noise
+
+
+def test_the_goal_conditioned_dqn_says_which_her_strategy_it_uses():
+    from expnet.studies.peers import describe
+
+    assert "future strategy, k = 4" in describe("gcdqn", Params())
 
 
 def test_every_learner_runs_every_part_and_spends_its_budget_to_the_frame(everyone):
@@ -50,7 +137,8 @@ def test_every_learner_runs_every_part_and_spends_its_budget_to_the_frame(everyo
             times = [r["time_s"] for r in runs]
             assert [r["robot_s"] for r in runs] == pytest.approx(np.cumsum(times).tolist())
             if got[name]["criterion_robot_s"] is None:  # never met: the whole budget, to the frame
-                assert sum(times) == pytest.approx(30.0, abs=1e-9)
+                assert runs[-1]["robot_s"] == 30.0  # whole frames: 300, not 300 and a spare one
+                assert all(r["time_s"] > 0 for r in runs)
         if "study 3" in got:
             s3 = got["study 3"]
             seen, alone = s3["trials"][0]["time_in_view_s"], s3["wander"][0]["time_in_view_s"]
@@ -136,7 +224,7 @@ def test_a_greedy_table_takes_the_first_best_action_and_learns_nothing():
     greedy = TablePolicy(learner, 40, learning=False)
     before = learner.q.copy()
     assert greedy.act({"detected": False, "x": 0.0, "y": 0.0, "haptic": False}) == learner.actions[1]
-    greedy.end({"detected": False, "x": 0.0, "y": 0.0, "haptic": False}, True)
+    greedy.end({"detected": False, "x": 0.0, "y": 0.0, "haptic": False}, "reached")
     assert np.array_equal(learner.q, before)
 
 
