@@ -34,6 +34,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from expnet.peers.memory import in_place_memory
+
 WIDTH, HEIGHT = 320.0, 240.0
 SIZE = 4
 REACHED, LOST, CUT_OFF = "reached", "lost", "cut off"
@@ -80,7 +82,6 @@ class DQNLearner:
     ) -> None:
         import gymnasium
         from skrl.agents.jax.dqn import DQN, DQN_CFG
-        from skrl.memories.jax import RandomMemory
         from skrl.utils import set_seed
         from skrl.utils.model_instantiators.jax import deterministic_model
 
@@ -107,7 +108,7 @@ class DQNLearner:
         cfg = DQN_CFG(
             learning_starts=learning_starts, update_interval=update_interval, learning_rate=learning_rate
         )
-        memory = RandomMemory(memory_size=memory_size, num_envs=1, device="cpu")
+        memory = in_place_memory(memory_size)
         self.agent = DQN(
             models=models,
             memory=memory,

@@ -47,7 +47,7 @@ def test_the_observation_is_the_blob_and_the_beam_scaled():
 def test_dqn_beats_random_within_a_few_thousand_frames():
     rng = np.random.default_rng(0)
     random = episodes(lambda obs: int(rng.integers(2)), lambda obs, outcome: None, 3000)
-    dqn = DQNLearner(  # a memory that just holds every frame: skrl copies it on each write
+    dqn = DQNLearner(  # a memory that just holds every frame
         2,
         np.random.default_rng(1),
         0,
