@@ -18,8 +18,8 @@ that none draws the robot's sensor noise), Table 3's four actions at 10 Hz and t
    a success when it reaches the box within ``zero_shot_limit_s``.
 4. **study 3**: the arena, goal "not detected": each learner's policy steers the wander while the
    object is in view. DQN trains a network for that goal, the tables go on from study 2's, each in
-   arena trials for ``hours`` of robot time; the EN uses its network after study 2 as it is
-   (§3.3.3). Then ``trials`` trials of ``duration_s``, greedy, against the wander alone on the same
+   arena trials for ``hours`` of robot time; the EN uses its network after study 2 and grounds on
+   as it goes, from trial to trial (§3.3.3), as in ``expnet reproduce``. Then ``trials`` trials of ``duration_s``, greedy, against the wander alone on the same
    poses: the ratio of their times with the object in view.
 
 A part returns its section of ``peers.json`` and what later parts start from (its *carry*: a
@@ -411,10 +411,10 @@ def _en_parts() -> list[Part]:
         return {"boxes": boxes}, {}
 
     def study3(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        network = carry["study 2"]["network"]
+        network = network_from_dict(carry["study 2"]["network"])  # grounded on from trial to trial
 
         def steer(name: str) -> Data:
-            return run_trial(c.seed, name, c.params, c.budget.duration_s, network_from_dict(network))
+            return run_trial(c.seed, name, c.params, c.budget.duration_s, network)
 
         return arena(c.seed, c.params, c.budget, steer, advance), {}
 
