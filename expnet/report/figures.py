@@ -87,23 +87,47 @@ def figure5(networks: Sequence[tuple[str, ExperienceNetwork]], goal: GoalLike, p
     return _save(fig, path)
 
 
-def time_per_run(runs: Sequence[dict[str, Any]], title: str, path: str | Path) -> Path:
-    """Figs. 6–8: time to the goal per run, stacked exploring and following; unreached runs hatched."""
-    fig, ax = plt.subplots(figsize=(7, 3.4))
+def time_per_run(
+    runs: Sequence[dict[str, Any]],
+    title: str,
+    path: str | Path,
+    references: Sequence[tuple[float, str]] = (),
+) -> Path:
+    """Figs. 6–8: time to the goal per run, stacked exploring and following; unreached runs hatched
+    (and named in the legend); ``references``: horizontal lines (value s, label), such as the
+    paper's time and the hand-written controller's."""
+    fig, ax = plt.subplots(figsize=(8, 3.4))
     n = np.array([r["run"] for r in runs])
     explore = np.array([r["explore_s"] for r in runs])
     follow = np.array([r["follow_s"] for r in runs])
     ax.bar(n, explore, color=EXPLORE, label="exploring")
     ax.bar(n, follow, bottom=explore, color=FOLLOW, label="following")
-    for r in runs:
-        if not r["reached"]:
-            ax.bar(r["run"], r["time_s"], fill=False, hatch="//", edgecolor="crimson", lw=0)
+    failed = [r for r in runs if not r["reached"]]
+    for r in failed:
+        ax.bar(r["run"], r["time_s"], fill=False, hatch="//", edgecolor="crimson", lw=0)
+    for (value, label), style in zip(references, ("--", ":", "-."), strict=False):
+        ax.axhline(value, color="0.2", lw=1, ls=style, label=label)
     ax.set_xlabel("run")
     ax.set_ylabel("time to goal (s)")
     ax.set_xticks(n)
     ax.set_title(title, fontsize=10)
-    ax.legend(frameon=False)
+    extra = [_hatched("//", "crimson", "did not reach the goal (cut off)")] if failed else []
+    _legend(ax, extra)
     return _save(fig, path)
+
+
+def _hatched(hatch: str, colour: str, label: str) -> Any:
+    from matplotlib.patches import Patch
+
+    return Patch(facecolor="none", hatch=hatch, edgecolor=colour, label=label)
+
+
+def _legend(ax: Axes, extra: Sequence[Any] = ()) -> None:
+    """The legend beside the axes, never over the bars."""
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(
+        handles=[*handles, *extra], frameon=False, loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8
+    )
 
 
 def trials(
@@ -114,6 +138,7 @@ def trials(
     path: str | Path,
     carried: tuple[Sequence[float], Sequence[float]] | None = None,
     counts: bool = False,
+    reference: tuple[float, str] | None = None,
 ) -> Path:
     """Figs. 9–10: one value per pair of trials, EN beside wander only (the same pose); with
     ``carried``, the part of each bar during carries (the object held between the paddles) hatched.
@@ -127,12 +152,13 @@ def trials(
     if carried is not None:
         for x, part in ((k - 0.18, carried[0]), (k + 0.18, carried[1])):
             ax.bar(x, part, width=0.36, fill=False, hatch="///", edgecolor="white", linewidth=0)
-        ax.bar([], [], fill=False, hatch="///", edgecolor="0.2", label="of it carried (beam on)")
+    if reference is not None:
+        ax.axhline(reference[0], color="0.2", lw=1, ls="--", label=reference[1])
     ax.set_xticks(k)
     ax.set_xlabel("pair of trials (same start pose)")
     ax.set_ylabel(ylabel)
     if counts:
         ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_title(title, fontsize=10)
-    ax.legend(frameon=False, loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8)
+    _legend(ax, [_hatched("///", "0.2", "of it carried (beam on)")] if carried is not None else [])
     return _save(fig, path)

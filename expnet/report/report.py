@@ -25,11 +25,16 @@ def comparison_rows(results: dict[str, Any]) -> list[tuple[str, str, str]]:
     if s1:
         random = s1["random"]["mean_time_s"]
         grounded = s1["grounded_time_s"]
+        last_n = min(5, len(s1["runs"]))  # quick mode has fewer runs than five
         rows.append(
             ("Study 1: random exploration, mean time to goal", PAPER["study1_random_s"], f"{random:.1f} s")
         )
         rows.append(
-            ("Study 1: grounded EN, mean of the last 5 runs", PAPER["study1_grounded_s"], f"{grounded:.1f} s")
+            (
+                f"Study 1: grounded EN, mean of the last {last_n} runs",
+                PAPER["study1_grounded_s"],
+                f"{grounded:.1f} s",
+            )
         )
         rows.append(("Study 1: random / grounded", PAPER["study1_speedup"], f"{random / grounded:.1f}×"))
         bound = results.get("bounds", {}).get("study1")
@@ -40,7 +45,7 @@ def comparison_rows(results: dict[str, Any]) -> list[tuple[str, str, str]]:
                 f"{grounded:.1f} s / {bound['mean_time_s']:.1f} s = {grounded / bound['mean_time_s']:.2f}×",
             ))  # fmt: skip
         rows.append((
-            "Study 1: time following, last 5 runs", PAPER["study1_following"], _share(following(s1["runs"][-5:]))
+            f"Study 1: time following, last {last_n} runs", PAPER["study1_following"], _share(following(s1["runs"][-5:]))
         ))  # fmt: skip
         last = s1["runs"][-1]
         rows.append(
@@ -337,7 +342,7 @@ def story_lines(results: dict[str, Any], folder: Path) -> list[str]:
     for name, t in sorted(trials, key=lambda nt: -nt[1]["time_in_view_s"])[:LONGEST]:
         story = told3.get(name)
         seen = "" if story is None else _told(story, file3)
-        lines.append(f"| Study 3, EN | {name[-1]} | {t['time_in_view_s']:.1f} s in view | "
+        lines.append(f"| Study 3, EN | {int(name.rsplit('-', 1)[1]) + 1} | {t['time_in_view_s']:.1f} s in view | "
                      f"{t['steered_in_view_s']:.1f} s steered by the EN | {seen} |")  # fmt: skip
     return lines
 

@@ -92,25 +92,36 @@ def draw_figures(
     after = ", ".join(map(str, runs[:-1])) + f" and {runs[-1]}" if len(runs) > 1 else str(runs[0])
     en, wa = s3["en"]["trials"], s3["wander"]["trials"]
     box = tuple(s2["goal_box"])
+    bounds = results.get("bounds") or {}
+
+    def bound(study: str) -> list[tuple[float, str]]:
+        if study not in bounds:
+            return []
+        return [(bounds[study]["mean_time_s"], "the hand-written controller (the bound), mean")]
+
     calls: dict[str, tuple[Callable[..., Path], tuple[Any, ...]]] = {
         f"Figure 5: the study-1 network after run{'s' if len(runs) > 1 else ''} {after}": (
             _figure5, (snapshots, out / "fig5_networks.png")
         ),
         "Figure 6: study 1, time to the goal per run": (
-            fig.time_per_run, (s1["runs"], "Study 1: goal haptic", out / "fig6_study1.png")
+            fig.time_per_run, (s1["runs"], "Study 1: bring the object into the gripper", out / "fig6_study1.png",
+                               [(10.0, "the paper's grounded EN, ≈10 s"), *bound("study1")])
         ),
         "Figure 7: study 2, the pre-grounded EN": (
             fig.time_per_run,
-            (s2["pregrounded"]["runs"], f"Study 2, pre-grounded EN: goal box {box}", out / "fig7_study2_pregrounded.png"),
+            (s2["pregrounded"]["runs"], f"Study 2: bring the object to the box {box}, with study 1's network",
+             out / "fig7_study2_pregrounded.png", bound("study2")),
         ),
         "Figure 8: study 2, a fresh EN": (
-            fig.time_per_run, (s2["fresh"]["runs"], "Study 2, fresh EN", out / "fig8_study2_fresh.png")
+            fig.time_per_run, (s2["fresh"]["runs"], f"Study 2: the box {box}, from an empty network",
+                               out / "fig8_study2_fresh.png", bound("study2"))
         ),
         "Figure 9: study 3, time with the object in view": (
             fig.trials,
             ([t["time_in_view_s"] for t in en], [t["time_in_view_s"] for t in wa], "time in view (s)",
              f"Study 3: keep the object out of view ({s3['duration_s']:.0f} s trials)", out / "fig9_time_in_view.png",
-             ([t["carried_in_view_s"] for t in en], [t["carried_in_view_s"] for t in wa])),
+             ([t["carried_in_view_s"] for t in en], [t["carried_in_view_s"] for t in wa]), False,
+             (0.5 * sum(t["time_in_view_s"] for t in wa) / len(wa), "the paper's ≈0.5× of the wander's mean")),
         ),
         "Figure 10: study 3, collisions with the object": (
             fig.trials,

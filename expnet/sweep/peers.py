@@ -26,7 +26,8 @@ NAMES = {
     "dyna": "Dyna-Q",
     "q": "Q-learning",
 }
-COLOURS = {"en": "#08519c", "dqn": "#cb181d", "gcdqn": "#fb6a4a", "dyna": "#238b45", "q": "#d94801"}
+# Okabe & Ito's colour-blind-safe palette: blue, vermillion, reddish purple, bluish green, orange
+COLOURS = {"en": "#0072B2", "dqn": "#D55E00", "gcdqn": "#CC79A7", "dyna": "#009E73", "q": "#E69F00"}
 TIMES = ("study1_criterion_s", "study2_criterion_s", "study2_fresh_criterion_s")
 COLUMNS = (
     ("study1_criterion_s", "study 1: robot time to criterion (min)"),

@@ -1,0 +1,50 @@
+"""The docs' tables come from committed data: each is what tools/tables.py makes of its data, and no
+results table in README or the results pages sits outside the generated blocks."""
+
+import importlib.util
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+spec = importlib.util.spec_from_file_location("tables", ROOT / "tools" / "tables.py")
+tables = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(tables)
+
+RESULTS_PAGES = ("README.md", "docs/paper.md", "docs/index.md")
+
+
+def test_every_table_is_what_its_data_gives():
+    stale = [str(page.relative_to(ROOT)) for page, _ in tables.stale_pages()]
+    assert not stale, f"tables differ from their data in {stale}: python tools/tables.py"
+
+
+@pytest.mark.parametrize("page", RESULTS_PAGES)
+def test_no_table_of_numbers_outside_the_generated_blocks(page):
+    text = (ROOT / page).read_text(encoding="utf-8")
+    outside = tables.MARK.sub("", text)
+    rows = [line for line in outside.splitlines() if line.startswith("|") and re.search(r"\d", line)]
+    assert not rows, f"{page}: a table with numbers typed by hand: {rows[0]}"
+
+
+def test_every_block_names_a_known_table_and_every_table_is_on_a_page():
+    names = set()
+    for page in tables.PAGES:
+        names |= {m["name"] for m in tables.MARK.finditer(page.read_text(encoding="utf-8"))}
+    assert names == set(tables.TABLES)
+
+
+def test_a_statistic_reads_as_mean_and_interval_in_its_unit():
+    s = {"n": 30, "mean": 1.5, "median": 1.4, "ci_low": 1.25, "ci_high": 1.8}
+    assert tables.cell(s, "x") == "1.5× [1.25, 1.8]"
+    assert tables.cell(s, "s") == "1.5 s [1.25, 1.8]"
+    assert tables.cell({**s, "mean": 0.823, "ci_low": 0.79, "ci_high": 0.845}, "%") == "82.3% [79, 84.5]"
+    assert tables.cell({**s, "mean": -2.0, "ci_low": -4.5, "ci_high": 0.25}, "+") == "-2 [-4.5, +0.25]"
+    assert tables.cell({**s, "n": 0}, "x") == "–"
+
+
+def test_a_block_is_rewritten_between_its_markers_only():
+    text = "before\n<!-- table:seed0 -->\nold\n<!-- /table:seed0 -->\nafter\n"
+    made = {"seed0": "new\n"}
+    assert tables.rewrite(text, made) == "before\n<!-- table:seed0 -->\nnew\n<!-- /table:seed0 -->\nafter\n"

@@ -1,0 +1,279 @@
+"""The docs' tables, written from committed data between markers in the Markdown.
+
+    python tools/tables.py           # rewrite every table in README.md and docs/
+    python tools/tables.py --check   # exit 1, naming each table that differs from its data
+
+A table sits between ``<!-- table:NAME -->`` and ``<!-- /table:NAME -->``; everything between
+is rewritten. Its data:
+
+- ``sweep``: the 30-seed sweep, one ``results.json`` per seed in ``docs/data/sweep/``;
+- ``seed0``: the golden seed, ``tests/golden/results-seed0.json`` (what ``expnet reproduce`` gives
+  under the lock, checked in CI);
+- ``peers``: ``docs/data/peers/seed*.json``, one ``peers.json`` per seed.
+
+Each table ends with a line naming the data, the expnet version and the code that made it, and the
+versions of the packages it ran on (from the files' ``environment``). tests/test_tables.py fails when
+a table differs from what its data gives.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from expnet.io.files import write_atomic
+from expnet.report.paper import PAPER
+from expnet.report.report import comparison_rows
+from expnet.sweep.peers import NAMES, peers_table, seed_row, summarise_peers
+from expnet.sweep.stats import headlines, summarise
+
+ROOT = Path(__file__).resolve().parents[1]
+SWEEP = ROOT / "docs" / "data" / "sweep"
+PEERS = ROOT / "docs" / "data" / "peers"
+GOLDEN = ROOT / "tests" / "golden" / "results-seed0.json"
+PAGES = (ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md")))
+MARK = re.compile(r"(<!-- table:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /table:(?P=name) -->)", re.S)
+
+
+def _read(path: Path) -> dict[str, Any]:
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def sweep_results() -> list[dict[str, Any]]:
+    return [_read(p) for p in sorted(SWEEP.glob("seed-*.json"))]
+
+
+def peers_docs() -> list[dict[str, Any]]:
+    return [_read(p) for p in sorted(PEERS.glob("seed*.json"), key=lambda p: int(p.stem[4:]))]
+
+
+def _seeds(seeds: list[int]) -> str:
+    return (
+        f"{seeds[0]}–{seeds[-1]}"
+        if seeds == list(range(seeds[0], seeds[-1] + 1))
+        else ", ".join(map(str, seeds))
+    )
+
+
+def provenance(docs: list[dict[str, Any]], what: str) -> str:
+    """The line under a table: its data, and the version, code and packages that made it."""
+    envs = [d.get("environment") for d in docs]
+    versions = sorted({d["version"] for d in docs})
+    if not all(envs):
+        return f"*{what}; expnet {', '.join(versions)}; environment not recorded.*"
+    codes = sorted({e["code"] for e in envs})
+    packages = envs[0]["packages"]
+    same = all(e["packages"] == packages for e in envs)
+    shown = ", ".join(
+        f"{n} {v}"
+        for n, v in packages.items()
+        if n in ("mujoco", "numpy", "scipy", "opencv-python-headless", "jax", "skrl")
+    )
+    return (
+        f"*{what}; expnet {', '.join(versions)} (code {', '.join(codes)}), "
+        f"{envs[0]['implementation']} {envs[0]['python']}, {shown}"
+        f"{'' if same else ' (versions differ between files)'}; the lock: `expnet/constraints.txt`.*"
+    )
+
+
+# -- how a statistic reads ----------------------------------------------------------------------
+
+
+def _g(x: float) -> str:
+    return f"{x:.3g}" if abs(x) < 1000 else f"{x:,.0f}"
+
+
+def cell(s: dict[str, float], kind: str) -> str:
+    """A statistic over seeds as "mean [95% CI]" in its unit (``s``, ``x``, ``%``, ``n``, ``+``)."""
+    if not s["n"]:
+        return "–"
+    scale = 100.0 if kind == "%" else 1.0
+    mean, low, high = (s[k] * scale for k in ("mean", "ci_low", "ci_high"))
+    if kind == "+":
+        return f"{mean:+.3g} [{low:+.3g}, {high:+.3g}]"
+    unit = {"s": " s", "x": "×", "%": "%", "n": ""}[kind]
+    return f"{_g(mean)}{unit} [{_g(low)}, {_g(high)}]"
+
+
+def over_seeds(results: list[dict[str, Any]]) -> dict[str, dict[str, float]]:
+    """Every headline over the seeds, as ``expnet sweep`` summarises them (the same fixed resampling)."""
+    rng = np.random.default_rng(0)
+    rows = [headlines(r) for r in results]
+    return {k: summarise([r[k] for r in rows], rng) for k in rows[0]}
+
+
+# -- the tables ---------------------------------------------------------------------------------
+
+HEADLINES = (  # (headline, label, the paper's, unit)
+    ("study1_random_s", "study 1: random exploration, time to goal", PAPER["study1_random_s"], "s"),
+    ("study1_grounded_s", "study 1: grounded EN, last 5 runs", PAPER["study1_grounded_s"], "s"),
+    ("study1_speedup", "study 1: random / grounded, per seed", PAPER["study1_speedup"], "x"),
+    ("study1_over_bound", "study 1: grounded EN / bound, per seed", "≈1", "x"),
+    ("study1_following_last5", "study 1: time following, last 5 runs", '"the majority"', "%"),
+    ("study1_experiences", "study 1: final network, experiences", PAPER["study1_experiences"], "n"),
+    ("study1_links", "study 1: final network, links", PAPER["study1_links"], "n"),
+    ("study2_pregrounded_s", "study 2: pre-grounded EN, per run", "about study 1's", "s"),
+    ("study2_over_bound", "study 2: pre-grounded EN / bound, per seed", "≈1", "x"),
+    ("study2_pregrounded_following", "study 2: time following, pre-grounded", "most", "%"),
+    ("study2_fresh_first10_s", "study 2: fresh EN, first 10 runs", PAPER["study2_fresh_first10_s"], "s"),
+    ("study2_fresh_minus_pre_s", "study 2: fresh first 10 − pre-grounded, paired", "> 0", "+"),
+    (
+        "study3_in_view_ratio",
+        "study 3: time with the object in view, EN / wander, paired",
+        PAPER["study3_in_view_ratio"],
+        "x",
+    ),
+    ("study3_not_carried_ratio", "study 3: the same, time not carried, paired", "", "x"),
+    (
+        "study3_collisions_en_minus_wander",
+        "study 3: collisions, EN − wander, paired (3 pairs)",
+        "fewer with the EN",
+        "+",
+    ),
+)
+
+
+def headline_table(results: list[dict[str, Any]]) -> list[str]:
+    stats = over_seeds(results)
+    seeds = [r["seed"] for r in results]
+    lines = [f"| quantity | paper | ours, seeds {_seeds(seeds)} |", "|---|---|---|"]
+    lines += [f"| {label} | {paper} | {cell(stats[key], unit)} |" for key, label, paper, unit in HEADLINES]
+    return [*lines, "", provenance(results, f"{len(seeds)} seeds, the full protocol, `docs/data/sweep/`")]
+
+
+STUDY3 = (  # (label, EN's headline, wander's headline, unit)
+    ("time with the object in view, per trial", "study3_en_in_view_s", "study3_wander_in_view_s", "s"),
+    ("of it carried (the object held between the paddles), per trial", "study3_en_carried_s",
+     "study3_wander_carried_s", "s"),
+    ("carries, in 3 trials", "study3_en_carries", "study3_wander_carries", "n"),
+    ("front-on collisions, in 3 trials", "study3_en_collisions", "study3_wander_collisions", "n"),
+)  # fmt: skip
+EXITS = (
+    ("backing away", "study3_backward_exits"),
+    ("driving forward", "study3_forward_exits"),
+    ("turning", "study3_turn_exits"),
+)
+
+
+def study3_table(results: list[dict[str, Any]]) -> list[str]:
+    stats = over_seeds(results)
+    lines = ["| study 3, 3 pairs of 5-minute trials | EN | wander alone |", "|---|---|---|"]
+    lines += [f"| {label} | {cell(stats[a], u)} | {cell(stats[b], u)} |" for label, a, b, u in STUDY3]
+    for how, key in EXITS:
+        lines.append(
+            f"| the EN's exits {how}, per trial; the share that lasted 2 s | "
+            f"{cell(stats[key], 'n')}; {cell(stats[key + '_lasting'], '%')} | – |"
+        )
+    lines.append(
+        "| best action at an edge experience leaves by the nearest edge (study 2's network) | "
+        f"{cell(stats['study3_nearest_edge_share'], '%')} | – |"
+    )
+    return [*lines, "", provenance(results, f"{len(results)} seeds, `docs/data/sweep/`")]
+
+
+def seed0_table(golden: dict[str, Any]) -> list[str]:
+    lines = ["| quantity | paper | ours, seed 0 |", "|---|---|---|"]
+    lines += [f"| {q} | {p} | {o} |" for q, p, o in comparison_rows(golden)]
+    return [
+        *lines,
+        "",
+        provenance([golden], "`expnet reproduce --seed 0`, `tests/golden/results-seed0.json`"),
+    ]
+
+
+def peers_summary_table(docs: list[dict[str, Any]]) -> list[str]:
+    hours = docs[0]["budget"]["hours"]
+    what = f"seeds {_seeds([d['seed'] for d in docs])}, {hours:g} robot hour(s) a learning part, `docs/data/peers/`"
+    return [*peers_table(summarise_peers(docs)), "", provenance(docs, what)]
+
+
+PER_SEED = (
+    ("study1_criterion_s", "study 1 to criterion (min)", 1 / 60),
+    ("study1_last5_s", "study 1, last 5 reached (s)", 1.0),
+    ("study2_criterion_s", "study 2 from study 1 (min)", 1 / 60),
+    ("study2_fresh_criterion_s", "study 2 from nothing (min)", 1 / 60),
+    ("held_out", "held-out boxes reached", 100.0),
+    ("study3_ratio", "study 3, in view ÷ wander's", 1.0),
+)
+
+
+def peers_seed_table(docs: list[dict[str, Any]]) -> list[str]:
+    lines = ["| learner | seed | " + " | ".join(label for _, label, _ in PER_SEED) + " |",
+             "|---|---:|" + "---:|" * len(PER_SEED)]  # fmt: skip
+    for method, name in NAMES.items():
+        for d in docs:
+            if method not in d["learners"]:
+                continue
+            row = seed_row(d, method)
+            cells = []
+            for key, _, scale in PER_SEED:
+                v = row.get(key)
+                if key not in row:
+                    cells.append("–")
+                elif v is None or (isinstance(v, float) and math.isnan(v)):
+                    cells.append("not met" if key.endswith("criterion_s") else "–")
+                else:
+                    cells.append(f"{v * scale:.3g}{'%' if scale == 100.0 else ''}")
+            lines.append(f"| {name} | {d['seed']} | " + " | ".join(cells) + " |")
+    return [*lines, "", provenance(docs, "`docs/data/peers/`")]
+
+
+TABLES: dict[str, Callable[[], list[str]]] = {
+    "headlines": lambda: headline_table(sweep_results()),
+    "study3": lambda: study3_table(sweep_results()),
+    "seed0": lambda: seed0_table(_read(GOLDEN)),
+    "peers": lambda: peers_summary_table(peers_docs()),
+    "peers-per-seed": lambda: peers_seed_table(peers_docs()),
+}
+
+
+def rewrite(text: str, made: dict[str, str]) -> str:
+    """``text`` with every marked table's body replaced by its data's."""
+
+    def body(match: re.Match[str]) -> str:
+        name = match["name"]
+        if name not in TABLES:
+            raise SystemExit(f"unknown table {name!r}: one of {', '.join(TABLES)}")
+        if name not in made:
+            made[name] = "\n".join(TABLES[name]()) + "\n"
+        return match[1] + made[name] + match[4]
+
+    return MARK.sub(body, text)
+
+
+def stale_pages() -> list[tuple[Path, str]]:
+    """Each page whose tables differ from their data, with its text as the data gives it."""
+    made: dict[str, str] = {}
+    changed = []
+    for page in PAGES:
+        text = page.read_text(encoding="utf-8")
+        new = rewrite(text, made)
+        if new != text:
+            changed.append((page, new))
+    return changed
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="only say which pages differ from their data")
+    args = parser.parse_args()
+    changed = stale_pages()
+    for page, new in changed:
+        if args.check:
+            print(f"{page.relative_to(ROOT)}: a table differs from its data (python tools/tables.py)")
+        else:
+            write_atomic(page, new)
+            print(f"rewrote {page.relative_to(ROOT)}")
+    return 1 if args.check and changed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
