@@ -38,6 +38,11 @@ nav:
       - expnet.viz: api/viz.md
 extra_css:
   - css/extra.css
+  - js/katex/katex.min.css
+extra_javascript:  # KaTeX served from the site itself: the equations render offline
+  - js/katex/katex.min.js
+  - js/katex/contrib/auto-render.min.js
+  - js/katex-init.js
 markdown_extensions:
   - tables
   - admonition
@@ -45,6 +50,8 @@ markdown_extensions:
       permalink: true
   - pymdownx.superfences
   - pymdownx.highlight
+  - pymdownx.arithmatex:
+      generic: true
 plugins:
   - search
   - mkdocstrings:
@@ -59,6 +66,10 @@ plugins:
             members_order: source
             filters: ["!^_"]
             merge_init_into_class: true
+            show_signature_annotations: true
+            separate_signature: true
+            signature_crossrefs: true
+            show_if_no_docstring: false
 validation:
   links:
     absolute_links: warn
