@@ -29,7 +29,12 @@ def main() -> None:
         code = app(standalone_mode=False)
     except (ExpnetError, OSError) as err:
         _fail(str(err))
-    except typer.Abort:
+    except typer.Abort:  # Ctrl-C
+        from expnet.cli.options import RESUME
+
+        if RESUME:
+            print(f"expnet: interrupted; continue with: {RESUME[0]}", file=sys.stderr)
+            sys.exit(130)
         _fail("aborted")
     except typer.TyperException as err:  # click's usage errors: a bad option, value or command
         message = err.format_message() if hasattr(err, "format_message") else str(err)

@@ -28,7 +28,9 @@ def _version(shown: bool) -> None:
 def root(
     version: Annotated[
         bool,
-        typer.Option("--version", callback=_version, is_eager=True, help="Print expnet's version and exit."),
+        typer.Option(
+            "--version", callback=_version, metavar="", is_eager=True, help="Print expnet's version and exit."
+        ),
     ] = False,
 ) -> None:
     """Experience Networks (Glover et al., ACRA 2010): grow, plan, reproduce the paper."""

@@ -31,6 +31,14 @@ def progress_bars(stages: list[tuple[str, int]]) -> tuple[Any, Callable[[str, in
     return bars, lambda stage, n: bars.advance(tasks[stage], n)
 
 
+RESUME: list[str] = []  # the command that continues the run in progress, for the line after Ctrl-C
+
+
+def resumable(command: str) -> None:
+    """Say, if the run is interrupted (Ctrl-C), which command continues it."""
+    RESUME[:] = [command]
+
+
 def warn_unlocked() -> None:
     """One line on stderr when the numerical packages are not the lock's versions (not a refusal)."""
     from expnet.io.environment import lock_warning

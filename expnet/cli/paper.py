@@ -19,6 +19,7 @@ from expnet.cli.options import (
     out_dir,
     progress_bars,
     record_path,
+    resumable,
     study_watch,
     video_path,
     warn_unlocked,
@@ -71,7 +72,7 @@ def reproduce(
         int | None, typer.Option(help="Seed of every random generator of the run \\[default: 0].")
     ] = None,
     quick: Annotated[
-        bool, typer.Option("--quick", help="Few, short runs: a smoke test of the pipeline.")
+        bool, typer.Option("--quick", metavar="", help="Few, short runs: a smoke test of the pipeline.")
     ] = False,
     out: Annotated[
         Path | None,
@@ -89,7 +90,10 @@ def reproduce(
         typer.Option(help="Record every frame to Rerun: FILE-study1.rrd, FILE-study2.rrd, FILE-study3.rrd."),
     ] = None,
     clips: Annotated[
-        bool, typer.Option("--clips/--no-clips", help="Write a short MP4 clip per study for report.md.")
+        bool,
+        typer.Option(
+            "--clips/--no-clips", metavar="", help="Write a short MP4 clip per study for report.md."
+        ),
     ] = True,
     trials: Annotated[
         int | None,
@@ -154,6 +158,7 @@ def reproduce(
     if record is not None and n > 1:
         console.print("--record: one worker (each study's runs go to one recording)")
         n = 1
+    resumable(f"expnet reproduce --resume {out}")
     with PartBars() as bars:
         results = run(
             out, seed=seed, quick=quick, params=p, budget=budget, progress=bars, resume=resume is not None,
@@ -173,7 +178,7 @@ def reproduce(
 @app.command()
 def sweep(
     seeds: Annotated[str, typer.Option(help="Seeds: a range like 0-29 or a list like 1,4,9.")] = "0-29",
-    quick: Annotated[bool, typer.Option("--quick", help="Few, short runs per seed.")] = False,
+    quick: Annotated[bool, typer.Option("--quick", metavar="", help="Few, short runs per seed.")] = False,
     out: Annotated[Path, typer.Option(help="Folder for seed-NNN/ results, sweep.json and sweep.md.")] = Path(
         "sweep"
     ),
@@ -183,7 +188,10 @@ def sweep(
     workers: Annotated[int, typer.Option(min=1, help="Worker processes of the local cluster.")] = 2,
     params: Annotated[Path | None, typer.Option(help="TOML file of parameters (see expnet.Params).")] = None,
     baseline: Annotated[
-        bool, typer.Option("--baseline/--no-baseline", help="Also run the Q-learning baseline per seed.")
+        bool,
+        typer.Option(
+            "--baseline/--no-baseline", metavar="", help="Also run the Q-learning baseline per seed."
+        ),
     ] = True,
     peers: Annotated[
         str | None,
@@ -226,6 +234,11 @@ def sweep(
         from expnet.studies.setup import Budget
 
         budget = dataclasses.replace(Budget.quick() if quick else Budget(), trials=trials)
+    resumable(
+        f"expnet sweep --seeds {seeds} --out {out}"
+        + (" --quick" if quick else "")
+        + " (finished seeds are kept)"
+    )
     err = Console(stderr=True)
     bars = Progress(
         TextColumn("{task.description:<8}"),

@@ -11,7 +11,7 @@ from rich.console import Console
 from rich.table import Table
 
 from expnet.cli.app import app, console
-from expnet.cli.options import load_params, out_dir, warn_unlocked
+from expnet.cli.options import load_params, out_dir, resumable, warn_unlocked
 from expnet.core.errors import ExpnetError
 
 METHODS_HELP = "Learners, comma-separated: en, dqn, gcdqn (goal-conditioned DQN + HER), dyna, q."
@@ -27,10 +27,16 @@ def peers(
     out: Annotated[Path, typer.Option(help="Folder for peers.json and its checkpoint.")] = Path("peers"),
     params: Annotated[Path | None, typer.Option(help="TOML file of parameters (see expnet.Params).")] = None,
     resume: Annotated[
-        bool, typer.Option("--resume", help="Continue the run in --out with the settings of its checkpoint.")
+        bool,
+        typer.Option(
+            "--resume", metavar="", help="Continue the run in --out with the settings of its checkpoint."
+        ),
     ] = False,
     quick: Annotated[
-        bool, typer.Option("--quick", help="Two robot minutes a part, small evaluations: a smoke test.")
+        bool,
+        typer.Option(
+            "--quick", metavar="", help="Two robot minutes a part, small evaluations: a smoke test."
+        ),
     ] = False,
 ) -> None:
     """Run each learner through studies 1–3 in robot time; write peers.json.
@@ -67,6 +73,7 @@ def peers(
             raise ExpnetError("dqn and gcdqn need the peers extra: pip install 'expnet[peers]'")
     out = out_dir(out, "expnet peers")
     warn_unlocked()
+    resumable(f"expnet peers --resume --out {out}")
     hours = sum(ceiling_s(m, budget) for m in methods) / 3600.0
     bars = _robot_hours_bar()
     with bars:

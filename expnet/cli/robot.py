@@ -179,7 +179,9 @@ def sim_robot(
         str, typer.Option(help="'open_floor' (the experimenter re-places) or 'arena'.")
     ] = "open_floor",
     seed: Annotated[int, typer.Option(help="Seed of the world, sensors and experimenter.")] = 0,
-    lockstep: Annotated[bool, typer.Option(help="One 10 Hz frame per cmd_vel (deterministic).")] = False,
+    lockstep: Annotated[
+        bool, typer.Option(metavar="", help="One 10 Hz frame per cmd_vel (deterministic).")
+    ] = False,
     listen: Annotated[str, typer.Option(help="Zenoh endpoint to listen on.")] = "tcp/127.0.0.1:7447",
     robot_config: Annotated[Path | None, typer.Option(help="TOML robot config: topics and keys.")] = None,
     keys: Annotated[str | None, typer.Option(help=KEYS_HELP)] = None,

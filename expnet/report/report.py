@@ -185,7 +185,7 @@ def write_report(
         "",
         "One seed, like the paper's one robot, is not evidence: rerun with other `--seed`s to see the spread.",
         "Where this run departs from the paper's literal text, or reads it where it is silent (each a",
-        'parameter, listed in full below; docs/paper.md, "Where we differ"):',
+        'parameter, listed in full below; "Where we differ" in the project\'s docs, paper.md):',
         "",
         *(f"- {what}: `{name} = {results['params'].get(name)!r}`" for name, what in CHOICES),
     ]
@@ -242,6 +242,9 @@ CHOICES = (  # (parameter, what it decides): our choices, in docs/paper.md's ord
     ("unseen_share", "how Eq. 6's unseen share is estimated"),
     ("p_goal_unseen", "Eq. 8's P(goal) counts the unseen share as failure"),
     ("stall_outcomes", "an E_timeout without a change is an outcome"),
+    ("goal_centre", "a box goal's centre is a goal experience"),
+    ("unseen_in_time", "Eq. 5's time counts the unseen share"),
+    ("consolidate_held", "Eq. 2 consolidates an experience the prior holds"),
     ("explore_after_stall", "a stalled follow is followed by exploring"),
 )
 
