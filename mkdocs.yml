@@ -36,6 +36,10 @@ nav:
       - expnet.sim: api/sim.md
       - expnet.ros2: api/ros2.md
       - expnet.viz: api/viz.md
+      - expnet.io: api/io.md
+      - expnet.studies: api/studies.md
+      - expnet.sweep: api/sweep.md
+      - expnet.peers: api/peers.md
 extra_css:
   - css/extra.css
   - js/katex/katex.min.css

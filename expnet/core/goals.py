@@ -103,7 +103,15 @@ class KeptMask:
 
 
 def goal(**equal: Any) -> Goal:
-    """A goal of equal features, e.g. ``goal(haptic=True)`` or ``goal(detected=False)``."""
+    """A goal of equal features, e.g. ``goal(haptic=True)`` or ``goal(detected=False)``.
+
+    Example:
+        >>> beam = goal(haptic=True)
+        >>> beam({"detected": True, "x": 1.0, "y": 2.0, "haptic": True})
+        True
+        >>> beam({"detected": True, "x": 1.0, "y": 2.0, "haptic": False})
+        False
+    """
     if not equal:
         raise GoalError("goal() needs at least one element=value, e.g. goal(haptic=True)")
 
@@ -121,7 +129,15 @@ def goal(**equal: Any) -> Goal:
 
 
 def goal_box(x: float, y: float, half: float, *, flag: str = "detected") -> Goal:
-    """A goal of detected experiences inside the box x ± half, y ± half (inclusive), as in study 2."""
+    """A goal of detected experiences inside the box x ± half, y ± half (inclusive), as in study 2.
+
+    Example:
+        >>> box = goal_box(50, 80, 15)
+        >>> box({"detected": True, "x": 60.0, "y": 70.0, "haptic": False})
+        True
+        >>> box({"detected": True, "x": 70.0, "y": 70.0, "haptic": False})
+        False
+    """
     if not all(math.isfinite(v) for v in (x, y, half)) or half <= 0:
         raise GoalError(f"goal_box needs finite x, y and half > 0, got ({x}, {y}, {half})")
 
@@ -155,7 +171,12 @@ def parse_box(text: str) -> tuple[float, float, float]:
 
 
 def parse_goal(text: str) -> Goal:
-    """A goal from the command line's syntax: ``haptic``, ``undetected`` or ``box:X,Y,HALF``."""
+    """A goal from the command line's syntax: ``haptic``, ``undetected`` or ``box:X,Y,HALF``.
+
+    Example:
+        >>> parse_goal("box:50,80,15")({"detected": True, "x": 60.0, "y": 70.0, "haptic": False})
+        True
+    """
     if text == "haptic":
         return goal(haptic=True)
     if text in ("undetected", "unseen"):

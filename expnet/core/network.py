@@ -219,6 +219,14 @@ class ExperienceNetwork:
 
         Returns:
             The id of the current experience.
+
+        Example:
+            >>> net = ExperienceNetwork.pioneer()
+            >>> [net.observe({"detected": True, "x": 160.0, "y": y, "haptic": y > 150}, (100.0, 0.0))
+            ...  for y in (20.0, 80.0, 140.0, 200.0)]
+            [0, 1, 2, 3]
+            >>> net.n_experiences, net.n_links
+            (4, 3)
         """
         flags, values = self.sensor.encode(sensation)
         m = self.motor.floats(motor)

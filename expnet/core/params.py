@@ -303,7 +303,16 @@ class Params:
         return dataclasses.asdict(self)
 
     def replace(self, **changes: Any) -> Params:
-        """A copy with some parameters changed (validated like any other)."""
+        """A copy with some parameters changed (validated like any other).
+
+        Example:
+            >>> Params().replace(forward_speed=50.0).forward_speed
+            50.0
+            >>> Params().replace(forward_speed=-1.0)
+            Traceback (most recent call last):
+            ...
+            expnet.core.params.ParamsError: parameter 'forward_speed' must be > 0, got -1.0
+        """
         unknown = sorted(set(changes) - {f.name for f in fields(self)})
         if unknown:
             raise ParamsError(f"unknown parameter {unknown[0]!r}")

@@ -120,6 +120,15 @@ def plan(network: ExperienceNetwork, target: GoalLike, previous: Plan | None = N
         off) networks beyond ``DENSE_LIMIT`` use value iteration from T = 0 instead: Jacobi sweeps
         over all Σ_i |L_i|² action–outcome pairs until no T changes by more than
         ``params.plan_tolerance`` frames. Memory is O(Σ_i |L_i|²).
+
+    Example:
+        >>> from expnet import ExperienceNetwork, goal
+        >>> net = ExperienceNetwork.pioneer()
+        >>> for y in (20.0, 80.0, 140.0, 200.0):
+        ...     _ = net.observe({"detected": True, "x": 160.0, "y": y, "haptic": y > 150}, (100.0, 0.0))
+        >>> route = plan(net, goal(haptic=True))
+        >>> route.best_action(0), route.time.tolist()  # forward; 3, 2, 1 and 0 frames to the beam
+        ((100.0, 0.0), [3.0, 2.0, 1.0, 0.0])
     """
     return solve(network, as_goal(target), previous)[0]
 
