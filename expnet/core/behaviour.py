@@ -50,7 +50,7 @@ class Decision:
 def exploration_weights(counts: Sequence[int]) -> NDArray[np.float64]:
     """§3.2.3: the probability of each exploratory action, ∝ 1/(1 + c_a).
 
-    Example:
+    Examples:
         >>> exploration_weights([0, 1, 3, 0]).round(4)  # 1, 1/2, 1/4, 1 over their sum, 2.75
         array([0.3636, 0.1818, 0.0909, 0.3636])
     """

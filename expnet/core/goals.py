@@ -105,7 +105,7 @@ class KeptMask:
 def goal(**equal: Any) -> Goal:
     """A goal of equal features, e.g. ``goal(haptic=True)`` or ``goal(detected=False)``.
 
-    Example:
+    Examples:
         >>> beam = goal(haptic=True)
         >>> beam({"detected": True, "x": 1.0, "y": 2.0, "haptic": True})
         True
@@ -131,7 +131,7 @@ def goal(**equal: Any) -> Goal:
 def goal_box(x: float, y: float, half: float, *, flag: str = "detected") -> Goal:
     """A goal of detected experiences inside the box x ± half, y ± half (inclusive), as in study 2.
 
-    Example:
+    Examples:
         >>> box = goal_box(50, 80, 15)
         >>> box({"detected": True, "x": 60.0, "y": 70.0, "haptic": False})
         True
@@ -173,7 +173,7 @@ def parse_box(text: str) -> tuple[float, float, float]:
 def parse_goal(text: str) -> Goal:
     """A goal from the command line's syntax: ``haptic``, ``undetected`` or ``box:X,Y,HALF``.
 
-    Example:
+    Examples:
         >>> parse_goal("box:50,80,15")({"detected": True, "x": 60.0, "y": 70.0, "haptic": False})
         True
     """

@@ -220,7 +220,7 @@ class ExperienceNetwork:
         Returns:
             The id of the current experience.
 
-        Example:
+        Examples:
             >>> net = ExperienceNetwork.pioneer()
             >>> [net.observe({"detected": True, "x": 160.0, "y": y, "haptic": y > 150}, (100.0, 0.0))
             ...  for y in (20.0, 80.0, 140.0, 200.0)]

@@ -305,7 +305,7 @@ class Params:
     def replace(self, **changes: Any) -> Params:
         """A copy with some parameters changed (validated like any other).
 
-        Example:
+        Examples:
             >>> Params().replace(forward_speed=50.0).forward_speed
             50.0
             >>> Params().replace(forward_speed=-1.0)

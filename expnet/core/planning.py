@@ -121,7 +121,7 @@ def plan(network: ExperienceNetwork, target: GoalLike, previous: Plan | None = N
         over all Σ_i |L_i|² action–outcome pairs until no T changes by more than
         ``params.plan_tolerance`` frames. Memory is O(Σ_i |L_i|²).
 
-    Example:
+    Examples:
         >>> from expnet import ExperienceNetwork, goal
         >>> net = ExperienceNetwork.pioneer()
         >>> for y in (20.0, 80.0, 140.0, 200.0):

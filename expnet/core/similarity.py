@@ -28,7 +28,7 @@ def weighted_squared_distance(
 def link_similarity(a: ArrayLike, b: ArrayLike, variances: ArrayLike) -> NDArray[np.float64]:
     """Eq. 3: P(l_i = l_j) = Π_k exp(−(k_i − k_j)² / σ²_k), broadcasting over leading axes.
 
-    Example:
+    Examples:
         >>> link_similarity([100.0, 0.0], [[100.0, 0.0], [-100.0, 0.0]], [750.0, 10.0]).round(4)
         array([1., 0.])
     """
@@ -46,7 +46,7 @@ def recognition_score(
         variances: σ²_g, shape (G,).
         prior: P(e_j, t | e_i, t − 1), the same for every candidate (Table 4: 0.9).
 
-    Example:
+    Examples:
         >>> recognition_score([100.0, 100.0], [[100.0, 100.0], [110.0, 100.0]], [1000.0, 1000.0], 0.9).round(4)
         array([0.9   , 0.8144])
     """
@@ -59,7 +59,7 @@ def recognition_radius(variance: float, prior: float, threshold: float) -> float
     prior · exp(−r²/σ²) = E_t  ⇒  r = sqrt(σ² · ln(prior / E_t)); 34.3 px for Table 4's values.
     Returns 0 when the prior is already at or below the threshold (nothing is ever recognised).
 
-    Example:
+    Examples:
         >>> round(recognition_radius(1000.0, 0.9, 0.5), 1)  # sqrt(1000 · ln(0.9 / 0.5)) px
         24.2
     """
