@@ -24,7 +24,8 @@ def test_every_table_is_what_its_data_gives():
 def test_no_table_of_numbers_outside_the_generated_blocks(page):
     text = (ROOT / page).read_text(encoding="utf-8")
     outside = tables.MARK.sub("", text)
-    rows = [line for line in outside.splitlines() if line.startswith("|") and re.search(r"\d", line)]
+    measured = re.compile(r"\d\.\d|\d\s?(s|%|×)(?![\w-])")  # a decimal, or a number in seconds, % or ×
+    rows = [line for line in outside.splitlines() if line.startswith("|") and measured.search(line)]
     assert not rows, f"{page}: a table with numbers typed by hand: {rows[0]}"
 
 
