@@ -5,55 +5,73 @@ import math
 
 from expnet.sweep.peers import learning_curves, peers_table, seed_row, summarise_peers
 
-BUDGET = {"hours": 1.0, "hold": 20, "run_limit_s": 600.0, "zero_shot_runs": 2, "zero_shot_limit_s": 120.0,
+BUDGET = {"hours": 1.0, "hold": 2, "run_limit_s": 600.0, "zero_shot_runs": 2, "zero_shot_limit_s": 120.0,
           "trials": 1, "duration_s": 300.0}  # fmt: skip
 
 
-def learned(times, criterion):
+def learned(times):
+    """A learning part's runs, all reached, against a bound of 10 s (the criterion: 15 s); the
+    criterion's robot time is recomputed from them, not read."""
     runs, spent = [], 0.0
     for t in times:
         spent += t
         runs.append({"time_s": t, "reached": True, "robot_s": spent})
-    return {"runs": runs, "criterion_robot_s": criterion, "robot_s": spent, "bound_s": 10.0}
+    return {"runs": runs, "criterion_robot_s": None, "robot_s": spent, "bound_s": 10.0}
 
 
-def doc(seed, criterion, reached, ratio):
+# study 1's windows of 5 first within 15 s at run 6 (20 + 4 × 10 = 60 / 5 = 12) and again at run 7:
+# held for 2 (the budget's hold) from run 6, at 100 s of robot time
+MET_AT_100 = [40.0, 20.0, 10.0, 10.0, 10.0, 10.0, 10.0]
+MET_AT_210 = [
+    100.0,
+    60.0,
+    10.0,
+    10.0,
+    10.0,
+    10.0,
+    10.0,
+    10.0,
+    10.0,
+]  # from run 7 (runs 3–7 all 10 s), at 210 s
+NEVER = [50.0, 70.0]
+
+
+def doc(seed, times, reached, ratio):
     zero = {"box": [1.0, 2.0, 3.0], "runs": [{"time_s": 5.0, "reached": r} for r in reached],
             "reached": sum(reached)}  # fmt: skip
     return {
         "seed": seed, "budget": BUDGET, "bounds": {"study1": 10.0, "study2": 12.0},
         "learners": {
-            "gcdqn": {"parts": {"study 1": learned([40.0, 20.0, 10.0, 10.0, 10.0, 10.0, 10.0], criterion),
-                                "study 2": learned([30.0, 30.0], None), "study 2, zero-shot": zero,
-                                "held-out": {"boxes": [zero, zero, zero]}}},
-            "q": {"parts": {"study 1": learned([50.0, 70.0], None), "study 3": {"ratio": ratio}}},
+            "gcdqn": {"parts": {"study 1": learned(times), "study 2": learned([30.0, 30.0]),
+                                "study 2, zero-shot": zero, "held-out": {"boxes": [zero, zero, zero]}}},
+            "q": {"parts": {"study 1": learned(NEVER), "study 3": {"ratio": ratio}}},
         },
     }  # fmt: skip
 
 
 def test_one_seed_row_by_hand():
-    row = seed_row(doc(0, 110.0, [True, False], 0.5), "gcdqn")
-    assert row == {"study1_criterion_s": 110.0, "study1_last5_s": 10.0, "study2_criterion_s": None,
+    row = seed_row(doc(0, MET_AT_100, [True, False], 0.5), "gcdqn")
+    assert row == {"study1_criterion_s": 100.0, "study1_last5_s": 10.0, "study2_criterion_s": None,
                    "study2_zero_shot": 0.5, "held_out": 0.5}  # fmt: skip
-    assert seed_row(doc(0, 110.0, [True], 0.5), "q") == {
-        "study1_criterion_s": None, "study1_last5_s": 60.0, "study3_ratio": 0.5,
+    assert seed_row(doc(0, MET_AT_100, [True], 0.5), "q") == {
+        "study1_criterion_s": None, "study1_last5_s": None, "study3_ratio": 0.5,  # fewer than 5 reached
     }  # fmt: skip
 
 
 def test_over_seeds_a_criterion_counts_the_seeds_that_met_it(tmp_path):
     docs = [
-        doc(0, 120.0, [True, True], 0.5),
-        doc(1, None, [False, False], 1.5),
-        doc(2, 240.0, [True, False], 1.0),
+        doc(0, MET_AT_100, [True, True], 0.5),
+        doc(1, NEVER, [False, False], 1.5),
+        doc(2, MET_AT_210, [True, False], 1.0),
     ]
     stats = summarise_peers(docs)
     crit = stats["learners"]["gcdqn"]["study1_criterion_s"]
-    assert (crit["met"], crit["seeds"], crit["mean"]) == (2, 3, 180.0)
+    assert (crit["met"], crit["seeds"], crit["mean"]) == (2, 3, 155.0)
     assert stats["learners"]["gcdqn"]["held_out"]["mean"] == 0.5
     assert math.isclose(stats["learners"]["q"]["study3_ratio"]["mean"], 1.0)
     table = peers_table(stats)
     gc = table[2].split(" | ")
-    assert gc[0] == "| goal-conditioned DQN + HER" and gc[1].startswith("2/3 met: 3.0 [2.0, 4.0]")
+    assert gc[0] == "| goal-conditioned DQN + HER" and gc[1].startswith("2/3 met: 2.6 [1.7, 3.5]")
     assert gc[3] == "0/3 met" and gc[5].startswith("50%") and gc[7] == "– |"
     q = table[3].split(" | ")
     assert q[1] == "0/3 met" and q[5] == "–" and q[7].startswith("1 [")
