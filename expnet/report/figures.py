@@ -32,10 +32,13 @@ def _save(fig: plt.Figure, path: str | Path) -> Path:
     return path
 
 
-def draw_network(ax: Axes, net: ExperienceNetwork, goal: GoalLike, title: str = "") -> None:
-    """Figure 5's drawing: experiences at their (x, y) in the image, labelled id / T (s) / P(goal);
-    link width by traversal count; links to the undetected experience as short red stubs pointing
-    away from the image centre."""
+def draw_network(
+    ax: Axes, net: ExperienceNetwork, goal: GoalLike, title: str = "", labels: bool = True
+) -> None:
+    """Figure 5's drawing: experiences at their (x, y) in the image (goal experiences filled gold,
+    those with the beam cut green), labelled id / T (s) / P(goal) unless ``labels`` is off; link
+    width by traversal count; links to the undetected experience as short red stubs pointing away
+    from the image centre."""
     route = plan(net, goal)
     a = net.arrays()
     detected = a["flags"][:, net.sensor.flags.index("detected")]
@@ -64,7 +67,7 @@ def draw_network(ax: Axes, net: ExperienceNetwork, goal: GoalLike, title: str = 
     colours = np.where(route.is_goal[shown], "gold", np.where(haptic[shown], "seagreen", "white"))
     ax.scatter(xy[shown, 0], xy[shown, 1], s=60, c=colours, edgecolors="k", zorder=3)
     hz = net.params.frame_rate_hz
-    for i in np.flatnonzero(shown):
+    for i in np.flatnonzero(shown) if labels else []:
         t = route.time[i]
         label = f"{i}/{'∞' if math.isinf(t) else f'{t / hz:.0f}'}/{route.probability[i]:.2f}"
         ax.annotate(label, xy[i], xytext=(4, 4), textcoords="offset points", fontsize=6)
@@ -76,13 +79,17 @@ def draw_network(ax: Axes, net: ExperienceNetwork, goal: GoalLike, title: str = 
     ax.set_title(title or f"{net.n_experiences} experiences, {net.n_links} links", fontsize=9)
 
 
-def figure5(networks: Sequence[tuple[str, ExperienceNetwork]], goal: GoalLike, path: str | Path) -> Path:
+def figure5(
+    networks: Sequence[tuple[str, ExperienceNetwork]], goal: GoalLike, path: str | Path, labels: bool = True
+) -> Path:
+    """Figure 5: the networks side by side (``labels`` off: no per-experience labels, for a page)."""
     fig, axes = plt.subplots(1, len(networks), figsize=(5.2 * len(networks), 4.4), squeeze=False)
     for ax, (name, net) in zip(axes[0], networks, strict=True):
-        draw_network(ax, net, goal, f"{name}: {net.n_experiences} experiences, {net.n_links} links")
+        draw_network(ax, net, goal, f"{name}: {net.n_experiences} experiences, {net.n_links} links", labels)
+    what = "labels id / time to goal (s) / P(goal); " if labels else ""
     fig.suptitle(
-        "Experiences at their (x, y); labels id / time to goal (s) / P(goal); red: links to 'undetected'",
-        fontsize=9,
+        f"Experiences at their (x, y) in the image; {what}gold: goal, green: beam cut; red: links to 'undetected'",
+        fontsize=9 if labels else 12,
     )
     return _save(fig, path)
 
