@@ -191,7 +191,7 @@ def seed0_table(golden: dict[str, Any]) -> list[str]:
 
 def peers_summary_table(docs: list[dict[str, Any]]) -> list[str]:
     hours = docs[0]["budget"]["hours"]
-    what = f"seeds {_seeds([d['seed'] for d in docs])}, {hours:g} robot hour(s) a learning part, `docs/data/peers/`"
+    what = f"seeds {_seeds([d['seed'] for d in docs])}, {hours:g} robot hour{'' if hours == 1 else 's'} a learning part, `docs/data/peers/`"
     return [*peers_table(summarise_peers(docs)), "", provenance(docs, what)]
 
 
