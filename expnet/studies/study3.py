@@ -44,6 +44,7 @@ def run_trial(
         agent, steer = setup.agent(ExperienceNetwork.pioneer(params), None), None
     else:
         agent = setup.agent(network, GOAL)
+        agent.interrupt()  # the robot was just placed: no link from the last trial's last experience
         steer = EnController(agent, GOAL)
     wander = Wander(wander_rng, params, setup.robot.laser.angles, steer)
     side = "wander" if network is None else "en"

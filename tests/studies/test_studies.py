@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from expnet import Params, load
+from expnet import ExperienceNetwork, Params, load
 from expnet.studies.protocol import count_onsets
 from expnet.studies.results import ResultsFileError, read_results
 from expnet.studies.setup import Budget
@@ -105,3 +105,23 @@ def test_read_results_refuses_other_files(tmp_path):
 )
 def test_collisions_are_contact_onsets(flags, gap, expected):
     assert count_onsets(flags, gap) == expected
+
+
+def test_a_chained_trial_grounds_no_link_across_the_placement_between_trials():
+    """The EN's network carried from one study-3 trial to the next in memory (the peers, the
+    bench) gives the same trial as the network passed through its file (reproduce's parts): the
+    robot is placed anew, so no link joins the last trial's last experience to the next one's first."""
+    from expnet.io.network_file import network_from_dict, network_to_dict
+    from expnet.studies import study3
+
+    params = Params()
+    in_memory = ExperienceNetwork.pioneer(params)
+    in_memory.observe(
+        {"detected": True, "x": 5.0, "y": 5.0, "haptic": False}, (0.0, 0.0)
+    )  # where a trial ended
+    through_file = network_from_dict(network_to_dict(in_memory))
+    a = study3.run_trial(5, study3.trial_name(1), params, 20.0, in_memory)
+    b = study3.run_trial(5, study3.trial_name(1), params, 20.0, through_file)
+    assert a == b
+    assert network_to_dict(in_memory) == network_to_dict(through_file)
+    assert 0 not in in_memory.arrays()["source"].tolist()  # nothing leads from the corner experience
