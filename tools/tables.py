@@ -19,11 +19,11 @@ a table differs from what its data gives.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import re
 import sys
 from collections.abc import Callable
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +32,8 @@ import numpy as np
 from expnet.io.files import write_atomic
 from expnet.report.paper import PAPER
 from expnet.report.report import comparison_rows
+from expnet.studies.peer_runs import read_peers
+from expnet.studies.results import read_results
 from expnet.sweep.peers import NAMES, peers_table, seed_row, summarise_peers
 from expnet.sweep.stats import headlines, summarise
 
@@ -43,16 +45,15 @@ PAGES = (ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md")))
 MARK = re.compile(r"(<!-- table:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /table:(?P=name) -->)", re.S)
 
 
-def _read(path: Path) -> dict[str, Any]:
-    return json.loads(path.read_text(encoding="utf-8"))
-
-
+@cache
 def sweep_results() -> list[dict[str, Any]]:
-    return [_read(p) for p in sorted(SWEEP.glob("seed-*.json"))]
+    """The sweep's results files, each validated (a damaged one is refused in one line)."""
+    return [read_results(p) for p in sorted(SWEEP.glob("seed-*.json"))]
 
 
+@cache
 def peers_docs() -> list[dict[str, Any]]:
-    return [_read(p) for p in sorted(PEERS.glob("seed*.json"), key=lambda p: int(p.stem[4:]))]
+    return [read_peers(p) for p in sorted(PEERS.glob("seed*.json"), key=lambda p: int(p.stem[4:]))]
 
 
 def _seeds(seeds: list[int]) -> str:
@@ -103,10 +104,12 @@ def cell(s: dict[str, float], kind: str) -> str:
     return f"{_g(mean)}{unit} [{_g(low)}, {_g(high)}]"
 
 
-def over_seeds(results: list[dict[str, Any]]) -> dict[str, dict[str, float]]:
-    """Every headline over the seeds, as ``expnet sweep`` summarises them (the same fixed resampling)."""
+@cache
+def sweep_stats() -> dict[str, dict[str, float]]:
+    """Every headline over the sweep's seeds, as ``expnet sweep`` summarises them (the same fixed
+    resampling), computed once for all the tables."""
     rng = np.random.default_rng(0)
-    rows = [headlines(r) for r in results]
+    rows = [headlines(r) for r in sweep_results()]
     return {k: summarise([r[k] for r in rows], rng) for k in rows[0]}
 
 
@@ -141,8 +144,7 @@ HEADLINES = (  # (headline, label, the paper's, unit)
 )
 
 
-def headline_table(results: list[dict[str, Any]]) -> list[str]:
-    stats = over_seeds(results)
+def headline_table(results: list[dict[str, Any]], stats: dict[str, dict[str, float]]) -> list[str]:
     seeds = [r["seed"] for r in results]
     lines = [f"| quantity | paper | ours, seeds {_seeds(seeds)} |", "|---|---|---|"]
     lines += [f"| {label} | {paper} | {cell(stats[key], unit)} |" for key, label, paper, unit in HEADLINES]
@@ -163,8 +165,7 @@ EXITS = (
 )
 
 
-def study3_table(results: list[dict[str, Any]]) -> list[str]:
-    stats = over_seeds(results)
+def study3_table(results: list[dict[str, Any]], stats: dict[str, dict[str, float]]) -> list[str]:
     lines = ["| study 3, 3 pairs of 5-minute trials | EN | wander alone |", "|---|---|---|"]
     lines += [f"| {label} | {cell(stats[a], u)} | {cell(stats[b], u)} |" for label, a, b, u in STUDY3]
     for how, key in EXITS:
@@ -227,9 +228,9 @@ def peers_seed_table(docs: list[dict[str, Any]]) -> list[str]:
 
 
 TABLES: dict[str, Callable[[], list[str]]] = {
-    "headlines": lambda: headline_table(sweep_results()),
-    "study3": lambda: study3_table(sweep_results()),
-    "seed0": lambda: seed0_table(_read(GOLDEN)),
+    "headlines": lambda: headline_table(sweep_results(), sweep_stats()),
+    "study3": lambda: study3_table(sweep_results(), sweep_stats()),
+    "seed0": lambda: seed0_table(read_results(GOLDEN)),
     "peers": lambda: peers_summary_table(peers_docs()),
     "peers-per-seed": lambda: peers_seed_table(peers_docs()),
 }

@@ -31,6 +31,19 @@ def progress_bars(stages: list[tuple[str, int]]) -> tuple[Any, Callable[[str, in
     return bars, lambda stage, n: bars.advance(tasks[stage], n)
 
 
+TRIALS_HELP = "Study 3's pairs of trials (EN and wander alone) \\[default: 3, the paper's; --quick: 1]."
+
+
+def study_budget(quick: bool, trials: int | None) -> Any:
+    """The studies' budget: full or quick, with ``trials`` pairs of study-3 trials when given."""
+    import dataclasses
+
+    from expnet.studies.setup import Budget
+
+    budget = Budget.quick() if quick else Budget()
+    return budget if trials is None else dataclasses.replace(budget, trials=trials)
+
+
 RESUME: list[str] = []  # the command that continues the run in progress, for the line after Ctrl-C
 
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import shlex
+import sys
 from pathlib import Path
 from typing import Annotated
 
@@ -13,6 +15,7 @@ from rich.table import Table
 
 from expnet.cli.app import app, console
 from expnet.cli.options import (
+    TRIALS_HELP,
     PartBars,
     load_params,
     observers,
@@ -20,6 +23,7 @@ from expnet.cli.options import (
     progress_bars,
     record_path,
     resumable,
+    study_budget,
     study_watch,
     video_path,
     warn_unlocked,
@@ -95,13 +99,7 @@ def reproduce(
             "--clips/--no-clips", metavar="", help="Write a short MP4 clip per study for report.md."
         ),
     ] = True,
-    trials: Annotated[
-        int | None,
-        typer.Option(
-            min=1,
-            help="Study 3's pairs of trials (EN and wander alone) \\[default: 3, the paper's; --quick: 1].",
-        ),
-    ] = None,
+    trials: Annotated[int | None, typer.Option(min=1, help=TRIALS_HELP)] = None,
     workers: Annotated[
         int | None,
         typer.Option(
@@ -119,7 +117,6 @@ def reproduce(
     """
     from expnet.studies.checkpoint import Checkpoints
     from expnet.studies.reproduce import reproduce as run
-    from expnet.studies.setup import Budget
     from expnet.studies.workers import default_workers
 
     if resume is not None:
@@ -144,9 +141,7 @@ def reproduce(
         out = out_dir(out or Path("results"), "expnet reproduce")
         seed = 0 if seed is None else seed
         p = load_params(params)
-        budget = Budget.quick() if quick else Budget()
-        if trials is not None:
-            budget = dataclasses.replace(budget, trials=trials)
+        budget = study_budget(quick, trials)
     record = record_path(record)  # refused before anything is touched
     warn_unlocked()
     if resume is None:
@@ -201,13 +196,7 @@ def sweep(
         float | None,
         typer.Option(help="Robot hours a learning part of --peers \\[default: 1; --quick: 2 min]."),
     ] = None,
-    trials: Annotated[
-        int | None,
-        typer.Option(
-            min=1,
-            help="Study 3's pairs of trials (EN and wander alone) \\[default: 3, the paper's; --quick: 1].",
-        ),
-    ] = None,
+    trials: Annotated[int | None, typer.Option(min=1, help=TRIALS_HELP)] = None,
 ) -> None:
     """Reproduce every seed on Dask; write per-seed results and the statistics over seeds."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
@@ -229,14 +218,10 @@ def sweep(
         raise ExpnetError("--peer-hours needs --peers")
     out = out_dir(out, "expnet sweep")
     p = load_params(params)
-    budget = None
-    if trials is not None:
-        from expnet.studies.setup import Budget
-
-        budget = dataclasses.replace(Budget.quick() if quick else Budget(), trials=trials)
+    budget = None if trials is None else study_budget(quick, trials)
     resumable(
-        f"expnet sweep --seeds {seeds} --out {out}"
-        + (" --quick" if quick else "")
+        "the same command: expnet "
+        + " ".join(shlex.quote(a) for a in sys.argv[1:])
         + " (finished seeds are kept)"
     )
     err = Console(stderr=True)

@@ -432,6 +432,7 @@ def dqn_learner(c: Context, name: str, weights: Data | None = None, *, goal_cond
     if weights is not None:
         settings["initial_epsilon"] = settings.get("final_epsilon", 0.05)
     seed = int(rng.integers(2**31))
+    settings.setdefault("failure_frames", c.params.failure_time)  # the EN's F, and the tables': one Params
     if goal_conditioned:
         learner: Any = GoalDQN(
             len(c.actions), rng, seed, budget_frames=c.frames(), half=GOAL_BOX[2], **settings

@@ -60,12 +60,13 @@ def headlines(results: dict[str, Any]) -> dict[str, float]:
 
 
 def exit_shares(trials: list[dict[str, Any]]) -> dict[str, float]:
-    """The EN's exits by kind of action: how many per trial, and the share that lasted 2 s."""
+    """The EN's exits by kind of action: how many per trial, and the share that lasted 2 s (NaN for
+    files from before exits were counted)."""
+    counted = [t["exits"] for t in trials if "exits" in t]
     found = {}
     for kind in ("backward", "forward", "turn"):
-        made = sum(t["exits"][kind][0] for t in trials if "exits" in t) if trials else 0
-        kept = sum(t["exits"][kind][1] for t in trials if "exits" in t) if trials else 0
-        found[f"study3_{kind}_exits"] = made / len(trials) if trials and "exits" in trials[0] else math.nan
+        made, kept = sum(e[kind][0] for e in counted), sum(e[kind][1] for e in counted)
+        found[f"study3_{kind}_exits"] = made / len(counted) if counted else math.nan
         found[f"study3_{kind}_exits_lasting"] = _ratio(kept, made)
     return found
 
