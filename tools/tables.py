@@ -34,7 +34,7 @@ from expnet.report.paper import PAPER
 from expnet.report.report import comparison_rows
 from expnet.studies.peer_runs import read_peers
 from expnet.studies.results import read_results
-from expnet.sweep.peers import NAMES, peers_table, seed_row, summarise_peers
+from expnet.sweep.peers import NAMES, budget_words, peers_table, seed_row, summarise_peers
 from expnet.sweep.stats import headlines, summarise
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -191,8 +191,7 @@ def seed0_table(golden: dict[str, Any]) -> list[str]:
 
 
 def peers_summary_table(docs: list[dict[str, Any]]) -> list[str]:
-    hours = docs[0]["budget"]["hours"]
-    what = f"seeds {_seeds([d['seed'] for d in docs])}, {hours:g} robot hour{'' if hours == 1 else 's'} a learning part, `docs/data/peers/`"
+    what = f"seeds {_seeds([d['seed'] for d in docs])}, {budget_words(docs[0]['budget'])}, `docs/data/peers/`"
     return [*peers_table(summarise_peers(docs)), "", provenance(docs, what)]
 
 
@@ -201,7 +200,8 @@ PER_SEED = (
     ("study1_last5_s", "study 1, last 5 reached (s)", 1.0),
     ("study2_criterion_s", "study 2 from study 1 (min)", 1 / 60),
     ("study2_fresh_criterion_s", "study 2 from nothing (min)", 1 / 60),
-    ("held_out", "held-out boxes reached", 100.0),
+    ("held_out_frozen", "held-out reached, frozen", 100.0),
+    ("held_out_learning", "held-out reached, learning", 100.0),
     ("study3_ratio", "study 3, in view ÷ wander's", 1.0),
 )
 

@@ -11,7 +11,7 @@ distribution, since the robot's outcomes are not deterministic). Numpy only.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -59,3 +59,17 @@ class DynaQ(QLearner):
             counts = np.fromiter(seen.values(), dtype=float, count=len(seen))
             r, nxt = list(seen)[int(self.rng.choice(len(seen), p=counts / counts.sum()))]
             q_update(self.q, ps, pa, r, nxt, self.alpha)
+
+    def get_table(self) -> dict[str, Any]:
+        """The values and the model (each pair's outcomes and counts, in the order first seen)."""
+        model = [[s, a, [[r, nxt, n] for (r, nxt), n in self.model[(s, a)].items()]] for s, a in self._pairs]
+        return {**super().get_table(), "model": model}
+
+    def set_table(self, data: Mapping[str, Any]) -> None:
+        super().set_table(data)
+        self.model, self._pairs = {}, []
+        for s, a, outcomes in data["model"]:
+            self._pairs.append((int(s), int(a)))
+            self.model[(int(s), int(a))] = {
+                (float(r), None if nxt is None else int(nxt)): int(n) for r, nxt, n in outcomes
+            }

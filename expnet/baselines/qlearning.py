@@ -21,7 +21,8 @@ F). Values start at 0 (optimistic under negative rewards, so untried actions get
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -117,3 +118,11 @@ class QLearner:
         """What one finished decision teaches: here, one Q-learning update (``s_next=None``: the
         episode ended)."""
         q_update(self.q, s, a, reward, s_next, self.alpha)
+
+    def get_table(self) -> dict[str, Any]:
+        """What it has learned, as JSON data (the values; Dyna adds its model)."""
+        return {"q": self.q.tolist()}
+
+    def set_table(self, data: Mapping[str, Any]) -> None:
+        """Restore ``get_table()`` of a learner of the same kind."""
+        self.q = np.array(data["q"], dtype=float).reshape(self.q.shape)

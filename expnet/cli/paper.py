@@ -194,7 +194,10 @@ def sweep(
     ] = None,
     peer_hours: Annotated[
         float | None,
-        typer.Option(help="Robot hours a learning part of --peers \\[default: 1; --quick: 2 min]."),
+        typer.Option(
+            help="Robot hours every learning part of --peers may spend \\[default: 10 for study 1, "
+            "3 for the later parts; --quick: 2 min]."
+        ),
     ] = None,
     trials: Annotated[int | None, typer.Option(min=1, help=TRIALS_HELP)] = None,
 ) -> None:
@@ -213,7 +216,8 @@ def sweep(
 
         methods = parse_methods(peers)
         if peer_hours is not None:
-            peer_budget = dataclasses.replace(PeerBudget.quick() if quick else PeerBudget(), hours=peer_hours)
+            start = PeerBudget.quick() if quick else PeerBudget()
+            peer_budget = dataclasses.replace(start, hours=peer_hours, later_hours=peer_hours)
     elif peer_hours is not None:
         raise ExpnetError("--peer-hours needs --peers")
     out = out_dir(out, "expnet sweep")

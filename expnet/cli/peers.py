@@ -3,6 +3,7 @@ robot time (``expnet.studies.peers``), with a progress bar in robot hours."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -22,7 +23,14 @@ def peers(
     method: Annotated[str | None, typer.Option(help=METHODS_HELP + " \\[default: all five].")] = None,
     seed: Annotated[int | None, typer.Option(help="Seed of every random generator \\[default: 0].")] = None,
     budget_hours: Annotated[
-        float | None, typer.Option(help="Robot hours a learning part may spend \\[default: 1].")
+        float | None, typer.Option(help="Robot hours study 1 may spend \\[default: 10].")
+    ] = None,
+    later_hours: Annotated[
+        float | None,
+        typer.Option(
+            help="Robot hours each later learning part (study 2's, study 3's training) may "
+            "spend \\[default: 3]."
+        ),
     ] = None,
     out: Annotated[Path, typer.Option(help="Folder for peers.json and its checkpoint.")] = Path("peers"),
     params: Annotated[Path | None, typer.Option(help="TOML file of parameters (see expnet.Params).")] = None,
@@ -41,16 +49,17 @@ def peers(
 ) -> None:
     """Run each learner through studies 1–3 in robot time; write peers.json.
 
-    Every learner meets the same placements, poses, actions and goals; each learning part runs
-    until --budget-hours of robot time or until its criterion (5 runs averaging within 1.5× the
-    hand-written controller's time) has held for 20 runs. A checkpoint is saved after every part.
+    Every learner meets the same placements, poses, actions and goals; study 1 runs until
+    --budget-hours of robot time, each later learning part until --later-hours, or until its
+    criterion (5 reached runs averaging within 1.5× the hand-written controller's time) has held
+    for 20 runs. A checkpoint is saved after every part.
     """
     from expnet.studies.peer_runs import FILE, parse_methods, run_peers, settings
     from expnet.studies.peers import METHODS, PeerBudget, ceiling_s
-    from expnet.sweep.peers import NAMES, summarise_peers
+    from expnet.sweep.peers import NAMES, budget_words, summarise_peers
 
-    given = {"--method": method, "--seed": seed, "--budget-hours": budget_hours, "--params": params,
-             "--quick": quick or None}  # fmt: skip
+    given = {"--method": method, "--seed": seed, "--budget-hours": budget_hours, "--later-hours": later_hours,
+             "--params": params, "--quick": quick or None}  # fmt: skip
     if resume:
         if named := [name for name, value in given.items() if value is not None]:
             raise ExpnetError(
@@ -58,13 +67,15 @@ def peers(
             )
         seed, methods, p, budget = settings(out)
     else:
-        if quick and budget_hours is not None:
-            raise ExpnetError("--quick sets its own budget; drop --budget-hours")
+        if quick and (named := [n for n, v in given.items() if n.endswith("-hours") and v is not None]):
+            raise ExpnetError(f"--quick sets its own budget; drop {', '.join(named)}")
         methods = parse_methods(method or ",".join(METHODS))
         seed = 0 if seed is None else seed
-        budget = (
-            PeerBudget.quick() if quick else PeerBudget(hours=1.0 if budget_hours is None else budget_hours)
-        )
+        budget = PeerBudget.quick() if quick else PeerBudget()
+        if budget_hours is not None:
+            budget = dataclasses.replace(budget, hours=budget_hours)
+        if later_hours is not None:
+            budget = dataclasses.replace(budget, later_hours=later_hours)
         p = load_params(params)
     if {"dqn", "gcdqn"} & set(methods):
         import importlib.util
@@ -74,10 +85,10 @@ def peers(
     out = out_dir(out, "expnet peers")
     warn_unlocked()
     resumable(f"expnet peers --resume --out {out}")
-    hours = sum(ceiling_s(m, budget) for m in methods) / 3600.0
+    ceiling_h = sum(ceiling_s(m, budget) for m in methods) / 3600.0
     bars = _robot_hours_bar()
     with bars:
-        task = bars.add_task("bounds", total=hours)
+        task = bars.add_task("bounds", total=ceiling_h)
 
         def started(learner: str, part: str) -> None:
             bars.update(task, description=f"{NAMES[learner]}: {part}")
@@ -86,8 +97,8 @@ def peers(
             bars.advance(task, seconds / 3600.0)
 
         doc = run_peers(out, seed, methods, p, budget, resume=resume, advance=advance, started=started)
-        bars.update(task, description="done", completed=hours)
-    print_peers(summarise_peers([doc]), f"expnet peers (seed {seed}, {budget.hours:g} robot h a part)")
+        bars.update(task, description="done", completed=ceiling_h)
+    print_peers(summarise_peers([doc]), f"expnet peers (seed {seed}, {budget_words(budget.to_dict())})")
     console.print(f"wrote {out / FILE}")
 
 
@@ -96,9 +107,9 @@ def print_peers(stats: dict[str, Any], title: str) -> None:
     from expnet.sweep.peers import peers_table
 
     header, _, *rows = (line.strip("|").split("|") for line in peers_table(stats))
-    table = Table("", *(row[0].strip() for row in rows), title=title)
-    for k in range(1, len(header)):
-        table.add_row(header[k].strip(), *(row[k].strip() for row in rows))
+    table = Table("", *(cell.strip() for cell in header[1:]), title=title)
+    for row in rows:
+        table.add_row(*(cell.strip() for cell in row))
     console.print(table)
 
 

@@ -69,6 +69,7 @@ class ExperienceNetwork:
         self._current: int | None = None
         self._held = False  # whether the last recognition kept the current experience by the prior alone
         self._chained = False
+        self.frozen = False  # ``freeze``: recognise only, add and consolidate nothing
         self._frames = 0
         self._motor_sum = [0.0] * nm  # Python floats: a few values summed every frame
         self._separated: KeptMask | None = None  # the separate= goal and its mask
@@ -231,6 +232,8 @@ class ExperienceNetwork:
         flags, values = self.sensor.encode(sensation)
         m = self.motor.floats(motor)
         self._held = False
+        if self.frozen:
+            return self._observe_frozen(flags, values, separate, sensation)
         j = self._recognise(flags, values, separate, sensation)
         if j is None:
             j = self._add_experience(flags, values, 1)
@@ -248,6 +251,56 @@ class ExperienceNetwork:
             self._enter(j)
             self._chained = True
         return j
+
+    def freeze(self, frozen: bool = True) -> None:
+        """Stop (or, with ``False``, resume) growing: ``observe`` then recognises each sensation as
+        Eq. 1's best match (with the prior) and, when none reaches E_t, as the nearest experience
+        with its flags, adding, consolidating and linking nothing; ``ground_stall`` grounds nothing.
+        A frozen network plans over what it has (the peers' zero-shot reading "frozen"). Not saved
+        in a network file.
+
+        Examples:
+            >>> net = ExperienceNetwork.pioneer()
+            >>> [net.observe({"detected": True, "x": x, "y": 60.0, "haptic": False}, (100.0, 0.0))
+            ...  for x in (40.0, 280.0)]
+            [0, 1]
+            >>> net.freeze()
+            >>> net.observe({"detected": True, "x": 100.0, "y": 60.0, "haptic": False}, (100.0, 0.0))
+            0
+            >>> net.n_experiences, net.n_links
+            (2, 1)
+        """
+        self.frozen = bool(frozen)
+        self._chained = False  # no link spans the change
+
+    def _observe_frozen(
+        self,
+        flags: tuple[bool, ...],
+        values: NDArray[np.float64],
+        separate: GoalLike | None,
+        sensation: Mapping[str, Any],
+    ) -> int:
+        j = self._recognise(flags, values, separate, sensation)
+        if j is None:
+            j = self._nearest(flags, values)
+        if j is None:
+            if self._current is None:
+                raise SpecError("a frozen network with no experience of these flags has nowhere to be")
+            return self._current  # no experience with these flags: it stays where it was
+        if j != self._current:
+            self._enter(j)
+        self._chained = True  # for the transition prior only: a frozen network links nothing
+        return j
+
+    def _nearest(self, flags: tuple[bool, ...], values: NDArray[np.float64]) -> int | None:
+        """The experience with ``flags`` of least d² (no threshold), or ``None``: none has them."""
+        group = self._groups.get(flags)
+        if group is None or group.ids.size == 0:
+            return None
+        if group.active.size == 0:
+            return int(group.ids.view[0])
+        compared = values if group.everything else values[group.active]
+        return int(group.ids.view[int(group.squared_distances(compared, None).argmin())])
 
     def break_chain(self) -> None:
         """Make the next observation form no link (the object was moved; the robot paused)."""
@@ -268,7 +321,7 @@ class ExperienceNetwork:
         was entered (or its timing restarted) stayed in it, so it is an outcome of that action: a
         link from the experience to itself, with the mean motor and the frames it ran. The timing
         then restarts. Returns the link's id, or ``None`` when nothing ran since the chain broke."""
-        if not self._chained or self._current is None or self._frames == 0:
+        if self.frozen or not self._chained or self._current is None or self._frames == 0:
             return None
         i = self._current
         k = self._ground_link(i, i, self._mean_motor(), self._frames)

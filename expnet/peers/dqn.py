@@ -11,8 +11,10 @@ Polyak 0.005, a target update every 10 updates) and its examples' Q-network (two
 **Observation**: the perceived blob and the break-beam, ``(detected, x / 320, y / 240, beam)``
 (``x`` and ``y`` 0 when nothing is detected). **Reward**: −1 a frame; an episode ends in one of
 three ways (``OUTCOMES``), the same for every learner: **reached** (reward 0, terminal); **lost**,
-the object out of view in studies 1–2 (terminal, reward −``failure_frames``: the EN's F, the cost
-of an outcome with no path to the goal, 600 frames); **cut off** by a time limit, where no next
+the object out of view in studies 1–2 (terminal, reward ``failure_reward(failure_frames, γ)``: the
+EN's F, the cost of an outcome with no path to the goal, 600 frames, priced as this learner prices
+time, the discounted sum of −1 a frame over F frames, −99.76 at γ = 0.99: losing costs what F more
+frames would, and more than any path to the goal); **cut off** by a time limit, where no next
 observation is sensed, so the last frame's transition is not stored (bootstrapping from the frame
 the action was chosen at would teach a self-loop). **Actions**: indices into the caller's action
 list (Table 3's four).
@@ -40,6 +42,18 @@ WIDTH, HEIGHT = 320.0, 240.0
 SIZE = 4
 REACHED, LOST, CUT_OFF = "reached", "lost", "cut off"
 OUTCOMES = (REACHED, LOST, CUT_OFF)
+
+
+def failure_reward(frames: float, discount: float) -> float:
+    """The reward of losing the object for a learner paying −1 a frame at ``discount``: the
+    discounted sum of ``frames`` more frames, −(1 − γ^F) / (1 − γ) (−F when γ = 1).
+
+    >>> round(failure_reward(600, 0.99), 2), failure_reward(3, 0.5), failure_reward(600, 1.0)
+    (-99.76, -1.75, -600.0)
+    """
+    if discount == 1.0:
+        return -float(frames)
+    return -(1.0 - discount**frames) / (1.0 - discount)
 
 
 def observation(sensation: Mapping[str, Any]) -> NDArray[np.float32]:
@@ -103,6 +117,7 @@ class DQNLearner:
         for role, model in models.items():
             model.init_state_dict(role=role)
         self.rng, self.n_actions, self.failure_frames = rng, n_actions, float(failure_frames)
+        self.discount = float(DQN_CFG().discount_factor)
         self._decay = max(1.0, explore_fraction * self.budget)
         self.initial_epsilon, self.final_epsilon = initial_epsilon, final_epsilon
         cfg = DQN_CFG(
@@ -177,7 +192,7 @@ class DQNLearner:
         if self._last is not None and outcome != CUT_OFF:
             if obs is None:
                 raise ValueError(f"an episode {outcome} needs the observation it ended at")
-            reward = 0.0 if outcome == REACHED else -self.failure_frames
+            reward = 0.0 if outcome == REACHED else failure_reward(self.failure_frames, self.discount)
             self._record(obs, reward, terminated=True, truncated=False)
         self._last = None
 

@@ -1,5 +1,6 @@
 """``expnet peers``' run: each learner's parts in order, checkpointed after every part, and
-``peers.json`` (schema ``expnet/peers-v1``), validated field by field like ``results.json``.
+``peers.json`` (schema ``expnet/peers-v2``), validated field by field like ``results.json``; a
+``peers-v1`` file (0.7–0.8) is read as the v2 it amounts to (``upgrade``).
 
 ``peers-checkpoint.json`` holds the run's header (seed, learners, parameters, budget, the bounds)
 and every finished part's section, carry, robot time and wall time. ``run_peers(..., resume=True)``
@@ -25,14 +26,31 @@ from expnet.io.environment import check_environment, environment
 from expnet.io.files import read_json, remove_partial_writes, write_atomic
 from expnet.io.fingerprint import code_fingerprint
 from expnet.studies.criterion import OUTCOMES, REACHED
-from expnet.studies.peers import HELD_OUT, METHODS, Advance, Context, PeerBudget, bounds_for, describe, parts
+from expnet.studies.peers import (
+    ARENA,
+    HELD_OUT,
+    LEARN,
+    METHODS,
+    PARTS,
+    ZERO_SHOT,
+    Advance,
+    Context,
+    PeerBudget,
+    bounds_for,
+    describe,
+    parts,
+    run_part,
+)
 from expnet.studies.results import check_trial
 
-SCHEMA = "expnet/peers-v1"
-CHECKPOINT_SCHEMA = "expnet/peers-checkpoint-v1"
+SCHEMA, OLD_SCHEMA = "expnet/peers-v2", "expnet/peers-v1"
+CHECKPOINT_SCHEMA = "expnet/peers-checkpoint-v2"
 FILE, CHECKPOINT = "peers.json", "peers-checkpoint.json"
 HEADER = ("seed", "methods", "params", "budget", "bounds")
-LEARNED = {"study 1", "study 2", "study 2, fresh"}  # the parts that learn to the criterion
+# a v1 file's parts under their v2 names: the EN's held-out runs grounded as they went, the
+# goal-conditioned DQN's were greedy
+RENAMED = {("en", "held-out"): "held-out, learning", ("gcdqn", "held-out"): "held-out, frozen",
+           ("gcdqn", "study 2, zero-shot"): "study 2, zero-shot, frozen"}  # fmt: skip
 
 
 class PeersFileError(ExpnetError, ValueError):
@@ -94,7 +112,7 @@ def run_peers(
                 continue
             if started:
                 started(method, part.name)
-            carry = {name: done[name]["carry"] for name in part.after}
+            carry = {name: entry["carry"] for name, entry in done.items()}
             spent = [0.0]
 
             def counted(seconds: float, spent: list[float] = spent) -> None:
@@ -103,7 +121,7 @@ def run_peers(
                     advance(seconds)
 
             began = time.perf_counter()
-            section, kept = part.run(context, carry, counted)
+            section, kept = run_part(method, part, context, carry, counted)
             done[part.name] = {"section": section, "carry": kept, "robot_s": spent[0],
                                "wall_s": time.perf_counter() - began}  # fmt: skip
             write_atomic(path, json.dumps(state, allow_nan=False, separators=(",", ":")))
@@ -203,7 +221,10 @@ def settings(out: Path) -> tuple[int, list[str], Params, PeerBudget]:
 
 def check_part(method: str, name: str, section: Any, where: str) -> dict[str, Any]:
     """One part's section of ``peers.json``, field by field."""
-    if name in LEARNED:
+    part = PARTS.get(name)
+    if part is None or name not in {p.name for p in parts(method)}:
+        raise PeersFileError(f"{where}: no part {name!r} in {method}")
+    if part.kind == LEARN:
         optional = {"experiences", "links"} if method == "en" else set()
         F.keys(section, {"runs", "criterion_robot_s", "robot_s", "bound_s"}, where, optional=optional)
         spent = 0.0
@@ -225,13 +246,14 @@ def check_part(method: str, name: str, section: Any, where: str) -> dict[str, An
         if section["criterion_robot_s"] is not None:
             F.number(section["criterion_robot_s"], f"{where}.criterion_robot_s", 0.0)
         F.number(section["bound_s"], f"{where}.bound_s", 0.0)
-    elif name in ("held-out", "study 2, zero-shot"):
-        boxes = section["boxes"] if name == "held-out" else [section]
-        if name == "held-out":
+    elif part.kind == ZERO_SHOT:
+        held_out = part.goal == "held-out"
+        boxes = section["boxes"] if held_out else [section]
+        if held_out:
             F.keys(section, {"boxes"}, where)
             F.list(boxes, f"{where}.boxes", len(HELD_OUT))
         for k, box in enumerate(boxes):
-            at = f"{where}.boxes[{k}]" if name == "held-out" else where
+            at = f"{where}.boxes[{k}]" if held_out else where
             F.keys(box, {"box", "runs", "reached"}, at)
             F.numbers(box["box"], f"{at}.box", 3)
             runs = F.list(box["runs"], f"{at}.runs")
@@ -241,7 +263,7 @@ def check_part(method: str, name: str, section: Any, where: str) -> dict[str, An
                 F.boolean(run["reached"], f"{at}.runs[{j}].reached")
             if F.integer(box["reached"], f"{at}.reached") != sum(r["reached"] for r in runs):
                 raise PeersFileError(f"{at}.reached: not the runs that reached")
-    elif name == "study 3":
+    elif part.kind == ARENA:
         F.keys(section, {"trials", "wander", "ratio"}, where, optional={"training"})
         if "training" in section:
             F.keys(section["training"], {"robot_s", "trials"}, f"{where}.training")
@@ -252,13 +274,32 @@ def check_part(method: str, name: str, section: Any, where: str) -> dict[str, An
                 check_trial(trial, f"{where}.{side}[{k}]", steered=None)
         if section["ratio"] is not None:
             F.number(section["ratio"], f"{where}.ratio", 0.0)
-    else:
-        raise PeersFileError(f"{where}: no part {name!r} in {method}")
     return dict(section)
 
 
+def upgrade(data: Any) -> tuple[Any, bool]:
+    """A ``peers-v1`` document as v2 (its parts renamed, ``RENAMED``; its budget's ``later_hours``
+    its ``hours``), and whether it was one; anything else unchanged."""
+    if not isinstance(data, dict) or data.get("schema") != OLD_SCHEMA:
+        return data, False
+    learners = data.get("learners")
+    if isinstance(learners, dict):
+        learners = {
+            method: {**entry, **{key: {RENAMED.get((method, n), n): v for n, v in entry[key].items()}
+                                 for key in ("parts", "wall_s") if isinstance(entry.get(key), dict)}}
+            if isinstance(entry, dict) else entry
+            for method, entry in learners.items()
+        }  # fmt: skip
+    budget = data.get("budget")
+    if isinstance(budget, dict) and "hours" in budget:
+        budget = {**budget, "later_hours": budget.get("later_hours", budget["hours"])}
+    return {**data, "schema": SCHEMA, "learners": learners, "budget": budget}, True
+
+
 def check_peers(data: Any, where: str = "peers") -> dict[str, Any]:
-    """A ``peers.json`` document, field by field; returns it unchanged when valid."""
+    """A ``peers.json`` document, field by field; returns it when valid (a v1 one upgraded: a
+    part a v1 run did not have is not asked of it)."""
+    data, old = upgrade(data)
     if F.get(data, "schema", where) != SCHEMA:
         raise PeersFileError(f"{where}: not an {SCHEMA} file (schema {data.get('schema')!r})")
     F.keys(
@@ -281,6 +322,9 @@ def check_peers(data: Any, where: str = "peers") -> dict[str, Any]:
         F.keys(learners[method], {"learner", "parts"}, at, optional={"wall_s"})
         F.string(learners[method]["learner"], f"{at}.learner")
         names = {part.name for part in parts(method)}
+        if old:
+            names &= set(RENAMED.get((method, n), n) for n in ("study 1", "study 2", "study 2, fresh",
+                                                                 "held-out", "study 2, zero-shot", "study 3"))  # fmt: skip
         if "wall_s" in learners[method]:  # the computer's time each part took (not in 0.7's first runs)
             for name, seconds in F.keys(learners[method]["wall_s"], names, f"{at}.wall_s").items():
                 F.number(seconds, f"{at}.wall_s.{name}", 0.0)

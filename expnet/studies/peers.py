@@ -1,30 +1,36 @@
 """The EN and the learners people would use instead, through one protocol in robot time.
 
-Every learner meets the same robot, experimenter, placements and arena poses (each part's set-up is
-seeded by the part's name alone, ``peer-…``; a learner's own generators by ``learner-…`` names, so
-that none draws the robot's sensor noise), Table 3's four actions at 10 Hz and the same goals:
+Every learner meets the same robot, experimenter, placements and arena poses, Table 3's four
+actions at 10 Hz and the same goals. The protocol is one table of parts (``PARTS``); a learner is
+an adapter (``Learner``) that says which parts it runs and how it starts fresh, starts from what a
+part left (its *carry*), saves a carry and acts, learning or not. Every set-up is seeded by the
+part's name alone (``Part.setup``: ``peer-study1``, ``peer-held-out-2`` …), so every learner meets
+the same placements by construction; a learner's own generator by ``learner-<learner>-<part>``, so
+that none draws the robot's sensor noise.
 
 1. **study 1**: study 1's goal (the beam) from nothing, until ``hours`` of robot time are spent or
    the criterion has held for ``hold`` consecutive runs. The criterion
    (``expnet.studies.criterion``): 5 consecutive runs, each reaching the goal, averaging within
    1.5 × the bound the hand-written controller sets on the same seed (``expnet.studies.bounds``);
    a run the budget cut off is no evidence and counts for nothing.
-2. **study 2**: study 2's box, to the same criterion against study 2's bound, from what study 1
-   left (the EN's network, DQN's and the goal-conditioned DQN's weights, the tables), and, for the
-   EN, DQN and the tables, also from nothing (**study 2, fresh**). The goal-conditioned DQN first
-   tries the box **zero-shot** (greedy, nothing learned).
-3. **held-out**: three boxes nobody trained on (``HELD_OUT``), zero-shot, for the EN (each run from
-   its study-1 network) and the goal-conditioned DQN (greedy): ``zero_shot_runs`` runs a box, a run
-   a success when it reaches the box within ``zero_shot_limit_s``.
+2. **study 2**: study 2's box, to the same criterion against study 2's bound, within
+   ``later_hours``: from what study 1 left (the EN's network, the weights, the tables), and from
+   nothing (**study 2, fresh**).
+3. **zero-shot**: study 2's box and three boxes nobody trained on (``HELD_OUT``) for the two
+   learners that can be given a goal they never trained on, the EN and the goal-conditioned DQN,
+   each run from what study 1 left, a run a success when it reaches the box within
+   ``zero_shot_limit_s``; read two ways: **frozen** (the EN plans over its study-1 network adding no
+   experience or link; the DQN greedy, nothing learned) and **learning** (the EN grounds as it
+   goes; the DQN ε-greedy and learning, with HER).
 4. **study 3**: the arena, goal "not detected": each learner's policy steers the wander while the
    object is in view. DQN trains a network for that goal, the tables go on from study 2's, each in
-   arena trials for ``hours`` of robot time; the EN uses its network after study 2 and grounds on
-   as it goes, from trial to trial (§3.3.3), as in ``expnet reproduce``. Then ``trials`` trials of ``duration_s``, greedy, against the wander alone on the same
-   poses: the ratio of their times with the object in view.
+   arena trials for ``later_hours``; the EN uses its network after study 2 and grounds on as it
+   goes, from trial to trial (§3.3.3), as in ``expnet reproduce``. Then ``trials`` trials of
+   ``duration_s``, greedy, against the wander alone on the same poses: the ratio of their times with
+   the object in view.
 
-A part returns its section of ``peers.json`` and what later parts start from (its *carry*: a
-network as a file dictionary, weights, a table), both JSON data, so a part depends only on its
-inputs, and a run killed between parts resumes with the same results.
+A part returns its section of ``peers.json`` and its carry, both JSON data, so a part depends only
+on its inputs, and a run killed between parts resumes with the same results.
 """
 
 from __future__ import annotations
@@ -35,7 +41,6 @@ from typing import Any, ClassVar, Protocol
 
 import numpy as np
 
-from expnet.baselines.dyna import DynaQ
 from expnet.baselines.qlearning import QLearner, discretise
 from expnet.core.errors import ExpnetError
 from expnet.core.goals import Goal, goal_box
@@ -72,17 +77,20 @@ DQN_SETTINGS = "skrl's DQN (JAX): 2×64 ReLU, batch 64, lr 1e-3, discount 0.99, 
 
 Data = dict[str, Any]
 Motor = tuple[float, float]
+Box = tuple[float, float, float]
 Advance = Callable[[float], None]  # told the robot seconds of each run or trial as it ends
 
 
 @dataclass(frozen=True)
 class PeerBudget(Limits):
-    """How much robot time each part may spend, and the evaluations' sizes."""
+    """How much robot time each part may spend, and the evaluations' sizes: ``hours`` for study 1,
+    ``later_hours`` for each of study 2's learning parts and for study 3's training."""
 
     LABEL: ClassVar[str] = "peer budget"
     INTEGERS: ClassVar[tuple[str, ...]] = ("hold", "zero_shot_runs", "trials")
 
-    hours: float = 1.0
+    hours: float = 10.0
+    later_hours: float = 3.0
     hold: int = 20
     run_limit_s: float = Budget.run_limit_s
     zero_shot_runs: int = 5
@@ -92,7 +100,13 @@ class PeerBudget(Limits):
 
     @property
     def seconds(self) -> float:
+        """Study 1's budget, s."""
         return self.hours * 3600.0
+
+    @property
+    def later_seconds(self) -> float:
+        """Each later learning part's budget (study 2's, study 3's training), s."""
+        return self.later_hours * 3600.0
 
     @property
     def criterion(self) -> Criterion:
@@ -102,8 +116,16 @@ class PeerBudget(Limits):
     @classmethod
     def quick(cls) -> PeerBudget:
         """A smoke test: two robot minutes a part, small evaluations."""
-        return cls(hours=2 / 60, hold=2, run_limit_s=60.0, zero_shot_runs=1, zero_shot_limit_s=30.0,
-                   trials=1, duration_s=30.0)  # fmt: skip
+        return cls(hours=2 / 60, later_hours=2 / 60, hold=2, run_limit_s=60.0, zero_shot_runs=1,
+                   zero_shot_limit_s=30.0, trials=1, duration_s=30.0)  # fmt: skip
+
+    @classmethod
+    def from_dict(cls, data: Any, where: str = "budget") -> PeerBudget:
+        """As ``Limits.from_dict``; a budget from before 0.9 (no ``later_hours``) gave every part
+        ``hours``."""
+        if isinstance(data, dict) and "later_hours" not in data and "hours" in data:
+            data = {**data, "later_hours": data["hours"]}
+        return super().from_dict(data, where)
 
 
 # -- policies: what each learner does with a sensation ------------------------------------------
@@ -247,16 +269,18 @@ def learn(
     budget: PeerBudget,
     bound_s: float,
     advance: Advance | None = None,
+    seconds: float | None = None,
 ) -> tuple[Data, Agent]:
-    """Runs to ``target`` until the budget's frames are spent or the criterion (``budget.criterion``)
-    has held for ``hold`` consecutive runs: each run's time, its outcome (reached; failed at the
-    run's time limit; cut off by the budget) and the robot time spent when it ended; the robot time
-    at which the streak that held began (``None``: none held). Robot time is counted in whole
-    frames. Also the agent (the EN's holds its network)."""
+    """Runs to ``target`` until ``seconds`` of robot time (study 1's budget by default) are spent or
+    the criterion (``budget.criterion``) has held for ``hold`` consecutive runs: each run's time, its
+    outcome (reached; failed at the run's time limit; cut off by the budget) and the robot time
+    spent when it ended; the robot time at which the streak that held began (``None``: none held).
+    Robot time is counted in whole frames. Also the agent (the EN's holds its network)."""
     setup = Setup(seed, name, params)
     agent, controller = make(setup)
     place = setup.placer(target)
-    limit, total = frames_for(budget.run_limit_s, params), frames_for(budget.seconds, params)
+    total = frames_for(budget.seconds if seconds is None else seconds, params)
+    limit = frames_for(budget.run_limit_s, params)
     criterion, hz = budget.criterion, params.frame_rate_hz
     runs: list[Data] = []
     spent, first = 0, None
@@ -275,17 +299,17 @@ def learn(
 
 
 def zero_shot(
-    seed: int, name: str, make: Make, box: tuple[float, float, float], params: Params,
+    seed: int, name: str, make: Callable[[], Make], box: Box, params: Params,
     budget: PeerBudget, advance: Advance | None = None,
 ) -> Data:  # fmt: skip
-    """``zero_shot_runs`` runs to ``box``, each from ``make`` afresh (nothing carried between
+    """``zero_shot_runs`` runs to ``box``, each from ``make()`` afresh (nothing carried between
     runs), each cut off at ``zero_shot_limit_s``."""
     setup = Setup(seed, name, params)
     target = goal_box(*box)
     place = setup.placer(target)
     runs = []
     for _ in range(budget.zero_shot_runs):
-        agent, controller = make(setup)
+        agent, controller = make()(setup)
         record = run_to_goal(agent, controller, place, frames_for(budget.zero_shot_limit_s, params))
         runs.append({"time_s": record.frames / params.frame_rate_hz, "reached": record.reached})
         if advance:
@@ -305,11 +329,11 @@ def policy_trial(seed: int, name: str, params: Params, duration_s: float, policy
 
 def train_in_arena(seed: int, params: Params, budget: PeerBudget, policy: Policy,
                    advance: Advance | None = None) -> Data:  # fmt: skip
-    """Arena trials with ``policy`` learning, until the budget's robot time is spent."""
+    """Arena trials with ``policy`` learning, until the budget's ``later_seconds`` are spent."""
     spent, trials = 0.0, 0
-    while spent < budget.seconds:
-        duration = min(budget.duration_s, budget.seconds - spent)
-        policy_trial(seed, f"peer-study3-train-{trials}", params, duration, policy)
+    while spent < budget.later_seconds:
+        duration = min(budget.duration_s, budget.later_seconds - spent)
+        policy_trial(seed, f"{STUDY3.setup}-train-{trials}", params, duration, policy)
         spent, trials = spent + duration, trials + 1
         if advance:
             advance(duration)
@@ -321,7 +345,7 @@ def arena(seed: int, params: Params, budget: PeerBudget, steer: Callable[[str], 
     """``trials`` trials steered by ``steer(name)`` beside the wander alone on the same poses."""
     mine, wander = [], []
     for k in range(budget.trials):
-        name = f"peer-study3-{k}"
+        name = f"{STUDY3.setup}-{k}"
         mine.append(steer(name))
         wander.append(run_trial(seed, name, params, budget.duration_s, None))
         if advance:
@@ -331,7 +355,60 @@ def arena(seed: int, params: Params, budget: PeerBudget, steer: Callable[[str], 
     return {"trials": mine, "wander": wander, "ratio": seen / alone if alone else None}
 
 
-# -- each learner's parts -----------------------------------------------------------------------
+# -- the protocol: one table of parts -----------------------------------------------------------
+
+LEARN, ZERO_SHOT, ARENA = "learn", "zero-shot", "arena"
+FROZEN, LEARNING = "frozen", "learning"
+
+
+@dataclass(frozen=True)
+class Part:
+    """One part of the protocol: what it does (``kind``), its goal (``"study1"``, ``"study2"``,
+    ``"held-out"`` or ``"study3"``), the part whose carry it starts from (``start``; ``None``: from
+    nothing) and, for a zero-shot part, how it is read (``FROZEN`` or ``LEARNING``)."""
+
+    name: str
+    kind: str
+    goal: str
+    start: str | None = None
+    reading: str | None = None
+
+    @property
+    def setup(self) -> str:
+        """The set-ups' name, from the part alone (a zero-shot part's two readings share it):
+        ``peer-study2-fresh``."""
+        base = self.name.removesuffix(f", {self.reading}") if self.reading else self.name
+        return "peer-" + base.replace(", ", "-").replace(" ", "")
+
+    @property
+    def learning(self) -> bool:
+        return self.reading != FROZEN
+
+    def targets(self) -> list[tuple[Goal, Target]]:
+        """Its goals, each as a predicate and as a goal-conditioned learner's target."""
+        if self.goal == "study1":
+            return [(HAPTIC, BEAM)]
+        if self.goal == "study2":
+            return [(goal_box(*GOAL_BOX), GOAL_BOX)]
+        if self.goal == "held-out":
+            return [(goal_box(*box), box) for box in HELD_OUT]
+        return [(UNDETECTED, BEAM)]
+
+
+PARTS = {
+    part.name: part
+    for part in (
+        Part("study 1", LEARN, "study1"),
+        Part("study 2", LEARN, "study2", start="study 1"),
+        Part("study 2, fresh", LEARN, "study2"),
+        Part("study 2, zero-shot, frozen", ZERO_SHOT, "study2", start="study 1", reading=FROZEN),
+        Part("study 2, zero-shot, learning", ZERO_SHOT, "study2", start="study 1", reading=LEARNING),
+        Part("held-out, frozen", ZERO_SHOT, "held-out", start="study 1", reading=FROZEN),
+        Part("held-out, learning", ZERO_SHOT, "held-out", start="study 1", reading=LEARNING),
+        Part("study 3", ARENA, "study3", start="study 2"),
+    )
+}
+STUDY3 = PARTS["study 3"]
 
 
 @dataclass(frozen=True)
@@ -347,250 +424,238 @@ class Context:
     def actions(self) -> list[Motor]:
         return [(float(v), float(w)) for v, w in self.params.actions]
 
-    def frames(self) -> int:
-        return frames_for(self.budget.seconds, self.params)
+    def seconds(self, part: Part) -> float:
+        """The robot time a learning part (or study 3's training) may spend."""
+        return self.budget.seconds if part.name == "study 1" else self.budget.later_seconds
+
+    def rng(self, method: str, part: Part) -> np.random.Generator:
+        """A learner's own generator for a part: ``learner-…``, never a set-up's (``peer-…``)."""
+        return generators(self.seed, f"learner-{method}-{part.setup.removeprefix('peer-')}", 1)[0]
 
 
-PartFn = Callable[[Context, Mapping[str, Any], Advance | None], tuple[Data, Data]]
+class Learner(Protocol):
+    """A learner, declared: the parts it runs and, for each, how it starts (``fresh``, or
+    ``resume`` from a carry), what it carries on (``carry``), and how it acts towards a goal,
+    learning or not (``make``). Study 3 is ``trial`` (with ``trains`` it first learns in the
+    arena)."""
+
+    key: str
+    parts: tuple[str, ...]
+    trains: bool
+
+    def fresh(self, c: Context, part: Part) -> Any: ...
+
+    def resume(self, c: Context, part: Part, carry: Data) -> Any: ...
+
+    def carry(self, learner: Any) -> Data: ...
+
+    def make(self, c: Context, learner: Any, goal: Goal, target: Target, learning: bool) -> Make: ...
+
+    def trial(self, c: Context, learner: Any, name: str, learning: bool) -> Data: ...
+
+    def section(self, learner: Any) -> Data: ...
 
 
-@dataclass(frozen=True)
-class Part:
-    """One part of a learner's run: ``run(context, carry, advance)`` gives (section, carry), where
-    ``carry`` holds the carries of the parts named in ``after``."""
+class EN:
+    """The experience network: a carry is its network file's dictionary; frozen, it grows nothing
+    (``ExperienceNetwork.freeze``); in the arena it grounds on from trial to trial."""
 
-    name: str
-    run: PartFn
-    after: tuple[str, ...] = ()
+    key: str = "en"
+    trains: bool = False
+    parts: tuple[str, ...] = ("study 1", "study 2", "study 2, fresh", "study 2, zero-shot, frozen",
+             "study 2, zero-shot, learning", "held-out, frozen", "held-out, learning", "study 3")  # fmt: skip
 
+    def fresh(self, c: Context, part: Part) -> ExperienceNetwork:
+        return ExperienceNetwork.pioneer(c.params)
 
-BOX = goal_box(*GOAL_BOX)
+    def resume(self, c: Context, part: Part, carry: Data) -> ExperienceNetwork:
+        return network_from_dict(carry["network"])
 
+    def carry(self, learner: ExperienceNetwork) -> Data:
+        return {"network": network_to_dict(learner)}
 
-def _en_make(network: Data | None, goal: Goal, params: Params) -> Make:
-    def make(setup: Setup) -> tuple[Agent, Controller]:
-        net = ExperienceNetwork.pioneer(params) if network is None else network_from_dict(network)
-        agent = setup.agent(net, goal)
-        return agent, EnController(agent, goal)
+    def make(
+        self, c: Context, learner: ExperienceNetwork, goal: Goal, target: Target, learning: bool
+    ) -> Make:
+        def make(setup: Setup) -> tuple[Agent, Controller]:
+            if not learning:
+                learner.freeze()
+            agent = setup.agent(learner, goal)
+            return agent, EnController(agent, goal)
 
-    return make
+        return make
 
+    def trial(self, c: Context, learner: ExperienceNetwork, name: str, learning: bool) -> Data:
+        return run_trial(c.seed, name, c.params, c.budget.duration_s, learner)
 
-def _en_learn(c: Context, name: str, network: Data | None, goal: Goal, study: str,
-              advance: Advance | None) -> tuple[Data, Data]:  # fmt: skip
-    section, agent = learn(c.seed, name, _en_make(network, goal, c.params), goal, c.params, c.budget,
-                           c.bounds[study], advance)  # fmt: skip
-    section["experiences"], section["links"] = agent.network.n_experiences, agent.network.n_links
-    return section, {"network": network_to_dict(agent.network)}
-
-
-def _en_parts() -> list[Part]:
-    def study1(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        return _en_learn(c, "peer-study1", None, HAPTIC, "study1", advance)
-
-    def study2(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        return _en_learn(c, "peer-study2", carry["study 1"]["network"], BOX, "study2", advance)
-
-    def fresh(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        return _en_learn(c, "peer-study2-fresh", None, BOX, "study2", advance)[0], {}
-
-    def held_out(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        network = carry["study 1"]["network"]
-        boxes = [
-            zero_shot(
-                c.seed,
-                f"peer-held-out-{k}",
-                _en_make(network, goal_box(*box), c.params),
-                box,
-                c.params,
-                c.budget,
-                advance,
-            )
-            for k, box in enumerate(HELD_OUT)
-        ]
-        return {"boxes": boxes}, {}
-
-    def study3(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        network = network_from_dict(carry["study 2"]["network"])  # grounded on from trial to trial
-
-        def steer(name: str) -> Data:
-            return run_trial(c.seed, name, c.params, c.budget.duration_s, network)
-
-        return arena(c.seed, c.params, c.budget, steer, advance), {}
-
-    return [
-        Part("study 1", study1), Part("study 2", study2, ("study 1",)), Part("study 2, fresh", fresh),
-        Part("held-out", held_out, ("study 1",)), Part("study 3", study3, ("study 2",)),
-    ]  # fmt: skip
+    def section(self, learner: ExperienceNetwork) -> Data:
+        return {"experiences": learner.n_experiences, "links": learner.n_links}
 
 
-def dqn_learner(c: Context, name: str, weights: Data | None = None, *, goal_conditioned: bool = False,
-         **settings: Any) -> Any:  # fmt: skip
-    """A fresh learner seeded by ``name``, starting from ``weights`` (then ε starts at its floor:
-    fine-tuning exploits what it was given)."""
-    rng = generators(c.seed, f"learner-{name}", 1)[0]  # its own stream, never a set-up's (``peer-…``)
+def dqn_learner(c: Context, part: Part, weights: Data | None = None, *, goal_conditioned: bool = False,
+                **settings: Any) -> Any:  # fmt: skip
+    """A fresh learner for ``part``, from ``weights`` if given: then ε starts at its floor and
+    updates as soon as a batch is in memory (fine-tuning exploits what it was given)."""
+    method = "gcdqn" if goal_conditioned else "dqn"
+    rng = c.rng(method, part)
     if weights is not None:
-        settings["initial_epsilon"] = settings.get("final_epsilon", 0.05)
+        settings.setdefault("initial_epsilon", settings.get("final_epsilon", 0.05))
+        settings.setdefault("learning_starts", 64)  # skrl's batch
     seed = int(rng.integers(2**31))
     settings.setdefault("failure_frames", c.params.failure_time)  # the EN's F, and the tables': one Params
+    frames = frames_for(c.seconds(part), c.params)
     if goal_conditioned:
-        learner: Any = GoalDQN(
-            len(c.actions), rng, seed, budget_frames=c.frames(), half=GOAL_BOX[2], **settings
-        )
+        learner: Any = GoalDQN(len(c.actions), rng, seed, budget_frames=frames, half=GOAL_BOX[2], **settings)
         if weights is not None:
             learner.dqn.load(weights)
         return learner
-    learner = DQNLearner(len(c.actions), rng, seed, budget_frames=c.frames(), **settings)
+    learner = DQNLearner(len(c.actions), rng, seed, budget_frames=frames, **settings)
     if weights is not None:
         learner.load(weights)
     return learner
 
 
-def _dqn_parts() -> list[Part]:
-    def run(c: Context, name: str, goal: Goal, study: str, weights: Data | None,
-            advance: Advance | None) -> tuple[Data, Data]:  # fmt: skip
-        learner = dqn_learner(c, name, weights)
-        section, _ = learn(c.seed, f"peer-{name}", with_policy(DQNPolicy(learner, c.actions), goal, c.params),
-                           goal, c.params, c.budget, c.bounds[study], advance)  # fmt: skip
-        return section, {"weights": learner.weights()}
+class DQN:
+    """DQN, one network per goal (study 3's trained afresh for "not detected"); a carry is its
+    weights."""
 
-    def study1(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        return run(c, "study1", HAPTIC, "study1", None, advance)
+    key: str = "dqn"
+    trains: bool = True
+    parts: tuple[str, ...] = ("study 1", "study 2", "study 2, fresh", "study 3")
 
-    def study2(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        return run(c, "study2", BOX, "study2", carry["study 1"]["weights"], advance)[0], {}
+    def fresh(self, c: Context, part: Part) -> DQNLearner:
+        return dqn_learner(c, part)
 
-    def fresh(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        return run(c, "study2-fresh", BOX, "study2", None, advance)[0], {}
+    def resume(self, c: Context, part: Part, carry: Data) -> DQNLearner:
+        if part.kind == ARENA:
+            return self.fresh(c, part)  # a network for the arena's own goal
+        return dqn_learner(c, part, carry["weights"])
 
-    def study3(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        learner = dqn_learner(c, "study3")
-        training = train_in_arena(c.seed, c.params, c.budget, DQNPolicy(learner, c.actions), advance)
-        greedy = DQNPolicy(learner, c.actions, learning=False)
+    def carry(self, learner: DQNLearner) -> Data:
+        return {"weights": learner.weights()}
 
-        def steer(name: str) -> Data:
-            return policy_trial(c.seed, name, c.params, c.budget.duration_s, greedy)
+    def make(self, c: Context, learner: DQNLearner, goal: Goal, target: Target, learning: bool) -> Make:
+        return with_policy(DQNPolicy(learner, c.actions, learning=learning), goal, c.params)
 
-        return {"training": training, **arena(c.seed, c.params, c.budget, steer, advance)}, {}
+    def trial(self, c: Context, learner: DQNLearner, name: str, learning: bool) -> Data:
+        policy = DQNPolicy(learner, c.actions, learning=learning)
+        return policy_trial(c.seed, name, c.params, c.budget.duration_s, policy)
 
-    return [
-        Part("study 1", study1), Part("study 2", study2, ("study 1",)), Part("study 2, fresh", fresh),
-        Part("study 3", study3),
-    ]  # fmt: skip
+    def section(self, learner: DQNLearner) -> Data:
+        return {}
 
 
-def _gcdqn_parts() -> list[Part]:
-    def study1(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        learner = dqn_learner(c, "gc-study1", goal_conditioned=True)
-        policy = GoalPolicy(learner, BEAM, c.actions)
-        section, _ = learn(c.seed, "peer-study1", with_policy(policy, HAPTIC, c.params), HAPTIC, c.params,
-                           c.budget, c.bounds["study1"], advance)  # fmt: skip
-        return section, {"weights": learner.dqn.weights()}
+class GoalConditionedDQN:
+    """DQN over (observation, goal) with HER: one network for every goal, so it can be given boxes
+    it never trained on (no study 3: its goal is no box)."""
 
-    def greedy(c: Context, weights: Data, box: tuple[float, float, float]) -> Make:
-        learner = dqn_learner(c, "gc-greedy", weights, goal_conditioned=True)
-        return with_policy(GoalPolicy(learner, box, c.actions, learning=False), goal_box(*box), c.params)
+    key: str = "gcdqn"
+    trains: bool = False
+    parts: tuple[str, ...] = ("study 1", "study 2", "study 2, zero-shot, frozen", "study 2, zero-shot, learning",
+                              "held-out, frozen", "held-out, learning")  # fmt: skip
 
-    def zero(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        weights = carry["study 1"]["weights"]
-        return zero_shot(c.seed, "peer-study2-zero-shot", greedy(c, weights, GOAL_BOX), GOAL_BOX, c.params,
-                         c.budget, advance), {}  # fmt: skip
+    def fresh(self, c: Context, part: Part) -> GoalDQN:
+        return dqn_learner(c, part, goal_conditioned=True)
 
-    def study2(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        learner = dqn_learner(c, "gc-study2", carry["study 1"]["weights"], goal_conditioned=True)
-        policy = GoalPolicy(learner, GOAL_BOX, c.actions)
-        section, _ = learn(c.seed, "peer-study2", with_policy(policy, BOX, c.params), BOX, c.params,
-                           c.budget, c.bounds["study2"], advance)  # fmt: skip
-        return section, {}
+    def resume(self, c: Context, part: Part, carry: Data) -> GoalDQN:
+        return dqn_learner(c, part, carry["weights"], goal_conditioned=True)
 
-    def held_out(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        weights = carry["study 1"]["weights"]
-        boxes = [
-            zero_shot(c.seed, f"peer-held-out-{k}", greedy(c, weights, box), box, c.params, c.budget, advance)
-            for k, box in enumerate(HELD_OUT)
-        ]
-        return {"boxes": boxes}, {}
+    def carry(self, learner: GoalDQN) -> Data:
+        return {"weights": learner.dqn.weights()}
 
-    return [
-        Part("study 1", study1), Part("study 2, zero-shot", zero, ("study 1",)),
-        Part("study 2", study2, ("study 1",)), Part("held-out", held_out, ("study 1",)),
-    ]  # fmt: skip
+    def make(self, c: Context, learner: GoalDQN, goal: Goal, target: Target, learning: bool) -> Make:
+        return with_policy(GoalPolicy(learner, target, c.actions, learning=learning), goal, c.params)
+
+    def trial(self, c: Context, learner: GoalDQN, name: str, learning: bool) -> Data:
+        raise ExpnetError("the goal-conditioned DQN has no study 3")
+
+    def section(self, learner: GoalDQN) -> Data:
+        return {}
 
 
-def _table(c: Context, name: str, kind: str, table: Data | None) -> QLearner:
-    learner = learner_for(c.seed, f"learner-{kind}-{name}", c.params, kind)  # not a set-up's stream
-    if table is not None:
-        set_table(learner, table)
-    return learner
+class Table:
+    """Q-learning or Dyna-Q (``key``); a carry is its table (and Dyna's model)."""
+
+    trains: bool = True
+    parts: tuple[str, ...] = ("study 1", "study 2", "study 2, fresh", "study 3")
+
+    def __init__(self, key: str) -> None:
+        self.key = key
+
+    def fresh(self, c: Context, part: Part) -> QLearner:
+        return learner_for(
+            c.seed, f"learner-{self.key}-{part.setup.removeprefix('peer-')}", c.params, self.key
+        )
+
+    def resume(self, c: Context, part: Part, carry: Data) -> QLearner:
+        learner = self.fresh(c, part)
+        learner.set_table(carry["table"])
+        return learner
+
+    def carry(self, learner: QLearner) -> Data:
+        return {"table": learner.get_table()}
+
+    def make(self, c: Context, learner: QLearner, goal: Goal, target: Target, learning: bool) -> Make:
+        return with_policy(TablePolicy(learner, c.params.q_cell_px, learning=learning), goal, c.params)
+
+    def trial(self, c: Context, learner: QLearner, name: str, learning: bool) -> Data:
+        policy = TablePolicy(learner, c.params.q_cell_px, learning=learning)
+        return policy_trial(c.seed, name, c.params, c.budget.duration_s, policy)
+
+    def section(self, learner: QLearner) -> Data:
+        return {}
 
 
-def get_table(learner: QLearner) -> Data:
-    """A tabular learner's values (and Dyna's model) as JSON data."""
-    data: Data = {"q": learner.q.tolist()}
-    if isinstance(learner, DynaQ):
-        data["model"] = [
-            [s, a, [[r, nxt, n] for (r, nxt), n in learner.model[(s, a)].items()]] for s, a in learner._pairs
-        ]
-    return data
+LEARNERS: dict[str, Learner] = {
+    "en": EN(), "dqn": DQN(), "gcdqn": GoalConditionedDQN(), "dyna": Table("dyna"), "q": Table("q"),
+}  # fmt: skip
 
 
-def set_table(learner: QLearner, data: Mapping[str, Any]) -> None:
-    """Restore ``get_table`` into a fresh learner of the same kind."""
-    learner.q = np.array(data["q"], dtype=float).reshape(learner.q.shape)
-    if isinstance(learner, DynaQ):
-        learner.model, learner._pairs = {}, []
-        for s, a, outcomes in data["model"]:
-            learner._pairs.append((int(s), int(a)))
-            learner.model[(int(s), int(a))] = {
-                (float(r), None if nxt is None else int(nxt)): int(n) for r, nxt, n in outcomes
-            }
+def run_part(method: str, part: Part, c: Context, carry: Mapping[str, Any],
+             advance: Advance | None = None) -> tuple[Data, Data]:  # fmt: skip
+    """One part for one learner: (its section of ``peers.json``, its carry for later parts).
+    ``carry`` holds the carries of the parts before, by name."""
+    adapter = LEARNERS[method]
+
+    def start() -> Any:
+        return adapter.fresh(c, part) if part.start is None else adapter.resume(c, part, carry[part.start])
+
+    if part.kind == LEARN:
+        learner = start()
+        ((goal, target),) = part.targets()
+        section, _ = learn(c.seed, part.setup, adapter.make(c, learner, goal, target, True), goal, c.params,
+                           c.budget, c.bounds[part.goal], advance, c.seconds(part))  # fmt: skip
+        return {**section, **adapter.section(learner)}, adapter.carry(learner)
+    if part.kind == ZERO_SHOT:
+        boxes = []
+        for k, (goal, box) in enumerate(part.targets()):
+            name = part.setup if part.goal == "study2" else f"{part.setup}-{k}"
+            make = lambda goal=goal, box=box: adapter.make(c, start(), goal, box, part.learning)  # noqa: E731
+            boxes.append(zero_shot(c.seed, name, make, box, c.params, c.budget, advance))  # type: ignore[arg-type]
+        return ({"boxes": boxes} if part.goal == "held-out" else boxes[0]), {}
+    learner = start()
+    out: Data = {}
+    if adapter.trains:
+        out["training"] = train_in_arena(
+            c.seed, c.params, c.budget, _arena_policy(adapter, c, learner), advance
+        )
+    out.update(arena(c.seed, c.params, c.budget, lambda name: adapter.trial(c, learner, name, not adapter.trains),
+                     advance))  # fmt: skip
+    return out, {}
 
 
-def _table_parts(kind: str) -> list[Part]:
-    def run(c: Context, name: str, goal: Goal, study: str, table: Data | None,
-            advance: Advance | None) -> tuple[Data, Data]:  # fmt: skip
-        learner = _table(c, name, kind, table)
-        make = with_policy(TablePolicy(learner, c.params.q_cell_px), goal, c.params)
-        section, _ = learn(c.seed, f"peer-{name}", make, goal, c.params, c.budget, c.bounds[study], advance)
-        return section, {"table": get_table(learner)}
-
-    def study1(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        return run(c, "study1", HAPTIC, "study1", None, advance)
-
-    def study2(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        return run(c, "study2", BOX, "study2", carry["study 1"]["table"], advance)
-
-    def fresh(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        return run(c, "study2-fresh", BOX, "study2", None, advance)[0], {}
-
-    def study3(c: Context, carry: Mapping[str, Any], advance: Advance | None) -> tuple[Data, Data]:
-        learner = _table(c, "study3", kind, carry["study 2"]["table"])
-        policy = TablePolicy(learner, c.params.q_cell_px)
-        training = train_in_arena(c.seed, c.params, c.budget, policy, advance)
-        greedy = TablePolicy(learner, c.params.q_cell_px, learning=False)
-
-        def steer(name: str) -> Data:
-            return policy_trial(c.seed, name, c.params, c.budget.duration_s, greedy)
-
-        return {"training": training, **arena(c.seed, c.params, c.budget, steer, advance)}, {}
-
-    return [
-        Part("study 1", study1), Part("study 2", study2, ("study 1",)), Part("study 2, fresh", fresh),
-        Part("study 3", study3, ("study 2",)),
-    ]  # fmt: skip
+def _arena_policy(adapter: Learner, c: Context, learner: Any) -> Policy:
+    """A learner's policy in the arena, learning: what ``trial`` steers with."""
+    if isinstance(adapter, Table):
+        return TablePolicy(learner, c.params.q_cell_px)
+    return DQNPolicy(learner, c.actions)
 
 
 def parts(method: str) -> list[Part]:
     """A learner's parts, in an order in which each follows the parts it starts from."""
-    if method == "en":
-        return _en_parts()
-    if method == "dqn":
-        return _dqn_parts()
-    if method == "gcdqn":
-        return _gcdqn_parts()
-    if method in ("dyna", "q"):
-        return _table_parts(method)
-    raise ExpnetError(f"peer method {method!r}: one of {', '.join(METHODS)}")
+    if method not in LEARNERS:
+        raise ExpnetError(f"peer method {method!r}: one of {', '.join(METHODS)}")
+    return [PARTS[name] for name in LEARNERS[method].parts]
 
 
 def describe(method: str, params: Params) -> str:
@@ -611,15 +676,14 @@ def ceiling_s(method: str, budget: PeerBudget) -> float:
     total = 0.0
     zero = budget.zero_shot_runs * budget.zero_shot_limit_s
     for part in parts(method):
-        if part.name == "held-out":
-            total += len(HELD_OUT) * zero
-        elif part.name == "study 2, zero-shot":
-            total += zero
-        elif part.name == "study 3":
-            trained = 0.0 if method == "en" else budget.seconds
+        if part.kind == ZERO_SHOT:
+            total += len(part.targets()) * zero
+        elif part.kind == ARENA:
+            trained = budget.later_seconds if LEARNERS[method].trains else 0.0
             total += trained + 2 * budget.trials * budget.duration_s
         else:
-            total += budget.seconds + budget.run_limit_s  # a run in progress ends past the budget
+            seconds = budget.seconds if part.name == "study 1" else budget.later_seconds
+            total += seconds + budget.run_limit_s  # a run in progress ends past the budget
     return total
 
 

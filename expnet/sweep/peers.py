@@ -29,29 +29,37 @@ NAMES = {
 # Okabe & Ito's colour-blind-safe palette: blue, vermillion, reddish purple, bluish green, orange
 COLOURS = {"en": "#0072B2", "dqn": "#D55E00", "gcdqn": "#CC79A7", "dyna": "#009E73", "q": "#E69F00"}
 TIMES = ("study1_criterion_s", "study2_criterion_s", "study2_fresh_criterion_s")
+SHARES = ("study2_zero_shot_frozen", "study2_zero_shot_learning", "held_out_frozen", "held_out_learning")
 COLUMNS = (
     ("study1_criterion_s", "study 1: robot time to criterion (min)"),
-    ("study1_last5_s", "study 1: last 5 runs (s)"),
+    ("study1_last5_s", "study 1: last 5 reached runs (s)"),
     ("study2_criterion_s", "study 2's box, from study 1 (min)"),
     ("study2_fresh_criterion_s", "study 2's box, from nothing (min)"),
-    ("study2_zero_shot", "study 2's box, zero-shot: reached"),
-    ("held_out", "3 held-out boxes, zero-shot: reached"),
+    ("study2_zero_shot_frozen", "study 2's box, zero-shot, frozen: reached"),
+    ("study2_zero_shot_learning", "study 2's box, zero-shot, learning: reached"),
+    ("held_out_frozen", "3 held-out boxes, zero-shot, frozen: reached"),
+    ("held_out_learning", "3 held-out boxes, zero-shot, learning: reached"),
     ("study3_ratio", "study 3: time in view ÷ wander's"),
 )
 
 
-def counted_runs(doc: dict[str, Any], part: dict[str, Any]) -> list[dict[str, Any]]:
+def counted_runs(doc: dict[str, Any], part: dict[str, Any], name: str = "study 1") -> list[dict[str, Any]]:
     """A learning part's runs, each knowing the part's budget (to tell a cut-off run in a file from
     before 0.8, whose runs carry no outcome)."""
-    budget_s = doc["budget"]["hours"] * 3600.0
-    return [{**r, "budget_s": budget_s} for r in part["runs"]]
+    budget = doc["budget"]
+    hours = budget["hours"] if name == "study 1" else budget.get("later_hours", budget["hours"])
+    return [{**r, "budget_s": hours * 3600.0} for r in part["runs"]]
 
 
-def criterion_s(doc: dict[str, Any], part: dict[str, Any]) -> float | None:
+def criterion_s(doc: dict[str, Any], part: dict[str, Any], name: str = "study 1") -> float | None:
     """The robot time at which the part's criterion began to hold (``expnet.studies.criterion``),
     recomputed from its runs: the same definition as the protocol that stopped it."""
     criterion = Criterion(hold=doc["budget"]["hold"])
-    return criterion.streak(counted_runs(doc, part), part["bound_s"])[0]
+    return criterion.streak(counted_runs(doc, part, name), part["bound_s"])[0]
+
+
+def _share(boxes: list[dict[str, Any]]) -> float:
+    return sum(b["reached"] for b in boxes) / sum(len(b["runs"]) for b in boxes)
 
 
 def seed_row(doc: dict[str, Any], method: str) -> dict[str, float | None]:
@@ -61,16 +69,14 @@ def seed_row(doc: dict[str, Any], method: str) -> dict[str, float | None]:
         "study1_criterion_s": criterion_s(doc, parts["study 1"]),
         "study1_last5_s": Criterion().last_runs_s(counted_runs(doc, parts["study 1"])),
     }
-    if "study 2" in parts:
-        row["study2_criterion_s"] = criterion_s(doc, parts["study 2"])
-    if "study 2, fresh" in parts:
-        row["study2_fresh_criterion_s"] = criterion_s(doc, parts["study 2, fresh"])
-    if "study 2, zero-shot" in parts:
-        zero = parts["study 2, zero-shot"]
-        row["study2_zero_shot"] = zero["reached"] / len(zero["runs"])
-    if "held-out" in parts:
-        boxes = parts["held-out"]["boxes"]
-        row["held_out"] = sum(b["reached"] for b in boxes) / sum(len(b["runs"]) for b in boxes)
+    for name, key in (("study 2", "study2_criterion_s"), ("study 2, fresh", "study2_fresh_criterion_s")):
+        if name in parts:
+            row[key] = criterion_s(doc, parts[name], name)
+    for reading in ("frozen", "learning"):
+        if (zero := parts.get(f"study 2, zero-shot, {reading}")) is not None:
+            row[f"study2_zero_shot_{reading}"] = _share([zero])
+        if (held := parts.get(f"held-out, {reading}")) is not None:
+            row[f"held_out_{reading}"] = _share(held["boxes"])
     if "study 3" in parts:
         row["study3_ratio"] = parts["study 3"]["ratio"]
     return row
@@ -97,6 +103,14 @@ def summarise_peers(docs: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
+def budget_words(budget: dict[str, Any]) -> str:
+    """``"10 robot h for study 1, 3 for each later part"`` (one figure when they agree)."""
+    hours, later = budget["hours"], budget.get("later_hours", budget["hours"])
+    if hours == later:
+        return f"{hours:.3g} robot h a learning part"
+    return f"{hours:.3g} robot h for study 1, {later:.3g} for each later learning part"
+
+
 def _minutes(s: dict[str, Any]) -> str:
     if not s["met"]:
         return f"0/{s['seeds']} met"
@@ -113,22 +127,23 @@ def _plain(s: dict[str, Any], percent: bool) -> str:
 
 
 def peers_table(summary: dict[str, Any]) -> list[str]:
-    """The markdown table: one row per learner, one column per number (``–``: not asked of it)."""
+    """The markdown table: one row per number, one column per learner (``–``: not asked of it)."""
+    methods = list(summary["learners"])
     lines = [
-        "| learner | " + " | ".join(label for _, label in COLUMNS) + " |",
-        "|---|" + "---:|" * len(COLUMNS),
+        "| | " + " | ".join(NAMES[m] for m in methods) + " |",
+        "|---|" + "---:|" * len(methods),
     ]
-    for method, stats in summary["learners"].items():
+    for key, label in COLUMNS:
         cells = []
-        for key, _ in COLUMNS:
-            s = stats.get(key)
+        for method in methods:
+            s = summary["learners"][method].get(key)
             if s is None:
                 cells.append("–")
             elif key in TIMES:
                 cells.append(_minutes(s))
             else:
-                cells.append(_plain(s, percent=key in ("study2_zero_shot", "held_out")))
-        lines.append(f"| {NAMES[method]} | " + " | ".join(cells) + " |")
+                cells.append(_plain(s, percent=key in SHARES))
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
     return lines
 
 
@@ -158,8 +173,8 @@ def learning_curves(docs: list[dict[str, Any]], path: Path, bins: int = 16) -> P
             if not have:
                 continue
             grid = np.array([
-                _binned([r for r in counted_runs(d, d["learners"][method]["parts"][part]) if outcome(r) != CUT_OFF],
-                        edges)
+                _binned([r for r in counted_runs(d, d["learners"][method]["parts"][part], part)
+                         if outcome(r) != CUT_OFF], edges)
                 for d in have
             ])  # fmt: skip
             mean = np.array([np.nanmean(c) if np.any(~np.isnan(c)) else math.nan for c in grid.T])
@@ -178,8 +193,7 @@ def learning_curves(docs: list[dict[str, Any]], path: Path, bins: int = 16) -> P
         ax.grid(alpha=0.3, which="both")
     axes[0].set_ylabel("time per run (s)")
     axes[1].legend(fontsize=8, frameon=False)
-    hours = docs[0]["budget"]["hours"]
-    fig.suptitle(f"Time per run against robot time, {len(docs)} seeds, {hours:.3g} robot h a part "
+    fig.suptitle(f"Time per run against robot time, {len(docs)} seeds, {budget_words(docs[0]['budget'])} "
                  "(mean and 95% bootstrap band per bin)", fontsize=10)  # fmt: skip
     fig.tight_layout()
     return _save(fig, path)

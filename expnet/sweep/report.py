@@ -154,14 +154,14 @@ def write_sweep_report(
 
 def peers_section(stats: dict[str, Any], docs: list[dict[str, Any]], out: Path) -> list[str]:
     """``sweep.md``'s section on the peers: the table over seeds and the learning curves."""
-    from expnet.sweep.peers import learning_curves, peers_table
+    from expnet.sweep.peers import budget_words, learning_curves, peers_table
 
     figure = learning_curves(docs, out / "sweep_peers.png").name
     budget = stats["budget"]
     return [
         "## The peers: the same protocol, in robot time",
         "",
-        f"{budget['hours']:.3g} robot hours a learning part; a part stops early once its criterion (5 runs",
+        f"{budget_words(budget)}; a part stops early once its criterion (5 runs",
         f"averaging within 1.5× the hand-written controller's time) has held for {budget['hold']} runs.",
         "A robot time to the criterion is the mean over the seeds that met it, in minutes, with its",
         f"95% interval; zero-shot: {budget['zero_shot_runs']} runs a box, each within "

@@ -213,3 +213,28 @@ def test_an_experience_held_by_the_transition_prior_is_not_pulled_towards_its_ne
     assert net.observe({**seen, "x": 125.0}, (0.0, 5.0)) == a  # held in A by the prior
     assert net.experience(a).count == 3
     assert net.features(a)["x"] == pytest.approx(x_after)  # with consolidate_held: 100 + 25/3
+
+
+def test_a_frozen_network_recognises_and_grows_nothing():
+    """Frozen (the peers' zero-shot reading "frozen"): a known sensation is its experience, an
+    unknown one the nearest with its flags (here x = 100 is 60 px from 40 and 180 from 280, beyond
+    Eq. 1's radius of either), flags it has never seen leave it where it was; nothing is added,
+    consolidated or linked, and a stall grounds nothing."""
+    net = ExperienceNetwork.pioneer()
+    seen = lambda x, beam=False: {"detected": True, "x": x, "y": 60.0, "haptic": beam}  # noqa: E731
+    assert [net.observe(seen(x), (100.0, 0.0)) for x in (40.0, 280.0)] == [0, 1]
+    before = (net.n_experiences, net.n_links, dict(net.features(0)), net.experience(0).count)
+    net.freeze()
+    assert net.observe(seen(100.0), (100.0, 0.0)) == 0
+    assert net.observe(seen(41.0), (100.0, 0.0)) == 0
+    assert net.observe(seen(275.0), (100.0, 0.0)) == 1
+    assert net.observe(seen(275.0, beam=True), (100.0, 0.0)) == 1  # no experience with the beam
+    assert net.ground_stall() is None
+    assert (net.n_experiences, net.n_links, dict(net.features(0)), net.experience(0).count) == before
+    net.freeze(False)
+    net.observe(seen(40.0), (100.0, 0.0))  # the chain broke at the change: no link 1 → 0
+    assert net.n_links == 1
+    net.observe(seen(280.0), (100.0, 0.0))  # growing again: 0 → 1 traversed a second time
+    assert net.n_links == 1 and net.link(0).count == 2
+    net.observe(seen(40.0), (100.0, 0.0))
+    assert net.n_links == 2

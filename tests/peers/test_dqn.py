@@ -5,7 +5,7 @@ import pytest
 
 pytest.importorskip("skrl")
 
-from expnet.peers.dqn import CUT_OFF, LOST, REACHED, DQNLearner, observation
+from expnet.peers.dqn import CUT_OFF, LOST, REACHED, DQNLearner, failure_reward, observation
 
 GOAL = 6
 
@@ -112,3 +112,17 @@ def test_an_unknown_outcome_is_refused():
     dqn = DQNLearner(2, np.random.default_rng(0), 0, budget_frames=10)
     with pytest.raises(ValueError, match="outcome 'timeout'"):
         dqn.end(None, "timeout")
+
+
+def test_a_lost_object_is_stored_at_the_discounted_price_of_f_frames():
+    """Losing costs F = 600 more frames: at γ = 0.99 that is −(1 − 0.99⁶⁰⁰)/0.01 = −99.76 (0.99⁶⁰⁰ =
+    e^(600 ln 0.99) = 0.002405), not −600, which exceeds the discounted cost of any path (at most
+    −100) and made 0.8.0's DQN keep the object in view without approaching it."""
+    assert failure_reward(600, 0.99) == pytest.approx(-99.7595, abs=1e-4)
+    dqn = DQNLearner(2, np.random.default_rng(0), 0, budget_frames=10, failure_frames=600)
+    dqn.act(observation(sensed(1)))
+    dqn.end(observation({"detected": False, "x": 0.0, "y": 0.0, "haptic": False}), LOST)
+    memory = dqn.agent.memory
+    stored = memory.tensors["rewards"][memory.memory_index - 1].ravel()
+    assert stored == pytest.approx([-99.7595], abs=1e-4)
+    assert bool(memory.tensors["terminated"][memory.memory_index - 1].ravel()[0])

@@ -20,13 +20,13 @@ from expnet.studies.peer_runs import (
     read_peers,
     run_peers,
 )
-from expnet.studies.peers import METHODS, PeerBudget, TablePolicy, get_table, parts, set_table
+from expnet.studies.peers import METHODS, PARTS, PeerBudget, TablePolicy, parts
 
-TINY = PeerBudget(hours=30 / 3600, hold=1, run_limit_s=10.0, zero_shot_runs=1, zero_shot_limit_s=4.0,
+TINY = PeerBudget(hours=30 / 3600, later_hours=30 / 3600, hold=1, run_limit_s=10.0, zero_shot_runs=1, zero_shot_limit_s=4.0,
                   trials=1, duration_s=4.0)  # fmt: skip
 
 
-SET_UPS: list[tuple[str, str]] = []  # (learner, the name of each set-up its learning parts made)
+SET_UPS: list[tuple[str, str, str]] = []  # (learner, part, the name of each set-up the part made)
 
 
 @pytest.fixture(scope="module")
@@ -35,16 +35,23 @@ def everyone(tmp_path_factory):
     import expnet.studies.peers as peers_module
 
     out = tmp_path_factory.mktemp("peers")
-    current = [""]
+    current = ["", ""]
 
     class Recorded(peers_module.Setup):
         def __init__(self, seed, name, params, *args, **kw):
-            SET_UPS.append((current[0], name))
+            SET_UPS.append((current[0], current[1], name))
             super().__init__(seed, name, params, *args, **kw)
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(peers_module, "Setup", Recorded)
-        doc = run_peers(out, 6, list(METHODS), Params(), TINY, started=lambda m, p: current.__setitem__(0, m))
+        doc = run_peers(
+            out,
+            6,
+            list(METHODS),
+            Params(),
+            TINY,
+            started=lambda m, p: current.__setitem__(slice(None), [m, p]),
+        )
     return out, doc
 
 
@@ -93,29 +100,35 @@ def test_a_pre_0_8_file_tells_a_cut_off_run_by_the_budget():
 
 
 def test_every_learner_meets_the_same_placements(everyone):
-    names = {}
-    for learner, name in SET_UPS:
-        names.setdefault(learner, set()).add(name)
-    assert names["gcdqn"] & {"peer-study1", "peer-study2"} == {"peer-study1", "peer-study2"}
-    for learner in ("dqn", "dyna", "q"):
-        assert {"peer-study1", "peer-study2", "peer-study2-fresh"} <= names[learner]
-        assert names[learner] - {"peer-study1", "peer-study2", "peer-study2-fresh"} <= {
-            *(f"peer-study3-{k}" for k in range(TINY.trials)),
-            *(f"peer-study3-train-{k}" for k in range(20)),
-        }
+    """Each part's set-ups are named by the part alone: every learner that runs a part makes the
+    same set-ups (0.8.0's goal-conditioned DQN met "peer-gc-study1"'s placements), and a zero-shot
+    part's two readings meet the same ones."""
+    by_part: dict[str, dict[str, set[str]]] = {}
+    for learner, part, name in SET_UPS:
+        if "-train-" not in name:  # study 3's training: only the learners that train in the arena
+            by_part.setdefault(part, {}).setdefault(learner, set()).add(name)
+    assert set(by_part) == set(PARTS)
+    for part, learners in by_part.items():
+        made = list(learners.values())
+        assert all(m == made[0] for m in made), part
+    assert by_part["study 1"]["gcdqn"] == {"peer-study1"}
+    assert by_part["held-out, frozen"]["en"] == by_part["held-out, learning"]["gcdqn"] == {
+        "peer-held-out-0", "peer-held-out-1", "peer-held-out-2"}  # fmt: skip
+    assert by_part["study 2, zero-shot, frozen"]["en"] == {"peer-study2-zero-shot"}
 
 
 def test_no_learner_draws_the_robots_sensor_noise():
     """0.7's DQN and Q-learner were seeded by their part's set-up name: their ε-greedy draws were
     the camera noise of the same part."""
     from expnet.core.seeds import generators
-    from expnet.studies.peers import Context, _table, dqn_learner
+    from expnet.studies.peers import LEARNERS, Context
 
     c = Context(3, Params(), TINY, {"study1": 5.0, "study2": 5.0})
     noise = generators(3, "peer-study1", 3)[0].random(4).tolist()
-    assert _table(c, "study1", "q", None).rng.random(4).tolist() != noise
-    pytest.importorskip("skrl")
-    assert dqn_learner(c, "study1").rng.random(4).tolist() != noise
+    for method in ("q", "dyna", "dqn", "gcdqn"):
+        learner = LEARNERS[method].fresh(c, PARTS["study 1"])
+        rng = learner.dqn.rng if method == "gcdqn" else learner.rng
+        assert rng.random(4).tolist() != noise, method
 
 
 def test_the_goal_conditioned_dqn_says_which_her_strategy_it_uses():
@@ -145,8 +158,10 @@ def test_every_learner_runs_every_part_and_spends_its_budget_to_the_frame(everyo
             assert s3["ratio"] == (seen / alone if alone else None)
             if method != "en":
                 assert s3["training"] == {"robot_s": pytest.approx(30.0), "trials": 8}  # 7 of 4 s, one of 2 s
-    boxes = doc["learners"]["gcdqn"]["parts"]["held-out"]["boxes"]
-    assert [b["box"] for b in boxes] == doc["held_out"] and all(len(b["runs"]) == 1 for b in boxes)
+    for method in ("en", "gcdqn"):
+        for reading in ("frozen", "learning"):
+            boxes = doc["learners"][method]["parts"][f"held-out, {reading}"]["boxes"]
+            assert [b["box"] for b in boxes] == doc["held_out"] and all(len(b["runs"]) == 1 for b in boxes)
 
 
 def test_a_run_killed_between_parts_resumes_to_the_same_file(everyone, tmp_path):
@@ -188,8 +203,8 @@ def test_a_damaged_peers_file_is_refused_in_one_line(everyone, tmp_path):
     with pytest.raises(PeersFileError, match=r"learners\.dqn\.parts\.study 1\.runs\[0\]\.robot_s"):
         check_peers(bad)
     bad = json.loads(json.dumps(doc))
-    del bad["learners"]["en"]["parts"]["held-out"]
-    with pytest.raises(PeersFileError, match="missing field 'held-out'"):
+    del bad["learners"]["en"]["parts"]["held-out, frozen"]
+    with pytest.raises(PeersFileError, match="missing field 'held-out, frozen'"):
         check_peers(bad)
     (tmp_path / FILE).write_text("{not json")
     with pytest.raises(PeersFileError, match="not a readable peers file"):
@@ -212,7 +227,7 @@ def test_a_table_and_a_dyna_model_are_carried_exactly():
         dyna.step(s)
     dyna.end(reached=True)
     copy = learner_for(1, "b", params, "dyna")
-    set_table(copy, json.loads(json.dumps(get_table(dyna))))
+    copy.set_table(json.loads(json.dumps(dyna.get_table())))
     assert np.array_equal(copy.q, dyna.q) and copy.model == dyna.model and copy._pairs == dyna._pairs
 
 
@@ -234,6 +249,7 @@ def test_a_greedy_table_takes_the_first_best_action_and_learns_nothing():
         (["peers", "--method", "dqn,sac"], "'sac' is not a learner"),
         (["peers", "--resume"], "no peers-checkpoint.json to resume from"),
         (["peers", "--quick", "--budget-hours", "3"], "drop --budget-hours"),
+        (["peers", "--later-hours", "0"], "later_hours must be a number > 0"),
         (["peers", "--budget-hours", "-1"], "hours must be a number > 0"),
         (["sweep", "--peer-hours", "2"], "--peer-hours needs --peers"),
     ],

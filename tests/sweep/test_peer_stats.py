@@ -43,7 +43,8 @@ def doc(seed, times, reached, ratio):
         "seed": seed, "budget": BUDGET, "bounds": {"study1": 10.0, "study2": 12.0},
         "learners": {
             "gcdqn": {"parts": {"study 1": learned(times), "study 2": learned([30.0, 30.0]),
-                                "study 2, zero-shot": zero, "held-out": {"boxes": [zero, zero, zero]}}},
+                                "study 2, zero-shot, frozen": zero, "held-out, frozen": {"boxes": [zero, zero, zero]},
+                                "held-out, learning": {"boxes": [zero, zero, zero | {"reached": 0}]}}},
             "q": {"parts": {"study 1": learned(NEVER), "study 3": {"ratio": ratio}}},
         },
     }  # fmt: skip
@@ -52,7 +53,8 @@ def doc(seed, times, reached, ratio):
 def test_one_seed_row_by_hand():
     row = seed_row(doc(0, MET_AT_100, [True, False], 0.5), "gcdqn")
     assert row == {"study1_criterion_s": 100.0, "study1_last5_s": 10.0, "study2_criterion_s": None,
-                   "study2_zero_shot": 0.5, "held_out": 0.5}  # fmt: skip
+                   "study2_zero_shot_frozen": 0.5, "held_out_frozen": 0.5,
+                   "held_out_learning": 2 / 6}  # fmt: skip
     assert seed_row(doc(0, MET_AT_100, [True], 0.5), "q") == {
         "study1_criterion_s": None, "study1_last5_s": None, "study3_ratio": 0.5,  # fewer than 5 reached
     }  # fmt: skip
@@ -67,12 +69,16 @@ def test_over_seeds_a_criterion_counts_the_seeds_that_met_it(tmp_path):
     stats = summarise_peers(docs)
     crit = stats["learners"]["gcdqn"]["study1_criterion_s"]
     assert (crit["met"], crit["seeds"], crit["mean"]) == (2, 3, 155.0)
-    assert stats["learners"]["gcdqn"]["held_out"]["mean"] == 0.5
+    assert stats["learners"]["gcdqn"]["held_out_frozen"]["mean"] == 0.5
     assert math.isclose(stats["learners"]["q"]["study3_ratio"]["mean"], 1.0)
-    table = peers_table(stats)
-    gc = table[2].split(" | ")
-    assert gc[0] == "| goal-conditioned DQN + HER" and gc[1].startswith("2/3 met: 2.6 [1.7, 3.5]")
-    assert gc[3] == "0/3 met" and gc[5].startswith("50%") and gc[7] == "– |"
-    q = table[3].split(" | ")
-    assert q[1] == "0/3 met" and q[5] == "–" and q[7].startswith("1 [")
+    table = peers_table(stats)  # one row per number, one column per learner
+    assert table[0] == "| | goal-conditioned DQN + HER | Q-learning |"
+    cells = {row.split(" | ")[0].removeprefix("| "): row.split(" | ")[1:] for row in table[2:]}
+    assert cells["study 1: robot time to criterion (min)"][0] == "2.6 [1.7, 3.5]".join(["2/3 met: ", ""])
+    assert cells["study 1: robot time to criterion (min)"][1] == "0/3 met |"
+    assert cells["study 2's box, from study 1 (min)"] == ["0/3 met", "– |"]
+    assert cells["3 held-out boxes, zero-shot, frozen: reached"][0].startswith("50%")
+    assert cells["study 3: time in view ÷ wander's"][0] == "–" and cells["study 3: time in view ÷ wander's"][
+        1
+    ].startswith("1 [")
     assert learning_curves(docs, tmp_path / "curves.png").read_bytes()[:4] == b"\x89PNG"
