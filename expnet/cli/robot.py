@@ -209,4 +209,6 @@ def sim_robot(
         server.close()
         session.close()
         staged.close()
-    console.print(f"sim-robot: served {frames} frames")
+    console.print(
+        f"sim-robot: served {frames} frames (commands refused {server.refused}, damaged attachments {server.damaged})"
+    )

@@ -22,6 +22,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from expnet.core.errors import ExpnetError
 from expnet.ros2 import messages as m
 from expnet.ros2.config import RobotConfig
 from expnet.ros2.node import Node
@@ -65,6 +66,18 @@ class SimRobotServer:
             return
         self.commands.put((v, w, self.clock()))
 
+    def check(self) -> None:
+        """Stop, in one line, on a ``cmd_vel`` sample with another type or type hash (rmw_zenoh
+        keys): the node drops such samples, so a client with other definitions would otherwise
+        drive nothing, silently."""
+        if self.node.error is not None:
+            raise ExpnetError(f"sim-robot: {self.node.error}")
+
+    @property
+    def damaged(self) -> int:
+        """``cmd_vel`` samples whose attachment was damaged (counted and dropped)."""
+        return self.node.bad_attachments
+
     def publish(self) -> None:
         """Sense the current frame and publish it on the sensor topics (the image last)."""
         frame = self.staged.sense()
@@ -102,6 +115,7 @@ class SimRobotServer:
             try:
                 v, w, _ = self.commands.get(timeout=0.5)
             except queue.Empty:
+                self.check()
                 waited += 0.5
                 if waited >= idle_timeout_s:
                     break
@@ -109,6 +123,7 @@ class SimRobotServer:
                     self.republish()  # for a subscriber that came after the first frame
                 continue
             waited = 0.0
+            self.check()
             self.staged.act(*quantise(v, w))
             stepped += 1
             self.publish()
@@ -121,6 +136,7 @@ class SimRobotServer:
         start = self.clock()
         stepped = 0
         while self.clock() - start < duration_s:
+            self.check()
             tick = start + (stepped + 1) * period
             while True:
                 try:

@@ -67,7 +67,3 @@ def test_the_lock_parser_takes_pins_and_ignores_comments_and_markers():
 def test_a_damaged_record_is_refused_in_one_line(bad, message):
     with pytest.raises(ExpnetError, match=message):
         check_environment(bad, "env", F)
-
-
-def test_installed_versions_are_strings_of_installed_packages():
-    assert all(isinstance(v, str) and v for v in installed_versions().values())

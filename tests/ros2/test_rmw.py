@@ -269,3 +269,36 @@ def test_a_truncated_attachment_is_counted_and_dropped_and_gaps_are_counted(rmw_
     finally:
         robot.close()
         publisher.undeclare()
+
+
+def test_sim_robot_stops_in_one_line_on_a_cmd_vel_with_a_wrong_type_hash():
+    """0.8's server read neither the node's error nor its damaged attachments: a ``cmd_vel`` with
+    another type hash was dropped and the robot served on, commanded by nobody."""
+    from expnet.core.errors import ExpnetError
+    from expnet.core.params import Params
+    from expnet.core.seeds import generators
+    from expnet.ros2.server import SimRobotServer
+    from expnet.sim.staged import StagedPioneer
+
+    config = RobotConfig(keys="rmw_zenoh").with_endpoint(free_endpoint())
+    session = open_session(config, listen=True)
+    staged = StagedPioneer("open_floor", generators(0, "hash", 3), Params())
+    server = SimRobotServer(staged, config, session)
+    side = open_session(config, listen=False)
+    wrong = "RIHS01_" + "f" * 64
+    publisher = declare_publisher(side, f"0/cmd_vel/geometry_msgs::msg::dds_::Twist_/{wrong}")
+    twist = m.encode(m.twist(100.0, 0.0), m.TWIST)
+    try:
+        assert wait_for(lambda: (publisher.put(twist, attachment=rmw.attachment(1, 0, bytes(16))),
+                                 server.node.error is not None)[1])  # fmt: skip
+        with pytest.raises(ExpnetError) as err:
+            server.serve_lockstep(idle_timeout_s=5.0)
+        text = str(err.value)
+        assert text.startswith("sim-robot: /cmd_vel: ") and wrong in text
+        assert rmw.type_hash(m.TWIST) in text and "\n" not in text
+        assert server.frames == 1  # the first frame, and no step
+    finally:
+        publisher.undeclare()
+        side.close()
+        server.close()
+        session.close()
