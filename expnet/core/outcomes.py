@@ -214,11 +214,14 @@ class Outcomes:
         guess: NDArray[np.float64] | None = None,
         rough: bool = False,
         paper: bool = False,
+        order: NDArray[np.float64] | None = None,
     ) -> NDArray[np.float64] | None:
         """Solve x_i = c_action(a*_i) + Σ_l P_l(a*_i) (c_l + x_dst(l)) over ``nodes`` (x = 0 elsewhere)
         exactly; ``guess`` (x at every experience) starts the iterative solver of large systems, and
         ``rough`` lets it stop at a relative residual of 10⁻⁶ (dense systems are always exact).
-        ``paper``: with the paper's Eq. 6 (the outcomes seen only) for P.
+        ``paper``: with the paper's Eq. 6 (the outcomes seen only) for P. ``order`` (an estimate of
+        the values, at every experience) lets a large system be preconditioned in that order
+        (``solvers.sparse_solve``).
 
         Returns ``None`` when the policy never leaves some set of nodes (the system is singular).
         """
@@ -226,7 +229,7 @@ class Outcomes:
         m = idx.size
         links = best[idx]
         if m > solvers.DENSE_LIMIT:
-            return self._evaluate_sparse(idx, links, c_pair, c_action, guess, rough, paper)
+            return self._evaluate_sparse(idx, links, c_pair, c_action, guess, rough, paper, order)
         pos = np.full(self.n, -1, dtype=np.int64)
         pos[idx] = np.arange(m)
         counts = self.pair_count[links]
@@ -261,6 +264,7 @@ class Outcomes:
         guess: NDArray[np.float64] | None,
         rough: bool,
         paper: bool,
+        order: NDArray[np.float64] | None = None,
     ) -> NDArray[np.float64] | None:
         """``evaluate`` over all n experiences at once: the rows of W for the policy's links, x = 0
         kept at the others by leaving their rows empty (so their x is their c, 0)."""
@@ -284,7 +288,7 @@ class Outcomes:
         c[idx] = c_links
         start = None if guess is None else np.where(np.isfinite(guess), guess, 0.0)
         x, residual = solvers.sparse_solve(
-            (rows.data, rows.indices, indptr), c, start, solvers.ROUGH if rough else solvers.EXACT
+            (rows.data, rows.indices, indptr), c, start, solvers.ROUGH if rough else solvers.EXACT, order
         )
         limit = (1e-3 if rough else 1e-6) * (1.0 + np.abs(c).max())
         if not np.all(np.isfinite(x)) or np.any(x < -limit) or residual.max() > limit:

@@ -168,7 +168,7 @@ def solve(
             first = _quickest(out, is_goal)  # nothing leaks: a start near the fixed point saves steps
         if previous is not None and large and previous.goal is g:
             first = _warm_start(out, first, previous.best_link, plannable, reach)
-        best, T, sweeps, exact = _policy_iteration(out, first, T, plannable, p, fallback=descending)
+        best, T, sweeps, exact = _policy_iteration(out, first, T, plannable, p, fallback=descending, hops=hops)
     else:
         T, sweeps = _value_iteration(out, T, plannable, p.plan_tolerance, p.plan_max_sweeps)
         best = out.greedy(out.q(T), plannable)
@@ -182,9 +182,9 @@ def solve(
         if not plannable_p.any():
             probability = np.zeros(n)
         else:
-            probability = out.evaluate(best, plannable_p, to_goal, paper=True) if exact else None
+            probability = out.evaluate(best, plannable_p, to_goal, paper=True, order=T) if exact else None
     else:
-        probability = out.evaluate(best, plannable, to_goal) if exact else None
+        probability = out.evaluate(best, plannable, to_goal, order=T) if exact else None
     if probability is None:
         probability = _iterate_probability(out, best, plannable, is_goal, p.plan_max_sweeps, paper)
     probability = np.where(is_goal, 1.0, np.where(plannable, probability, 0.0))
@@ -265,6 +265,7 @@ def _policy_iteration(
     plannable: NDArray[np.bool_],
     p: Params,
     fallback: NDArray[np.int64] | None = None,
+    hops: NDArray[np.int64] | None = None,
 ) -> tuple[NDArray[np.int64], NDArray[np.float64], int, bool]:
     """Evaluate the policy exactly, improve it greedily, until stable. Returns (a*, T, steps, exact).
 
@@ -279,7 +280,8 @@ def _policy_iteration(
     while True:
         steps += 1
         guess = T if steps > 1 else None
-        values = out.evaluate(best, plannable, out.pair_cost, out.unseen_cost, guess=guess, rough=rough)
+        order = guess if guess is not None else (None if hops is None else hops.astype(np.float64))
+        values = out.evaluate(best, plannable, out.pair_cost, out.unseen_cost, guess=guess, rough=rough, order=order)
         if values is None and steps == 1 and fallback is not None and not np.array_equal(best, fallback):
             best = fallback  # a warm start that is not proper: start from the descending policy
             continue

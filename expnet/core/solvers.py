@@ -40,17 +40,25 @@ def sparse_solve(
     c: NDArray[np.float64],
     guess: NDArray[np.float64] | None = None,
     rtol: float = EXACT,
+    order: NDArray[np.float64] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The x with (I − P) x = c for the m×m sparse P given as CSR (data, indices, indptr); and the
     residual.
 
-    BiCGSTAB from ``guess``, unpreconditioned, to a relative residual of ``rtol``: P is
-    substochastic and, with unseen outcomes kept, leaks at every experience, so it converges in a
-    few dozen products (47 on the 10⁵-experience grid of ``bench/bench_core.py``, 0.12 s, against
-    0.22 s for an incomplete LU alone; one run). Should it fail, restarted GMRES, which goes first
-    when the right-hand side is zero at most experiences (Eq. 8's, nonzero next to the goal only),
-    where BiCGSTAB breaks down; then BiCGSTAB preconditioned by an incomplete LU (drop tolerance
-    10⁻⁵); then SuperLU's direct solve.
+    With ``order`` (an estimate of x: the last policy's times, or the hops to the goal), first
+    Krylov preconditioned by one Gauss–Seidel sweep in that order: with the experiences sorted by
+    it, a policy's steps mostly go to lower values, so the lower triangle of I − P holds most of
+    the system and one triangular solve nearly inverts it. Over the outcomes seen nothing leaks and
+    the unpreconditioned solvers need hundreds of products (the 10⁵-experience grid of
+    ``bench/bench_core.py``); preconditioned, a few dozen (``docs/performance.md``).
+
+    Then (or without ``order``) BiCGSTAB from ``guess``, unpreconditioned, to a relative residual of
+    ``rtol``: P is substochastic and, with unseen outcomes kept, leaks at every experience, so it
+    converges in a few dozen products (47 on that grid, 0.12 s, against 0.22 s for an incomplete
+    LU alone; one run). Should it fail, restarted GMRES, which goes first when the right-hand side
+    is zero at most experiences (Eq. 8's, nonzero next to the goal only), where BiCGSTAB breaks
+    down; then BiCGSTAB preconditioned by an incomplete LU (drop tolerance 10⁻⁵); then SuperLU's
+    direct solve.
     """
     import warnings
 
@@ -82,6 +90,10 @@ def sparse_solve(
     ]
     if np.count_nonzero(c) < m // 2:
         krylov.reverse()  # zero at most experiences (Eq. 8's, near the goal): BiCGSTAB breaks down
+    if order is not None:
+        x = _gauss_seidel_krylov(P, c, guess, rtol, scale, order, krylov[0])
+        if x is not None and (residual := accepted(x, 0)) is not None:
+            return x, residual
     for method, options in krylov:
         x, info = method(operator, c, x0=guess, rtol=rtol, atol=rtol * scale, **options)
         if (residual := accepted(x, info)) is not None:
@@ -102,3 +114,53 @@ def sparse_solve(
         except (MatrixRankWarning, RuntimeError, ValueError):
             return np.full(m, np.nan), np.full(m, np.inf)
     return x, np.abs(A @ x - c)
+
+
+def _gauss_seidel_krylov(
+    P: Any,
+    c: NDArray[np.float64],
+    guess: NDArray[np.float64] | None,
+    rtol: float,
+    scale: float,
+    order: NDArray[np.float64],
+    krylov: tuple[Any, dict[str, int]],
+) -> NDArray[np.float64] | None:
+    """``sparse_solve``'s first try: ``krylov`` on (I − P) x = c with the experiences sorted by
+    ``order``, preconditioned by the lower triangle (a Gauss–Seidel sweep); ``None`` if it fails."""
+    import warnings
+
+    import scipy.sparse as sparse
+    from scipy.sparse.linalg import LinearOperator, splu
+
+    m = len(c)
+    perm = np.argsort(np.where(np.isfinite(order), order, np.inf), kind="stable")
+    A = (sparse.identity(m, format="csr") - P)[perm][:, perm].tocsr()
+    lower = sparse.tril(A, format="csr")
+    lower.sort_indices()
+    if np.any(lower.diagonal() <= 0.0):
+        return None  # a step that stays with certainty: no sweep can divide by it
+
+    try:  # the triangle factorised as it stands (no reordering, no pivoting): no fill, one pass
+        factor = splu(lower.tocsc(), permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                      options={"SymmetricMode": True})  # fmt: skip
+    except RuntimeError:
+        return None
+
+    def sweep(v: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.asarray(factor.solve(v), dtype=np.float64)
+
+    method, options = krylov
+    start = None if guess is None else guess[perm]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a breakdown shows in ``info``; the caller checks the residual
+        try:
+            y, info = method(
+                A, c[perm], x0=start, rtol=rtol, atol=rtol * scale, M=LinearOperator((m, m), sweep), **options
+            )
+        except (RuntimeError, ValueError, np.linalg.LinAlgError):
+            return None
+    if info != 0 or not np.all(np.isfinite(y)):
+        return None
+    x = np.empty(m)
+    x[perm] = y
+    return x
