@@ -40,9 +40,10 @@ from expnet.sweep.stats import headlines, summarise
 ROOT = Path(__file__).resolve().parents[1]
 SWEEP = ROOT / "docs" / "data" / "sweep"
 PEERS = ROOT / "docs" / "data" / "peers"
+PEERS_09 = ROOT / "docs" / "data" / "peers-0.9"  # 0.9's protocol, seed by seed as the runs finish
 GOLDEN = ROOT / "tests" / "golden" / "results-seed0.json"
 PAGES = (ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md")))
-MARK = re.compile(r"(<!-- table:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /table:(?P=name) -->)", re.S)
+MARK = re.compile(r"(<!-- table:(?P<name>[\w.-]+) -->\n)(?P<body>.*?)(<!-- /table:(?P=name) -->)", re.S)
 
 
 @cache
@@ -52,8 +53,17 @@ def sweep_results() -> list[dict[str, Any]]:
 
 
 @cache
-def peers_docs() -> list[dict[str, Any]]:
-    return [read_peers(p) for p in sorted(PEERS.glob("seed*.json"), key=lambda p: int(p.stem[4:]))]
+def peers_docs(folder: Path = PEERS) -> list[dict[str, Any]]:
+    return [read_peers(p) for p in sorted(folder.glob("seed*.json"), key=lambda p: int(p.stem[4:]))]
+
+
+def peers_09_table() -> list[str]:
+    """0.9's runs so far (``docs/data/peers-0.9/``), or a line saying none has finished."""
+    docs = peers_docs(PEERS_09)
+    if not docs:
+        return ["*No seed of 0.9's protocol has finished yet (`docs/data/peers-0.9/`).*"]
+    what = f"seeds {_seeds([d['seed'] for d in docs])}, {budget_words(docs[0]['budget'])}, `docs/data/peers-0.9/`"
+    return [*peers_table(summarise_peers(docs)), "", provenance(docs, what)]
 
 
 def _seeds(seeds: list[int]) -> str:
@@ -233,6 +243,7 @@ TABLES: dict[str, Callable[[], list[str]]] = {
     "seed0": lambda: seed0_table(read_results(GOLDEN)),
     "peers": lambda: peers_summary_table(peers_docs()),
     "peers-per-seed": lambda: peers_seed_table(peers_docs()),
+    "peers-0.9": peers_09_table,
 }
 
 
