@@ -168,7 +168,9 @@ def solve(
             first = _quickest(out, is_goal)  # nothing leaks: a start near the fixed point saves steps
         if previous is not None and large and previous.goal is g:
             first = _warm_start(out, first, previous.best_link, plannable, reach)
-        best, T, sweeps, exact = _policy_iteration(out, first, T, plannable, p, fallback=descending, hops=hops)
+        best, T, sweeps, exact = _policy_iteration(
+            out, first, T, plannable, p, fallback=descending, hops=hops
+        )
     else:
         T, sweeps = _value_iteration(out, T, plannable, p.plan_tolerance, p.plan_max_sweeps)
         best = out.greedy(out.q(T), plannable)
@@ -281,7 +283,9 @@ def _policy_iteration(
         steps += 1
         guess = T if steps > 1 else None
         order = guess if guess is not None else (None if hops is None else hops.astype(np.float64))
-        values = out.evaluate(best, plannable, out.pair_cost, out.unseen_cost, guess=guess, rough=rough, order=order)
+        values = out.evaluate(
+            best, plannable, out.pair_cost, out.unseen_cost, guess=guess, rough=rough, order=order
+        )
         if values is None and steps == 1 and fallback is not None and not np.array_equal(best, fallback):
             best = fallback  # a warm start that is not proper: start from the descending policy
             continue

@@ -126,7 +126,11 @@ def _gauss_seidel_krylov(
     krylov: tuple[Any, dict[str, int]],
 ) -> NDArray[np.float64] | None:
     """``sparse_solve``'s first try: ``krylov`` on (I − P) x = c with the experiences sorted by
-    ``order``, preconditioned by the lower triangle (a Gauss–Seidel sweep); ``None`` if it fails."""
+    ``order``, preconditioned by the lower triangle (a Gauss–Seidel sweep); ``None`` if it fails.
+
+    Keeping one policy's triangle for the next policies' solves was tried: the stale sweep needs so
+    many more products that plans at 10⁵ took three times as long.
+    """
     import warnings
 
     import scipy.sparse as sparse
@@ -134,15 +138,19 @@ def _gauss_seidel_krylov(
 
     m = len(c)
     perm = np.argsort(np.where(np.isfinite(order), order, np.inf), kind="stable")
-    A = (sparse.identity(m, format="csr") - P)[perm][:, perm].tocsr()
-    lower = sparse.tril(A, format="csr")
-    lower.sort_indices()
+    at = np.empty(m, dtype=np.int64)
+    at[perm] = np.arange(m)  # each experience's place in the order
+    coo = P.tocoo()
+    diagonal = np.arange(m)
+    rows, cols = np.r_[at[coo.row], diagonal], np.r_[at[coo.col], diagonal]
+    data = np.r_[-coo.data, np.ones(m)]  # I − P, permuted, duplicates summed below
+    A = sparse.csr_matrix((data, (rows, cols)), shape=(m, m))
+    below = rows >= cols
+    lower = sparse.csc_matrix((data[below], (rows[below], cols[below])), shape=(m, m))
     if np.any(lower.diagonal() <= 0.0):
         return None  # a step that stays with certainty: no sweep can divide by it
-
     try:  # the triangle factorised as it stands (no reordering, no pivoting): no fill, one pass
-        factor = splu(lower.tocsc(), permc_spec="NATURAL", diag_pivot_thresh=0.0,
-                      options={"SymmetricMode": True})  # fmt: skip
+        factor = splu(lower, permc_spec="NATURAL", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
     except RuntimeError:
         return None
 
@@ -161,6 +169,4 @@ def _gauss_seidel_krylov(
             return None
     if info != 0 or not np.all(np.isfinite(y)):
         return None
-    x = np.empty(m)
-    x[perm] = y
-    return x
+    return np.asarray(y[at], dtype=np.float64)

@@ -8,7 +8,6 @@ from expnet.io.environment import (
     RECORDED,
     check_environment,
     environment,
-    installed_versions,
     lock_differences,
     lock_warning,
     locked_versions,

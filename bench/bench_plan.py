@@ -1,0 +1,45 @@
+"""A full plan (``expnet.plan``) on ``bench_core``'s grid network, twice, with the default readings.
+
+Run: OPENBLAS_NUM_THREADS=1 python bench/bench_plan.py N [--save FILE.npz]
+
+Prints both plans' times, the policy-iteration steps and the first experiences' T and P; ``--save``
+keeps T, P and a* so that two checkouts' plans can be compared (``PYTHONPATH=<other checkout>``
+runs the other code with this script).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import expnet
+
+sys.path.insert(0, str(Path(__file__).parent))
+from bench_core import grid_network
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("n", type=int, help="experiences")
+    ap.add_argument("--save", type=Path, help="write T, P and a* to this .npz file")
+    args = ap.parse_args()
+    net = grid_network(args.n, np.random.default_rng(0))
+    target = expnet.goal(haptic=True)
+    times = []
+    for _ in range(2):
+        t0 = time.perf_counter()
+        plan = expnet.plan(net, target)
+        times.append(time.perf_counter() - t0)
+    where = Path(expnet.__file__).parent.parent
+    print(f"{where}: {args.n} experiences, plans {times[0]:.2f} s and {times[1]:.2f} s, "
+          f"{plan.sweeps} policy steps; T[:3] {plan.time[:3].round(6).tolist()}", flush=True)  # fmt: skip
+    if args.save:
+        np.savez(args.save, time=plan.time, probability=plan.probability, best=plan.best_link)
+
+
+if __name__ == "__main__":
+    main()
