@@ -16,6 +16,7 @@ from typing import Any
 from expnet.core.params import Params
 from expnet.studies.peers import (
     HAPTIC,
+    PARTS,
     Context,
     DQNPolicy,
     PeerBudget,
@@ -49,7 +50,7 @@ def main() -> None:
             if args.only not in name:
                 continue
             start = time.perf_counter()
-            learner = dqn_learner(context, "study1", **settings)
+            learner = dqn_learner(context, PARTS["study 1"], **settings)
             make = with_policy(DQNPolicy(learner, context.actions), HAPTIC, params)
             part, _ = learn(seed, "peer-study1", make, HAPTIC, params, budget, context.bounds["study1"])
             runs = part["runs"]

@@ -29,7 +29,7 @@ def peers(
         float | None,
         typer.Option(
             help="Robot hours each later learning part (study 2's, study 3's training) may "
-            "spend \\[default: 3]."
+            "spend \\[default: 3, or --budget-hours if less]."
         ),
     ] = None,
     out: Annotated[Path, typer.Option(help="Folder for peers.json and its checkpoint.")] = Path("peers"),
@@ -72,8 +72,10 @@ def peers(
         methods = parse_methods(method or ",".join(METHODS))
         seed = 0 if seed is None else seed
         budget = PeerBudget.quick() if quick else PeerBudget()
-        if budget_hours is not None:
-            budget = dataclasses.replace(budget, hours=budget_hours)
+        if budget_hours is not None:  # the later parts never get more than study 1, unless asked
+            budget = dataclasses.replace(
+                budget, hours=budget_hours, later_hours=min(budget.later_hours, budget_hours)
+            )
         if later_hours is not None:
             budget = dataclasses.replace(budget, later_hours=later_hours)
         p = load_params(params)

@@ -122,7 +122,7 @@ def test_a_seeds_peers_resume_and_an_unfinished_run_of_other_settings_is_refused
     from expnet.studies.peers import PeerBudget
     from expnet.sweep.run import run_seed
 
-    tiny = PeerBudget(hours=20 / 3600, hold=1, run_limit_s=10.0, zero_shot_runs=1, zero_shot_limit_s=4.0,
+    tiny = PeerBudget(hours=20 / 3600, later_hours=20 / 3600, hold=1, run_limit_s=10.0, zero_shot_runs=1, zero_shot_limit_s=4.0,
                       trials=1, duration_s=4.0).to_dict()  # fmt: skip
     args = (3, str(tmp_path), True, Params().to_dict(), tiny_budget.to_dict(), False)
     first = run_seed(*args, ["q"], tiny)
