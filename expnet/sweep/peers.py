@@ -193,7 +193,7 @@ def learning_curves(docs: list[dict[str, Any]], path: Path, bins: int = 16) -> P
         ax.grid(alpha=0.3, which="both")
     axes[0].set_ylabel("time per run (s)")
     axes[1].legend(fontsize=8, frameon=False)
-    fig.suptitle(f"Time per run against robot time, {len(docs)} seeds, {budget_words(docs[0]['budget'])} "
+    fig.suptitle(f"Time per run against robot time, {len(docs)} seed{'' if len(docs) == 1 else 's'}, {budget_words(docs[0]['budget'])} "
                  "(mean and 95% bootstrap band per bin)", fontsize=10)  # fmt: skip
     fig.tight_layout()
     return _save(fig, path)
