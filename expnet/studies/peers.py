@@ -374,11 +374,16 @@ class Part:
     reading: str | None = None
 
     @property
-    def setup(self) -> str:
-        """The set-ups' name, from the part alone (a zero-shot part's two readings share it):
-        ``peer-study2-fresh``."""
+    def slug(self) -> str:
+        """The part's name in set-up and generator names (a zero-shot part's two readings share
+        it): ``study2-fresh``."""
         base = self.name.removesuffix(f", {self.reading}") if self.reading else self.name
-        return "peer-" + base.replace(", ", "-").replace(" ", "")
+        return base.replace(", ", "-").replace(" ", "")
+
+    @property
+    def setup(self) -> str:
+        """The set-ups' name, from the part alone: ``peer-study2-fresh``."""
+        return f"peer-{self.slug}"
 
     @property
     def learning(self) -> bool:
@@ -430,7 +435,7 @@ class Context:
 
     def rng(self, method: str, part: Part) -> np.random.Generator:
         """A learner's own generator for a part: ``learner-…``, never a set-up's (``peer-…``)."""
-        return generators(self.seed, f"learner-{method}-{part.setup.removeprefix('peer-')}", 1)[0]
+        return generators(self.seed, f"learner-{method}-{part.slug}", 1)[0]
 
 
 class Learner(Protocol):
@@ -583,9 +588,7 @@ class Table:
         self.key = key
 
     def fresh(self, c: Context, part: Part) -> QLearner:
-        return learner_for(
-            c.seed, f"learner-{self.key}-{part.setup.removeprefix('peer-')}", c.params, self.key
-        )
+        return learner_for(c.seed, f"learner-{self.key}-{part.slug}", c.params, self.key)
 
     def resume(self, c: Context, part: Part, carry: Data) -> QLearner:
         learner = self.fresh(c, part)
