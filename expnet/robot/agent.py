@@ -19,7 +19,7 @@ from expnet.core.params import Params
 from expnet.core.state import FIELDS
 from expnet.core.validate import json_number
 from expnet.robot.health import LONG_FOLLOW_S, Health
-from expnet.robot.perception import Blob, BlobDetector
+from expnet.robot.perception import Blob, BlobDetector, Vision
 from expnet.robot.protocol import Frame, FrameError, Robot, check_frame
 
 
@@ -39,7 +39,8 @@ class Agent:
         robot: anything implementing the ``Robot`` protocol.
         network: the EN to ground (it keeps growing in every behaviour).
         behaviour: explore or follow towards a goal.
-        detector: the hue segmentation (Table 4's hue and minimum size by default).
+        detector: the hue segmentation (Table 4's hue and minimum size by default), or a ``Vision``
+            of several named hues (each hue's blob gives three elements of the sensation).
 
     Three choices come from the behaviour's ``Params`` (docs/paper.md, "Where we differ"):
     ``motor_source`` — links ground the (v, w) the agent sent over the frame (``"commanded"``) or the
@@ -56,29 +57,36 @@ class Agent:
         robot: Robot,
         network: ExperienceNetwork,
         behaviour: Behaviour,
-        detector: BlobDetector | None = None,
+        detector: BlobDetector | Vision | None = None,
     ) -> None:
         self.robot = robot
         self.network = network
         self.behaviour = behaviour
-        self.detector = detector or BlobDetector.from_params(network.params)
+        if not isinstance(detector, Vision):
+            detector = Vision.of(detector or BlobDetector.from_params(network.params))
+        self.vision = detector
+        self.detector = detector.hues[0][1]  # the first hue's
+        self._unseen = (False, math.nan, math.nan) * len(detector.hues)
         p = self.params = behaviour.params
         self.restart_links = p.restart_links
         self.separate_goal = p.separate_goal
         self.motor_source = p.motor_source
         self._command: tuple[float, float] = (0.0, 0.0)  # sent over the frame now ending
-        self._view: tuple[bool, float, float] | None = None  # the last camera frame's (detected, x, y)
+        self._view: tuple[Any, ...] | None = None  # the last camera frame's (detected, x, y) per hue
         self._held = 0  # dropped camera frames in a row, each holding ``_view``
         self._odometry: tuple[float, float] = (0.0, 0.0)  # the last plausible encoder reading
         self.dropped_frames = 0  # camera frames dropped (and held) so far
         self.encoder_glitches = 0  # encoder readings refused (and held) so far
         self.blob: Blob | None = None  # the last frame's blob (for observers), None before the first
+        self.blobs: tuple[Blob, ...] = ()  # the last frame's blob of each hue
         self.health = Health(round(LONG_FOLLOW_S * p.frame_rate_hz))
 
     def get_state(self) -> dict[str, Any]:
         """The behaviour's state, the command in force and the held readings (the robot and the
         network save their own)."""
-        view = None if self._view is None else [self._view[0], *(json_number(v) for v in self._view[1:])]
+        view = None
+        if self._view is not None:  # (detected, x, y) of each hue, one flat list
+            view = [v if k % 3 == 0 else json_number(v) for k, v in enumerate(self._view)]
         return {
             "behaviour": self.behaviour.get_state(),
             "command": list(self._command),
@@ -106,11 +114,11 @@ class Agent:
         v, w = F.numbers(state["command"], f"{where}.command", 2)
         view = None
         if state["view"] is not None:
-            detected, x, y = F.list(state["view"], f"{where}.view", 3)
-            xy = [
-                math.nan if c is None else F.number(c, f"{where}.view[{k + 1}]") for k, c in enumerate((x, y))
-            ]
-            view = (F.boolean(detected, f"{where}.view[0]"), xy[0], xy[1])
+            at = f"{where}.view"
+            view = tuple(
+                F.boolean(v, f"{at}[{k}]") if k % 3 == 0 else math.nan if v is None else F.number(v, f"{at}[{k}]")
+                for k, v in enumerate(F.list(state["view"], at, len(self._unseen)))
+            )
         held = F.integer(state["held"], f"{where}.held", 0, self.params.max_held_frames + 1)
         ov, ow = F.numbers(state["odometry"], f"{where}.odometry", 2)
         dropped = F.integer(state["dropped_frames"], f"{where}.dropped_frames")
@@ -138,16 +146,17 @@ class Agent:
         frame = self.robot.sense() if frame is None else frame
         check_frame(frame)
         if frame.image is not None:
-            blob = self.blob = self.detector.detect(frame.image, checked=True)  # by check_frame
-            self._view, self._held = (blob.detected, blob.x, blob.y), 0
+            blobs = self.blobs = self.vision.look(frame.image, checked=True)  # by check_frame
+            self.blob = blobs[0]
+            self._view, self._held = tuple(v for b in blobs for v in (b.detected, b.x, b.y)), 0
         else:
             if self._held >= self.params.max_held_frames:
                 limit = self.params.max_held_frames
                 raise FrameError(f"the camera dropped more than {limit} frames in a row")
             self._held += 1
             self.dropped_frames += 1
-        detected, x, y = self._view or (False, math.nan, math.nan)
-        sensation = {"detected": detected, "x": x, "y": y, "haptic": bool(frame.break_beam)}
+        sensation: dict[str, bool | float] = dict(zip(self.vision.elements, self._view or self._unseen, strict=True))
+        sensation["haptic"] = bool(frame.break_beam)
         if plausible_odometry(frame.odometry, self.params):
             self._odometry = (float(frame.odometry[0]), float(frame.odometry[1]))
         else:

@@ -201,3 +201,57 @@ def hue_distance(hues: NDArray[np.float64], hue: float) -> NDArray[np.float64]:
     """The distance round the colour wheel from each of ``hues`` to ``hue``, degrees in [0, 180]."""
     d = np.abs(np.asarray(hues, dtype=np.float64) - hue) % 360.0
     return np.minimum(d, 360.0 - d)
+
+
+@dataclass(frozen=True)
+class Vision:
+    """What the camera gives a sensation: for each hue, its largest blob's (detected, x, y).
+
+    The paper's robot sees one hue, whose elements are ``detected``, ``x`` and ``y``
+    (``Vision.of(detector)``); a robot that tells several objects apart by their hues names each, and
+    hue ``name``'s elements are ``name_detected``, ``name_x`` and ``name_y``.
+
+    Examples:
+        >>> Vision.of(BlobDetector()).elements
+        ('detected', 'x', 'y')
+        >>> Vision((("blue", BlobDetector()), ("red", BlobDetector(hue=2.0)))).elements
+        ('blue_detected', 'blue_x', 'blue_y', 'red_detected', 'red_x', 'red_y')
+    """
+
+    hues: tuple[tuple[str, BlobDetector], ...]
+
+    @classmethod
+    def of(cls, detector: BlobDetector) -> Vision:
+        """The paper's vision: one unnamed hue."""
+        return cls((("", detector),))
+
+    @cached_property
+    def elements(self) -> tuple[str, ...]:
+        """The sensation's visual element names, three per hue, in order."""
+        return tuple(
+            f"{name}_{key}" if name else key for name, _ in self.hues for key in ("detected", "x", "y")
+        )
+
+    def look(self, image: NDArray[np.uint8], *, checked: bool = False) -> tuple[Blob, ...]:
+        """Each hue's blob in ``image`` (``BlobDetector.detect``)."""
+        if not checked:
+            check_image(image)
+        return tuple(detector.detect(image, checked=True) for _, detector in self.hues)
+
+    def sensation(self, blobs: tuple[Blob, ...], haptic: bool = False) -> dict[str, bool | float]:
+        """The sensation of one blob per hue and a break-beam reading.
+
+        >>> Vision.of(BlobDetector()).sensation((Blob(True, 1.0, 2.0, 600),))
+        {'detected': True, 'x': 1.0, 'y': 2.0, 'haptic': False}
+        """
+        values = (v for b in blobs for v in (b.detected, b.x, b.y))
+        sensation: dict[str, bool | float] = dict(zip(self.elements, values, strict=True))
+        sensation["haptic"] = haptic
+        return sensation
+
+    def detector(self, name: str) -> BlobDetector:
+        """The detector of hue ``name``."""
+        for hue, detector in self.hues:
+            if hue == name:
+                return detector
+        raise KeyError(name)

@@ -10,9 +10,10 @@ from typing import Any
 import numpy as np
 
 from expnet.core.errors import ExpnetError
+from expnet.sim.world import MARKER
 from expnet.core.params import Params
 from expnet.core.state import FIELDS, rng_state, set_rng_state
-from expnet.robot.perception import Blob, BlobDetector
+from expnet.robot.perception import Blob, BlobDetector, Vision
 from expnet.sim.camera import WIDTH
 from expnet.sim.pioneer import SimPioneer
 
@@ -78,17 +79,61 @@ class Experimenter:
         """
         self.robot.pause()
         world = self.robot.world
-        radius = float(world.model.geom_size[world.marker_geom, 0])
+        radius = world.objects[MARKER].footprint
         for _ in range(self.max_tries):
-            forward = float(self.rng.uniform(*self.distance))
-            spread = forward * math.tan(self._half_fov)
-            left = float(self.rng.uniform(-spread, spread))
-            if forward < GRIPPER_REACH + radius and abs(left) < GRIPPER_HALF_WIDTH + radius:
+            spot = self._spot(radius)
+            if spot is None:
                 continue  # in or against the gripper
-            world.place_marker_relative(forward, left)
+            world.place_marker_relative(*spot)
             if world.marker_contacts_robot() or self.robot.break_beam.read():
                 continue
             blob = self.detector.detect(self.robot.camera.render(self.rng))
             if self.acceptable(blob) and not (reject is not None and reject(blob)):
                 return blob
         raise ExpnetError(f"the experimenter found no place in view after {self.max_tries} tries")
+
+    def place_objects(
+        self,
+        names: tuple[str, ...],
+        vision: Vision,
+        reject: Callable[[tuple[Blob, ...]], bool] | None = None,
+        gap: float = 0.05,
+    ) -> tuple[Blob, ...]:
+        """Pause the robot and place every object of ``names`` in view at once, each seen by its
+        hue of ``vision`` (in the same order); returns their blobs.
+
+        Each object is placed as ``place`` places one, and at least ``gap`` metres apart from the
+        others' footprints; the whole placement is drawn again until every blob is acceptable (one
+        object may hide another) and ``reject(blobs)`` does not refuse it.
+        """
+        self.robot.pause()
+        world = self.robot.world
+        things = [world.objects[name] for name in names]
+        for _ in range(self.max_tries):
+            spots = [self._spot(thing.footprint) for thing in things]
+            if any(spot is None for spot in spots):
+                continue
+            if any(
+                math.dist(spots[i], spots[j]) < things[i].footprint + things[j].footprint + gap  # type: ignore[arg-type]
+                for i in range(len(things))
+                for j in range(i)
+            ):
+                continue
+            for thing, spot in zip(things, spots, strict=True):
+                world.place_object_relative(thing.name, *spot)  # type: ignore[misc]
+            if any(world.object_contacts_robot(n) for n in names) or self.robot.break_beam.read():
+                continue
+            blobs = vision.look(self.robot.camera.render(self.rng), checked=True)
+            if all(self.acceptable(b) for b in blobs) and not (reject is not None and reject(blobs)):
+                return blobs
+        raise ExpnetError(f"the experimenter found no place in view for {', '.join(names)} after {self.max_tries} tries")
+
+    def _spot(self, radius: float) -> tuple[float, float] | None:
+        """A random floor point in view (forward, left) m, or ``None`` when an object of footprint
+        ``radius`` there would be in or against the gripper."""
+        forward = float(self.rng.uniform(*self.distance))
+        spread = forward * math.tan(self._half_fov)
+        left = float(self.rng.uniform(-spread, spread))
+        if forward < GRIPPER_REACH + radius and abs(left) < GRIPPER_HALF_WIDTH + radius:
+            return None
+        return forward, left

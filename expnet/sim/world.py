@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from importlib import resources
 from pathlib import Path
+from dataclasses import dataclass
 from typing import Any
 
 import mujoco
@@ -18,11 +19,11 @@ from numpy.typing import NDArray
 from expnet.core.errors import ExpnetError
 from expnet.core.state import FIELDS
 
-SCENES = ("open_floor", "arena")
+SCENES = ("open_floor", "arena", "two_objects")
 WHEEL_RADIUS = 0.095  # m, pioneer.xml
 TRACK = 0.316  # m, distance between the wheels' contact points
 AXLE_HEIGHT = 0.095  # m
-MARKER_HALF_HEIGHT = 0.15  # m, marker.xml
+MARKER = "marker"  # every scene's object; the two-object scene adds "box"
 
 FRONT = 0.18  # m ahead of the axle: the chassis' front face is at 0.2075, the gripper beyond it
 ACCELERATION = 1.0  # m/s² at the wheel rim: the set-points reach 100 mm/s within one frame
@@ -37,11 +38,47 @@ def scene_path(scene: str) -> Path:
     return Path(str(resources.files("expnet.sim") / "assets" / f"{scene}.xml"))
 
 
+@dataclass(frozen=True)
+class Thing:
+    """One object of a scene the robot can push: a free body with one geom of the object group.
+
+    Attributes:
+        name: the body's (and its geom's) name in the MJCF.
+        body, geom: their ids; qpos, qvel: the addresses of its free joint's position and velocity.
+        half_height: its centre's height resting upright on the floor, m.
+        footprint: the radius of the circle round its centre that holds it on the floor, m.
+    """
+
+    name: str
+    body: int
+    geom: int
+    qpos: int
+    qvel: int
+    half_height: float
+    footprint: float
+
+    @classmethod
+    def of(cls, model: Any, name: str) -> Thing:
+        g = model.geom(name).id
+        size, joint = model.geom_size[g], model.joint(f"{name}_root").id
+        if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+            half, footprint = float(size[2]), math.hypot(float(size[0]), float(size[1]))
+        else:  # an upright cylinder
+            half, footprint = float(size[1]), float(size[0])
+        return cls(
+            name, model.body(name).id, g, int(model.jnt_qposadr[joint]), int(model.jnt_dofadr[joint]),
+            half, footprint,
+        )  # fmt: skip
+
+
 class World:
     """One MuJoCo scene stepped at the control rate with physics substeps.
 
+    Every scene has the blue marker (``MARKER``); the two-object scene has the red box too. The
+    ``marker_…`` methods are the ``object_…`` methods of the marker.
+
     Args:
-        scene: ``"open_floor"`` (studies 1–2) or ``"arena"`` (study 3).
+        scene: ``"open_floor"`` (studies 1–2), ``"arena"`` (study 3) or ``"two_objects"``.
         control_hz: the robot's frame rate; each ``step`` advances 1/control_hz seconds.
     """
 
@@ -54,12 +91,13 @@ class World:
         self.dt = self.substeps * m.opt.timestep
         self._ramp = ACCELERATION / WHEEL_RADIUS * m.opt.timestep  # rad/s per physics step
         self.robot_body = m.body("pioneer").id
-        self.marker_body = m.body("marker").id
-        self.marker_geom = m.geom("marker").id
+        # the objects: the geoms the break-beam sees, each its own free body of the same name
+        objects = [m.geom(g).name for g in range(m.ngeom) if m.geom_group[g] == GROUP_OBJECT]
+        self.objects = {name: Thing.of(m, name) for name in objects}
+        self.marker_body = self.objects[MARKER].body
+        self.marker_geom = self.objects[MARKER].geom
         self._robot_qpos = m.jnt_qposadr[m.joint("pioneer_root").id]
         self._robot_qvel = m.jnt_dofadr[m.joint("pioneer_root").id]
-        self._marker_qpos = m.jnt_qposadr[m.joint("marker_root").id]
-        self._marker_qvel = m.jnt_dofadr[m.joint("marker_root").id]
         self._wheel_qpos = np.array([m.jnt_qposadr[m.joint(n).id] for n in ("left_wheel", "right_wheel")])
         self._wheel_act = np.array([m.actuator(n).id for n in ("left_wheel", "right_wheel")])
         self._robot_geoms = np.flatnonzero(np.isin(m.geom_bodyid, self._robot_bodies()))
@@ -88,9 +126,14 @@ class World:
 
     def set_marker(self, x: float, y: float) -> None:
         """Place the marker upright and at rest at (x, y) on the floor (the experimenter's hand)."""
+        self.set_object(MARKER, x, y)
+
+    def set_object(self, name: str, x: float, y: float) -> None:
+        """Place object ``name`` upright and at rest at (x, y) on the floor, facing along x."""
+        thing = self.objects[name]
         q = self.data.qpos
-        q[self._marker_qpos : self._marker_qpos + 7] = (x, y, MARKER_HALF_HEIGHT, 1.0, 0.0, 0.0, 0.0)
-        self.data.qvel[self._marker_qvel : self._marker_qvel + 6] = 0.0
+        q[thing.qpos : thing.qpos + 7] = (x, y, thing.half_height, 1.0, 0.0, 0.0, 0.0)
+        self.data.qvel[thing.qvel : thing.qvel + 6] = 0.0
         mujoco.mj_forward(self.model, self.data)
 
     def command(self, v: float, w: float) -> None:
@@ -162,31 +205,47 @@ class World:
 
     def marker_position(self) -> NDArray[np.float64]:
         """The marker's centre in the world (x, y, z), metres."""
-        return self.data.xpos[self.marker_body].copy()
+        return self.object_position(MARKER)
+
+    def object_position(self, name: str) -> NDArray[np.float64]:
+        """Object ``name``'s centre in the world (x, y, z), metres."""
+        return self.data.xpos[self.objects[name].body].copy()
 
     def marker_in_robot_frame(self) -> NDArray[np.float64]:
         """The marker's floor position (x forward, y left) relative to the wheel axle, metres."""
+        return self.object_in_robot_frame(MARKER)
+
+    def object_in_robot_frame(self, name: str) -> NDArray[np.float64]:
+        """Object ``name``'s floor position (x forward, y left) relative to the wheel axle, metres."""
         x, y, yaw = self.robot_pose()
-        dx, dy = self.marker_position()[:2] - (x, y)
+        dx, dy = self.object_position(name)[:2] - (x, y)
         c, s = math.cos(yaw), math.sin(yaw)
         return np.array([c * dx + s * dy, -s * dx + c * dy])
 
     def place_marker_relative(self, forward: float, left: float) -> None:
         """Place the marker at (forward, left) metres in the robot's frame."""
+        self.place_object_relative(MARKER, forward, left)
+
+    def place_object_relative(self, name: str, forward: float, left: float) -> None:
+        """Place object ``name`` at (forward, left) metres in the robot's frame."""
         x, y, yaw = self.robot_pose()
         c, s = math.cos(yaw), math.sin(yaw)
-        self.set_marker(x + c * forward - s * left, y + s * forward + c * left)
+        self.set_object(name, x + c * forward - s * left, y + s * forward + c * left)
 
     def marker_contacts_robot(self, front_only: bool = False) -> bool:
-        """True when the marker touches any of the robot's geoms (contacts of the last step).
+        """``object_contacts_robot`` of the marker."""
+        return self.object_contacts_robot(MARKER, front_only)
+
+    def object_contacts_robot(self, name: str, front_only: bool = False) -> bool:
+        """True when object ``name`` touches any of the robot's geoms (contacts of the last step).
 
         With ``front_only``, only contacts at the robot's front count (the contact point at least
         ``FRONT`` ahead of the axle: the chassis' front face and the gripper), i.e. front-on collisions.
         """
-        d = self.data
+        d, geom = self.data, self.objects[name].geom
         for i in range(d.ncon):
             g1, g2 = d.contact.geom1[i], d.contact.geom2[i]
-            if not (self.marker_geom in (g1, g2) and (g1 in self._robot_geoms or g2 in self._robot_geoms)):
+            if not (geom in (g1, g2) and (g1 in self._robot_geoms or g2 in self._robot_geoms)):
                 continue
             if not front_only:
                 return True
@@ -194,6 +253,11 @@ class World:
             if (d.contact.pos[i, :2] - (x, y)) @ np.array([math.cos(yaw), math.sin(yaw)]) >= FRONT:
                 return True
         return False
+
+    def objects_touch(self) -> bool:
+        """True when two objects touch each other (contacts of the last step)."""
+        d, geoms = self.data, [t.geom for t in self.objects.values()]
+        return any(d.contact.geom1[i] in geoms and d.contact.geom2[i] in geoms for i in range(d.ncon))
 
     def marker_upright(self) -> bool:
         """True unless the marker has tipped over (its axis more than 30° from vertical)."""

@@ -46,12 +46,14 @@ def run_to_goal(
     place_object: Callable[[], object],
     max_frames: int,
     observer: Observer | None = None,
+    watch: str = "detected",
 ) -> RunRecord:
     """One run: place the object, then drive until ``controller.reached``; whenever the object leaves
     the view, the episode fails, the robot pauses and the object is placed again.
 
     ``place_object()`` pauses the robot and moves the object; its time is not counted. A run that
-    reaches ``max_frames`` of active time is cut off (``reached`` false).
+    reaches ``max_frames`` of active time is cut off (``reached`` false). ``watch`` is the flag of
+    the sensation that says the task's object is in view (with several objects, the goal's).
     """
     place_object()
     agent.interrupt()
@@ -62,7 +64,7 @@ def run_to_goal(
         if controller.reached(seen):
             controller.end(True)
             return RunRecord(frames, explore, follow, True)
-        if not seen.sensation["detected"]:
+        if not seen.sensation[watch]:
             controller.end(False)
             place_object()
             agent.interrupt()
@@ -106,19 +108,21 @@ def runs_to_goal(
     checkpoint: SaveState | None = None,
     progress: Progress | None = None,
     extra: Callable[[], State] = dict,
+    watch: str = "detected",
 ) -> list[dict[str, Any]]:
     """``n`` (default ``budget.runs``) runs to ``goal`` in ``setup``, each made into a results entry
-    by ``entry(run, record)``; resumed from ``state`` and checkpointed after every run."""
+    by ``entry(run, record)``; resumed from ``state`` and checkpointed after every run. ``watch``:
+    as in ``run_to_goal``."""
     place = setup.placer(goal)
     limit = frames_for(budget.run_limit_s, setup.params)
 
     def run_one(run: int) -> dict[str, Any]:
         observer = setup.observer
         if observer is None:
-            return entry(run, run_to_goal(agent, controller, place, limit))
+            return entry(run, run_to_goal(agent, controller, place, limit, watch=watch))
         observer.start(f"{setup.name} run {run}", agent, setup.robot.world)
         try:
-            return entry(run, run_to_goal(agent, controller, place, limit, observer))
+            return entry(run, run_to_goal(agent, controller, place, limit, observer, watch))
         finally:
             observer.end()
 

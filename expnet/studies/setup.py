@@ -27,7 +27,7 @@ from expnet.core.validate import is_finite, shorten
 from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.robot.agent import Agent
 from expnet.robot.observer import Observer
-from expnet.robot.perception import Blob, BlobDetector
+from expnet.robot.perception import Blob, BlobDetector, Vision
 from expnet.sim.experimenter import Experimenter, arena_start
 from expnet.sim.pioneer import SimPioneer
 
@@ -93,6 +93,8 @@ class Setup:
     """A simulated Pioneer on the open floor with its experimenter, seeded.
 
     ``placer(goal)`` gives a function that pauses the robot and puts the object somewhere in view that is not already a goal.
+    A scene of several objects needs a ``vision`` of as many hues, in the order of the scene's
+    objects (``World.objects``); the experimenter then places them all at once.
     """
 
     def __init__(
@@ -102,11 +104,18 @@ class Setup:
         params: Params,
         scene: str = "open_floor",
         observer: Observer | None = None,
+        vision: Vision | None = None,
     ) -> None:
         sensor_rng, experimenter_rng, self.behaviour_rng = generators(seed, name, 3)
         self.name, self.params, self.observer = name, params, observer
         self.robot = SimPioneer(scene, rng=sensor_rng, params=params)
         self.detector = BlobDetector.from_params(params)
+        self.vision = vision or Vision.of(self.detector)
+        self.objects = tuple(self.robot.world.objects)
+        if len(self.objects) != len(self.vision.hues):
+            raise ExpnetError(
+                f"scene {scene!r} has {len(self.objects)} objects but the vision {len(self.vision.hues)} hues"
+            )
         self.experimenter = Experimenter(
             self.robot, experimenter_rng, self.detector, distance=(params.place_min_m, params.place_max_m)
         )
@@ -127,13 +136,15 @@ class Setup:
     ) -> Agent:
         """An agent grounding ``network`` on this robot, its behaviour towards ``goal`` (§3.2.3)."""
         behaviour = Behaviour(network, goal, self.behaviour_rng, self.params, exploration=exploration)
-        return Agent(self.robot, network, behaviour, self.detector)
+        return Agent(self.robot, network, behaviour, self.vision)
 
-    def placer(self, goal: Goal) -> Callable[[], Blob]:
-        def reject(blob: Blob) -> bool:
-            return goal({"detected": blob.detected, "x": blob.x, "y": blob.y, "haptic": False})
+    def placer(self, goal: Goal) -> Callable[[], object]:
+        def reject(*blobs: Blob) -> bool:
+            return goal(self.vision.sensation(blobs))
 
-        return lambda: self.experimenter.place(reject=reject)
+        if len(self.objects) == 1:
+            return lambda: self.experimenter.place(reject=reject)
+        return lambda: self.experimenter.place_objects(self.objects, self.vision, lambda b: reject(*b))
 
     def get_state(self, agent: Agent) -> State:
         """Everything that changes during a study (see the module's docstring)."""

@@ -1,0 +1,229 @@
+"""Two objects, one network: the paper's future work (§6) as a study of our own.
+
+The open floor holds the blue marker, which fits between the paddles and slides, and a red box,
+0.30 m square, too wide for the gripper however it turns, which the paddles' tips can only push
+(``sim/assets/box.xml``). The robot senses each hue's largest blob and the break-beam: 2 × 3 + 1
+elements, a ``SensorSpec`` of Table 4's variances (``specs``); nothing in the core changes.
+
+- **Learning**: study 1's goal (the break-beam, which only the marker can break) with both objects
+  in the scene, from an empty network; beside it, study 1 itself (one object, the same seed and
+  budget), for the network's growth with one object against two.
+- **Transfer**: three goals the network was never given, each run from a copy of the learned
+  network (pre-grounded) and from an empty one (fresh), with no new learning rule (``GOALS``).
+
+The experimenter places both objects in view (``Experimenter.place_objects``) at the start of every
+run, and again whenever the goal's object leaves the view. A run entry is study 1's.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from functools import cache
+from typing import Any
+
+import numpy as np
+
+from expnet.core.goals import Columns, Goal, goal
+from expnet.core.network import ExperienceNetwork
+from expnet.core.params import Params
+from expnet.core.spec import Continuous, SensorSpec, pioneer_specs
+from expnet.io.network_file import network_from_dict, network_to_dict
+from expnet.robot.control import EnController
+from expnet.robot.perception import BlobDetector, Vision
+from expnet.sim.experimenter import GRIPPER_REACH
+from expnet.studies.diagnostics import diagnostics
+from expnet.studies.protocol import RunRecord, run_dict, runs_to_goal
+from expnet.studies.setup import Budget, Progress, Setup
+from expnet.studies.study1 import run_study1
+
+SCENE = "two_objects"
+BLUE, RED = "blue", "red"  # the hues' names: the marker's, the box's (in World.objects' order)
+RED_HUE = 2.0  # degrees: box.xml's rgb (217, 38, 31)
+BOX_HALF = 0.15  # m: the box's half-width (box.xml)
+TOUCH_GAP_M = 0.02  # the box's face this near the paddles' tips counts as touching: 2 frames at 100 mm/s
+MIDDLE = (160.0, 120.0, 15.0)  # the middle of the 320 × 240 image, ± study 2's half-width
+
+
+def vision(params: Params) -> Vision:
+    """The two hues: the marker's (Table 4's) and the box's, with Table 4's other settings."""
+    blue = BlobDetector.from_params(params)
+    return Vision(((BLUE, blue), (RED, dataclasses.replace(blue, hue=RED_HUE))))
+
+
+def sensor_spec(params: Params) -> SensorSpec:
+    """Each hue's (detected, x, y), x and y gated by detected, with Table 4's position variance;
+    and the break-beam."""
+    v = params.position_variance
+    return SensorSpec(
+        flags=(f"{BLUE}_detected", f"{RED}_detected", "haptic"),
+        continuous=tuple(
+            Continuous(f"{hue}_{axis}", v, gate=f"{hue}_detected") for hue in (BLUE, RED) for axis in "xy"
+        ),
+    )
+
+
+def empty_network(params: Params) -> ExperienceNetwork:
+    """An empty network over the two objects' senses (the Pioneer's links, Table 2)."""
+    return ExperienceNetwork(sensor_spec(params), pioneer_specs(params)[1], params)
+
+
+@cache
+def touch_y(params: Params) -> float:
+    """The red blob's centroid row (px) with the box straight ahead and its face ``TOUCH_GAP_M``
+    beyond the paddles' tips, without noise: the box is at least this low in the image when the
+    robot touches its face (the nearer, the lower)."""
+    from expnet.sim.camera import make_renderer
+    from expnet.sim.world import World
+
+    world = World(SCENE, control_hz=params.frame_rate_hz)
+    camera = make_renderer(world, noise=0.0)
+    world.reset(marker=(-3.0, 0.0))  # behind the robot, out of view
+    world.place_object_relative("box", GRIPPER_REACH + TOUCH_GAP_M + BOX_HALF, 0.0)
+    blob = vision(params).detector(RED).detect(camera.render())
+    return float(blob.y)
+
+
+def _goal(
+    description: str,
+    elements: tuple[str, ...],
+    test: Callable[[Mapping[str, Any]], bool],
+    mask: Callable[[Columns], Any],
+) -> Goal:
+    """A goal whose vectorised form compares gated-off values (NaN) as false, quietly."""
+
+    def quiet(columns: Columns) -> Any:
+        with np.errstate(invalid="ignore"):
+            return np.asarray(mask(columns), dtype=bool)
+
+    return Goal(test, description, quiet, elements)
+
+
+@dataclass(frozen=True)
+class Task:
+    """A goal of the study: its predicate and the flag that says its object is in view."""
+
+    name: str
+    goal: Goal
+    watch: str
+
+
+def learning_task() -> Task:
+    """Study 1's goal with both objects in the scene: the break-beam (only the marker breaks it)."""
+    return Task("learn", goal(haptic=True), f"{BLUE}_detected")
+
+
+def transfer_tasks(params: Params) -> tuple[Task, ...]:
+    """The three goals the network was never trained on.
+
+    - ``red-touched``: the box's face at the paddles' tips (its blob at least ``touch_y`` low);
+    - ``blue-alone``: the marker in the gripper with the box out of view;
+    - ``blue-middle-red-left``: the marker in the middle of the image (``MIDDLE``) with the box in
+      view to its left.
+    """
+    y = touch_y(params)
+    bd, bx, by, rd, rx, ry = (f"{h}_{k}" for h in (BLUE, RED) for k in ("detected", "x", "y"))
+    cx, cy, half = MIDDLE
+    touched = _goal(
+        f"{rd} and {ry} >= {y:.1f}", (rd, ry),
+        lambda f: bool(f[rd]) and f[ry] >= y,
+        lambda c: c[rd] & (c[ry] >= y),
+    )  # fmt: skip
+    alone = _goal(
+        f"haptic and not {rd}", ("haptic", rd),
+        lambda f: bool(f["haptic"]) and not f[rd],
+        lambda c: c["haptic"] & ~c[rd],
+    )  # fmt: skip
+    middle = _goal(
+        f"{bd}, {bx}={cx:g}±{half:g}, {by}={cy:g}±{half:g}, {rd} and {rx} < {bx}", (bd, bx, by, rd, rx),
+        lambda f: bool(f[bd]) and abs(f[bx] - cx) <= half and abs(f[by] - cy) <= half
+        and bool(f[rd]) and f[rx] < f[bx],
+        lambda c: c[bd] & (np.abs(c[bx] - cx) <= half) & (np.abs(c[by] - cy) <= half) & c[rd] & (c[rx] < c[bx]),
+    )  # fmt: skip
+    return (
+        Task("red-touched", touched, rd),
+        Task("blue-alone", alone, bd),
+        Task("blue-middle-red-left", middle, bd),
+    )
+
+
+def separation(network: ExperienceNetwork) -> dict[str, Any]:
+    """Whether Eq. 1's threshold still tells the network's experiences apart.
+
+    ``close_pairs``: pairs of experiences with the same flags whose Eq. 1 score (the prior times
+    the Gaussians of their continuous elements) reaches E_t, so that a sensation at one would be
+    recognised as the other (consolidation can bring two means this close); ``flag_sets``: the
+    flag combinations the experiences hold, each with its count."""
+    p, spec = network.params, network.sensor
+    columns = network.columns()
+    flags = np.column_stack([columns[f] for f in spec.flags]) if network.n_experiences else np.zeros((0, 0))
+    values = np.column_stack([columns[c.name] for c in spec.continuous]) if network.n_experiences else flags
+    close = 0
+    sets: dict[str, int] = {}
+    for key in sorted({tuple(row) for row in flags.tolist()}):
+        rows = np.flatnonzero((flags == key).all(axis=1))
+        label = ",".join(f for f, on in zip(spec.flags, key, strict=True) if on) or "none"
+        sets[label] = len(rows)
+        x = values[rows]
+        d = np.nan_to_num(x[:, None, :] - x[None, :, :]) ** 2 / spec.variances  # gated-off: 0
+        score = p.experience_prior * np.exp(-d.sum(axis=2))
+        close += int(np.triu(score >= p.experience_threshold, k=1).sum())
+    return {"experiences": network.n_experiences, "links": network.n_links, "close_pairs": close, "flag_sets": sets}
+
+
+def _runs(
+    setup: Setup, network: ExperienceNetwork, task: Task, budget: Budget, progress: Progress | None
+) -> dict[str, Any]:
+    agent = setup.agent(network, task.goal)
+    hz = setup.params.frame_rate_hz
+
+    def entry(run: int, record: RunRecord) -> dict[str, Any]:
+        return run_dict(run, record, network, hz)
+
+    runs = runs_to_goal(
+        setup, agent, EnController(agent, task.goal), task.goal, budget, entry, state=None,
+        checkpoint=None, progress=progress, watch=task.watch,
+    )  # fmt: skip
+    return {"runs": runs, "diagnostics": diagnostics(agent.health, network)}
+
+
+def steps(budget: Budget) -> int:
+    """How many times the study reports progress: once per run."""
+    return budget.runs * (2 + 2 * 3)
+
+
+def run_two_objects(
+    seed: int, params: Params, budget: Budget, *, progress: Progress | None = None
+) -> tuple[dict[str, Any], ExperienceNetwork]:
+    """The study; returns (its results.json section, the network learned with both objects)."""
+    eyes = vision(params)
+
+    def setup(name: str) -> Setup:
+        return Setup(seed, f"two-objects-{name}", params, scene=SCENE, vision=eyes)
+
+    learn = learning_task()
+    net = empty_network(params)
+    learning = _runs(setup(learn.name), net, learn, budget, progress)
+    learning["separation"] = separation(net)
+    one, one_net, _ = run_study1(seed, params, budget, progress=progress)
+    transfer = {}
+    for task in transfer_tasks(params):
+        pre = _runs(setup(f"{task.name}-pregrounded"), network_from_dict(network_to_dict(net)), task, budget, progress)
+        fresh = _runs(setup(f"{task.name}-fresh"), empty_network(params), task, budget, progress)
+        transfer[task.name] = {"goal": task.goal.description, "pregrounded": pre, "fresh": fresh}
+    section = {
+        "objects": {BLUE: "marker: cylinder 0.12 m across, fits the gripper", RED: "box: 0.30 m square, too wide"},
+        "touch_y": touch_y(params),
+        "learning": {"goal": learn.goal.description, **learning},
+        "one_object": {"runs": one["runs"], "separation": separation(one_net)},
+        "transfer": transfer,
+    }
+    return section, net
+
+
+def first(runs: list[dict[str, Any]], n: int = 10) -> float:
+    """The mean time of the first ``n`` runs (study 2's statistic), s."""
+    head = runs[:n]
+    return math.fsum(r["time_s"] for r in head) / len(head)
