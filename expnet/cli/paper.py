@@ -7,7 +7,7 @@ import math
 import shlex
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
@@ -29,6 +29,9 @@ from expnet.cli.options import (
     warn_unlocked,
 )
 from expnet.core.errors import ExpnetError
+
+if TYPE_CHECKING:
+    from expnet.core.params import Params
 
 
 @app.command()
@@ -272,7 +275,7 @@ def sweep(
 
 @app.command()
 def study(
-    number: Annotated[int, typer.Argument(help="Which study: 1, 2 or 3.")],
+    number: Annotated[str, typer.Argument(help="Which study: 1, 2 or 3, or two-objects (beyond the paper).")],
     network: Annotated[
         Path | None, typer.Option(help="Start from this saved network (needed by studies 2 and 3).")
     ] = None,
@@ -306,46 +309,56 @@ def study(
     """Run one study on its own."""
     from expnet.core.goals import parse_box
 
-    if number not in (1, 2, 3):
-        raise ExpnetError(f"unknown study {number}; expected 1, 2 or 3")
+    if number == "two-objects":
+        fixed = {"--network": network is not None, "--goal": goal != "box:50,80,15",
+                 "--trials": trials != 3, "--duration": duration != 300.0,
+                 "--record": record is not None, "--video": video is not None}  # fmt: skip
+        for option, given in fixed.items():
+            if given:
+                raise ExpnetError(f"{option} is not an option of the two-object study")
+        study_two_objects(seed, load_params(params), runs, time_limit, out, save_network)
+        return
+    if number not in ("1", "2", "3"):
+        raise ExpnetError(f"unknown study {number!r}; expected 1, 2, 3 or two-objects")
+    which = int(number)
     from expnet.core.network import ExperienceNetwork
     from expnet.io.network_file import load, save
     from expnet.report import figures
     from expnet.studies.results import assemble_study, write_results
     from expnet.studies.setup import Budget
 
-    if number != 2 and goal != "box:50,80,15":
+    if which != 2 and goal != "box:50,80,15":
         raise ExpnetError(
-            f"--goal is study 2's; study {number}'s goal is fixed ({'haptic' if number == 1 else 'undetected'})"
+            f"--goal is study 2's; study {which}'s goal is fixed ({'haptic' if which == 1 else 'undetected'})"
         )
     goal_box = parse_box(goal)
     record, video = record_path(record), video_path(video)
     p = load_params(params)
     start = load(network, p) if network is not None else None
     grounded = start if start is not None else ExperienceNetwork.pioneer(p)
-    if number in (2, 3) and start is None:
+    if which in (2, 3) and start is None:
         raise ExpnetError(
-            f"study {number} starts from a grounded network: give --network FILE (e.g. from study 1)"
+            f"study {which} starts from a grounded network: give --network FILE (e.g. from study 1)"
         )
     out = out_dir(out, "expnet study")
     budget = Budget(
         runs=runs, random_trials=trials, trials=trials, duration_s=duration, run_limit_s=time_limit
     )
-    total = {1: runs + trials, 2: 2 * runs, 3: 2 * trials}[number]
-    bars, advance = progress_bars([(f"study {number}", total)])
-    tick = lambda n: advance(f"study {number}", n)  # noqa: E731
+    total = {1: runs + trials, 2: 2 * runs, 3: 2 * trials}[which]
+    bars, advance = progress_bars([(f"study {which}", total)])
+    tick = lambda n: advance(f"study {which}", n)  # noqa: E731
     warn_unlocked()
     from expnet.viz.watch import watching
 
-    with bars, watching(observers(record, video, speed, f"study{number}")) as observer:
-        if number == 1:
+    with bars, watching(observers(record, video, speed, f"study{which}")) as observer:
+        if which == 1:
             from expnet.studies.controls import run_random_control
             from expnet.studies.study1 import run_study1
 
             section, net, _ = run_study1(seed, p, budget, network=start, progress=tick, observer=observer)
             section["random"] = run_random_control(seed, p, budget, progress=tick)
             figures.time_per_run(section["runs"], "Study 1: goal haptic", out / "fig6_study1.png")
-        elif number == 2:
+        elif which == 2:
             from expnet.studies.study2 import run_study2
 
             section, net = run_study2(
@@ -362,7 +375,7 @@ def study(
 
             section = run_study3(seed, p, budget, grounded, progress=tick, observer=observer)
             net = grounded
-    write_results(assemble_study(seed, p, number, section), out / "results.json")
+    write_results(assemble_study(seed, p, which, section), out / "results.json")
     if save_network is not None and net is not None:
         save(net, save_network)
     console.print(f"wrote {out / 'results.json'}")
@@ -387,3 +400,29 @@ def show(
         raise ExpnetError(f"--out {out}: folder {out.parent} does not exist")
     figure5([(network.name, net)], target, out)
     console.print(f"wrote {out}")
+
+
+def study_two_objects(
+    seed: int, p: Params, runs: int, time_limit: float, out: Path, save_network: Path | None
+) -> None:
+    """``expnet study two-objects``: the study, its results.json, figures and report.md."""
+    from expnet.io.network_file import save
+    from expnet.report.two_objects import write_report
+    from expnet.studies import two_objects
+    from expnet.studies.results import TWO_OBJECTS, assemble_study, write_results
+    from expnet.studies.setup import Budget
+
+    out = out_dir(out, "expnet study")
+    budget = Budget(runs=runs, run_limit_s=time_limit)
+    bars, advance = progress_bars([("two objects", two_objects.steps(budget))])
+    warn_unlocked()
+    with bars:
+        section, net = two_objects.run_two_objects(
+            seed, p, budget, progress=lambda n: advance("two objects", n)
+        )
+    results = assemble_study(seed, p, TWO_OBJECTS, section)
+    write_results(results, out / "results.json")
+    write_report(results, out)
+    if save_network is not None:
+        save(net, save_network)
+    console.print(f"wrote {out / 'results.json'} and {out / 'report.md'}")

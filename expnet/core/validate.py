@@ -91,6 +91,12 @@ class Fields:
             raise self.error(f"{where}: must have {length} items, got {len(value)}")
         return value
 
+    def mapping(self, value: Any, where: str) -> dict[str, Any]:
+        """An object of any keys (JSON's keys are strings)."""
+        if not isinstance(value, dict):
+            raise self.error(f"{where}: expected an object, got {type(value).__name__}")
+        return value
+
     def numbers(self, value: Any, where: str, length: int | None = None) -> builtins.list[float]:
         return [self.number(v, f"{where}[{k}]") for k, v in enumerate(self.list(value, where, length))]
 

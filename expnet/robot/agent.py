@@ -116,7 +116,11 @@ class Agent:
         if state["view"] is not None:
             at = f"{where}.view"
             view = tuple(
-                F.boolean(v, f"{at}[{k}]") if k % 3 == 0 else math.nan if v is None else F.number(v, f"{at}[{k}]")
+                F.boolean(v, f"{at}[{k}]")
+                if k % 3 == 0
+                else math.nan
+                if v is None
+                else F.number(v, f"{at}[{k}]")
                 for k, v in enumerate(F.list(state["view"], at, len(self._unseen)))
             )
         held = F.integer(state["held"], f"{where}.held", 0, self.params.max_held_frames + 1)
@@ -155,7 +159,9 @@ class Agent:
                 raise FrameError(f"the camera dropped more than {limit} frames in a row")
             self._held += 1
             self.dropped_frames += 1
-        sensation: dict[str, bool | float] = dict(zip(self.vision.elements, self._view or self._unseen, strict=True))
+        sensation: dict[str, bool | float] = dict(
+            zip(self.vision.elements, self._view or self._unseen, strict=True)
+        )
         sensation["haptic"] = bool(frame.break_beam)
         if plausible_odometry(frame.odometry, self.params):
             self._odometry = (float(frame.odometry[0]), float(frame.odometry[1]))

@@ -10,12 +10,12 @@ from typing import Any
 import numpy as np
 
 from expnet.core.errors import ExpnetError
-from expnet.sim.world import MARKER
 from expnet.core.params import Params
 from expnet.core.state import FIELDS, rng_state, set_rng_state
 from expnet.robot.perception import Blob, BlobDetector, Vision
 from expnet.sim.camera import WIDTH
 from expnet.sim.pioneer import SimPioneer
+from expnet.sim.world import MARKER
 
 GRIPPER_REACH = 0.42  # m ahead of the axle: the paddles' tips (pioneer.xml)
 GRIPPER_HALF_WIDTH = 0.115  # m: the paddles' outer faces
@@ -126,7 +126,9 @@ class Experimenter:
             blobs = vision.look(self.robot.camera.render(self.rng), checked=True)
             if all(self.acceptable(b) for b in blobs) and not (reject is not None and reject(blobs)):
                 return blobs
-        raise ExpnetError(f"the experimenter found no place in view for {', '.join(names)} after {self.max_tries} tries")
+        raise ExpnetError(
+            f"the experimenter found no place in view for {', '.join(names)} after {self.max_tries} tries"
+        )
 
     def _spot(self, radius: float) -> tuple[float, float] | None:
         """A random floor point in view (forward, left) m, or ``None`` when an object of footprint

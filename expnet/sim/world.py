@@ -7,9 +7,9 @@ experimenter and the studies are built on top of it.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from dataclasses import dataclass
 from typing import Any
 
 import mujoco

@@ -35,13 +35,24 @@ class ResultsFileError(ExpnetError, ValueError):
 F = Fields(ResultsFileError)
 
 
-def assemble_study(seed: int, params: Params, number: int, section: dict[str, Any]) -> dict[str, Any]:
-    """One study's results document (``expnet/study-v1``): the header, then ``study{number}``."""
+TWO_OBJECTS = "two-objects"  # ``expnet study two-objects``: its section is ``two_objects``
+
+
+def section_key(study: int | str) -> str:
+    """The key of a study's section: ``study1`` … ``study3``, ``two_objects``."""
+    return "two_objects" if study == TWO_OBJECTS else f"study{study}"
+
+
+def assemble_study(
+    seed: int, params: Params, number: int | str, section: dict[str, Any], quick: bool = False
+) -> dict[str, Any]:
+    """One study's results document (``expnet/study-v1``): the header, then the study's section
+    (``section_key``)."""
     return {
-        **assemble(seed, False, params),
+        **assemble(seed, quick, params),
         "schema": STUDY_SCHEMA,
         "study": number,
-        f"study{number}": section,
+        section_key(number): section,
     }
 
 
@@ -298,11 +309,65 @@ def check_results(data: Any, where: str = "results") -> dict[str, Any]:
 
 def check_study(data: Any, where: str = "results") -> dict[str, Any]:
     """One study's results document (``expnet/study-v1``, what ``expnet study N`` writes)."""
-    study = F.integer(F.get(data, "study", where), f"{where}: study", 1, 4)
-    _header(data, where, {"study", f"study{study}"})
-    check = {1: check_study1, 2: check_study2, 3: check_study3}[study]
-    check(data[f"study{study}"], f"{where}: study{study}")
+    study = F.get(data, "study", where)
+    if study != TWO_OBJECTS:
+        study = F.integer(study, f"{where}: study", 1, 4)
+    key = section_key(study)
+    _header(data, where, {"study", key})
+    check = {1: check_study1, 2: check_study2, 3: check_study3, TWO_OBJECTS: check_two_objects}[study]
+    check(data[key], f"{where}: {key}")
     return data
+
+
+def check_separation(value: Any, at: str) -> dict[str, Any]:
+    """A network's size and Eq. 1's separation (``two_objects.separation``)."""
+    F.keys(value, {"experiences", "links", "close_pairs", "flag_sets"}, at)
+    n = F.integer(value["experiences"], f"{at}.experiences", 0)
+    F.integer(value["links"], f"{at}.links", 0)
+    F.integer(value["close_pairs"], f"{at}.close_pairs", 0, n * (n - 1) // 2 + 1)
+    counts = [
+        F.integer(c, f"{at}.flag_sets.{k}", 1)
+        for k, c in F.mapping(value["flag_sets"], f"{at}.flag_sets").items()
+    ]
+    if sum(counts) != n:
+        raise ResultsFileError(f"{at}.flag_sets: {sum(counts)} experiences, but experiences is {n}")
+    return dict(value)
+
+
+def _grows(runs: list[dict[str, Any]], separation: dict[str, Any], at: str) -> None:
+    """A network's separation is of the network after its last run."""
+    for key in ("experiences", "links"):
+        _agrees(runs[-1][key], separation[key], f"{at}.separation.{key}", "the last run")
+
+
+def check_two_objects(value: Any, at: str) -> dict[str, Any]:
+    """The two-object study's section (``expnet.studies.two_objects``)."""
+    F.keys(value, {"objects", "touch_y", "learning", "one_object", "transfer"}, at)
+    F.number(value["touch_y"], f"{at}.touch_y", 0.0)
+    learning = F.keys(value["learning"], {"goal", "runs", "diagnostics", "separation"}, f"{at}.learning")
+    F.string(learning["goal"], f"{at}.learning.goal")
+    runs = check_runs(learning["runs"], f"{at}.learning.runs")
+    check_diagnostics(learning["diagnostics"], f"{at}.learning.diagnostics")
+    _grows(runs, check_separation(learning["separation"], f"{at}.learning.separation"), f"{at}.learning")
+    one = F.keys(value["one_object"], {"runs", "separation"}, f"{at}.one_object")
+    one_runs = check_runs(one["runs"], f"{at}.one_object.runs")
+    _grows(one_runs, check_separation(one["separation"], f"{at}.one_object.separation"), f"{at}.one_object")
+    transfer = F.mapping(value["transfer"], f"{at}.transfer")
+    if not transfer:
+        raise ResultsFileError(f"{at}.transfer: no goals")
+    for name, part in transfer.items():
+        where = f"{at}.transfer.{name}"
+        F.keys(part, {"goal", "pregrounded", "fresh"}, where)
+        F.string(part["goal"], f"{where}.goal")
+        for side in ("pregrounded", "fresh"):
+            F.keys(part[side], {"runs", "diagnostics"}, f"{where}.{side}")
+            side_runs = check_runs(part[side]["runs"], f"{where}.{side}.runs")
+            check_diagnostics(part[side]["diagnostics"], f"{where}.{side}.diagnostics")
+            if len(side_runs) != len(runs):
+                raise ResultsFileError(
+                    f"{where}.{side}.runs: {len(side_runs)} runs, but learning has {len(runs)}"
+                )
+    return dict(value)
 
 
 UNCOMPARED = ("version", "environment")  # what may differ between two runs of the same numbers

@@ -170,7 +170,12 @@ def separation(network: ExperienceNetwork) -> dict[str, Any]:
         d = np.nan_to_num(x[:, None, :] - x[None, :, :]) ** 2 / spec.variances  # gated-off: 0
         score = p.experience_prior * np.exp(-d.sum(axis=2))
         close += int(np.triu(score >= p.experience_threshold, k=1).sum())
-    return {"experiences": network.n_experiences, "links": network.n_links, "close_pairs": close, "flag_sets": sets}
+    return {
+        "experiences": network.n_experiences,
+        "links": network.n_links,
+        "close_pairs": close,
+        "flag_sets": sets,
+    }
 
 
 def _runs(
@@ -210,11 +215,16 @@ def run_two_objects(
     one, one_net, _ = run_study1(seed, params, budget, progress=progress)
     transfer = {}
     for task in transfer_tasks(params):
-        pre = _runs(setup(f"{task.name}-pregrounded"), network_from_dict(network_to_dict(net)), task, budget, progress)
+        pre = _runs(
+            setup(f"{task.name}-pregrounded"), network_from_dict(network_to_dict(net)), task, budget, progress
+        )
         fresh = _runs(setup(f"{task.name}-fresh"), empty_network(params), task, budget, progress)
         transfer[task.name] = {"goal": task.goal.description, "pregrounded": pre, "fresh": fresh}
     section = {
-        "objects": {BLUE: "marker: cylinder 0.12 m across, fits the gripper", RED: "box: 0.30 m square, too wide"},
+        "objects": {
+            BLUE: "marker: cylinder 0.12 m across, fits the gripper",
+            RED: "box: 0.30 m square, too wide",
+        },
         "touch_y": touch_y(params),
         "learning": {"goal": learn.goal.description, **learning},
         "one_object": {"runs": one["runs"], "separation": separation(one_net)},
