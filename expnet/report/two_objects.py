@@ -113,9 +113,9 @@ def write_report(results: dict[str, Any], out: str | Path) -> Path:
     head = [
         f"# Two objects, one network — seed {results['seed']}",
         "",
-        f"expnet {results['version']}. The blue marker fits the gripper and slides; the red box is too "
+        f"expnet {results['version']}. The blue marker fits the gripper and slides; the red drum is too "
         "wide for it and can only be pushed. The network learns the gripper goal with both in the "
-        f"scene, then meets three goals it was never given. Touching the box: its blob at row ≥ "
+        f"scene, then meets three goals it was never given. Touching the drum: its blob at row ≥ "
         f"{section['touch_y']:.1f} px.",
         "",
     ]

@@ -23,7 +23,7 @@ SCENES = ("open_floor", "arena", "two_objects")
 WHEEL_RADIUS = 0.095  # m, pioneer.xml
 TRACK = 0.316  # m, distance between the wheels' contact points
 AXLE_HEIGHT = 0.095  # m
-MARKER = "marker"  # every scene's object; the two-object scene adds "box"
+MARKER = "marker"  # every scene's object; the two-object scene adds "drum"
 
 FRONT = 0.18  # m ahead of the axle: the chassis' front face is at 0.2075, the gripper beyond it
 ACCELERATION = 1.0  # m/s² at the wheel rim: the set-points reach 100 mm/s within one frame
@@ -74,7 +74,7 @@ class Thing:
 class World:
     """One MuJoCo scene stepped at the control rate with physics substeps.
 
-    Every scene has the blue marker (``MARKER``); the two-object scene has the red box too. The
+    Every scene has the blue marker (``MARKER``); the two-object scene has the red drum too. The
     ``marker_…`` methods are the ``object_…`` methods of the marker.
 
     Args:

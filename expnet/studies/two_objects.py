@@ -1,8 +1,8 @@
 """Two objects, one network: the paper's future work (§6) as a study of our own.
 
-The open floor holds the blue marker, which fits between the paddles and slides, and a red box,
-0.30 m square, too wide for the gripper however it turns, which the paddles' tips can only push
-(``sim/assets/box.xml``). The robot senses each hue's largest blob and the break-beam: 2 × 3 + 1
+The open floor holds the blue marker, which fits between the paddles and slides, and a red drum,
+0.30 m across, too wide for the gripper, which the paddles' tips can only push
+(``sim/assets/drum.xml``). The robot senses each hue's largest blob and the break-beam: 2 × 3 + 1
 elements, a ``SensorSpec`` of Table 4's variances (``specs``); nothing in the core changes.
 
 - **Learning**: study 1's goal (the break-beam, which only the marker can break) with both objects
@@ -40,15 +40,16 @@ from expnet.studies.setup import Budget, Progress, Setup
 from expnet.studies.study1 import run_study1
 
 SCENE = "two_objects"
-BLUE, RED = "blue", "red"  # the hues' names: the marker's, the box's (in World.objects' order)
-RED_HUE = 2.0  # degrees: box.xml's rgb (217, 38, 31)
-BOX_HALF = 0.15  # m: the box's half-width (box.xml)
-TOUCH_GAP_M = 0.02  # the box's face this near the paddles' tips counts as touching: 2 frames at 100 mm/s
+BLUE, RED = "blue", "red"  # the hues' names: the marker's, the drum's (in World.objects' order)
+RED_HUE = 2.0  # degrees: drum.xml's rgb (217, 38, 31)
+DRUM_RADIUS = 0.15  # m (drum.xml)
+OPENING_HALF = 0.10  # m: the paddles' inner faces (pioneer.xml)
+TOUCH_GAP_M = 0.02  # the drum this near the paddles' tips counts as touching: 2 frames at 100 mm/s
 MIDDLE = (160.0, 120.0, 15.0)  # the middle of the 320 × 240 image, ± study 2's half-width
 
 
 def vision(params: Params) -> Vision:
-    """The two hues: the marker's (Table 4's) and the box's, with Table 4's other settings."""
+    """The two hues: the marker's (Table 4's) and the drum's, with Table 4's other settings."""
     blue = BlobDetector.from_params(params)
     return Vision(((BLUE, blue), (RED, dataclasses.replace(blue, hue=RED_HUE))))
 
@@ -72,16 +73,18 @@ def empty_network(params: Params) -> ExperienceNetwork:
 
 @cache
 def touch_y(params: Params) -> float:
-    """The red blob's centroid row (px) with the box straight ahead and its face ``TOUCH_GAP_M``
-    beyond the paddles' tips, without noise: the box is at least this low in the image when the
-    robot touches its face (the nearer, the lower)."""
+    """The red blob's centroid row (px), without noise, with the drum straight ahead ``TOUCH_GAP_M``
+    short of touching both paddles' tips: its centre then lies √(r² − 0.10²) beyond the tips (it
+    reaches between them) and 2 cm more. The nearer the drum, the lower its blob, so the robot
+    touches the drum's face when its blob is at least this low in the image."""
     from expnet.sim.camera import make_renderer
     from expnet.sim.world import World
 
     world = World(SCENE, control_hz=params.frame_rate_hz)
     camera = make_renderer(world, noise=0.0)
     world.reset(marker=(-3.0, 0.0))  # behind the robot, out of view
-    world.place_object_relative("box", GRIPPER_REACH + TOUCH_GAP_M + BOX_HALF, 0.0)
+    ahead = GRIPPER_REACH + math.sqrt(DRUM_RADIUS**2 - OPENING_HALF**2) + TOUCH_GAP_M
+    world.place_object_relative("drum", ahead, 0.0)
     blob = vision(params).detector(RED).detect(camera.render())
     return float(blob.y)
 
@@ -118,9 +121,9 @@ def learning_task() -> Task:
 def transfer_tasks(params: Params) -> tuple[Task, ...]:
     """The three goals the network was never trained on.
 
-    - ``red-touched``: the box's face at the paddles' tips (its blob at least ``touch_y`` low);
-    - ``blue-alone``: the marker in the gripper with the box out of view;
-    - ``blue-middle-red-left``: the marker in the middle of the image (``MIDDLE``) with the box in
+    - ``red-touched``: the drum at the paddles' tips (its blob at least ``touch_y`` low);
+    - ``blue-alone``: the marker in the gripper with the drum out of view;
+    - ``blue-middle-red-left``: the marker in the middle of the image (``MIDDLE``) with the drum in
       view to its left.
     """
     y = touch_y(params)
@@ -223,7 +226,7 @@ def run_two_objects(
     section = {
         "objects": {
             BLUE: "marker: cylinder 0.12 m across, fits the gripper",
-            RED: "box: 0.30 m square, too wide",
+            RED: "drum: cylinder 0.30 m across, too wide for the gripper",
         },
         "touch_y": touch_y(params),
         "learning": {"goal": learn.goal.description, **learning},

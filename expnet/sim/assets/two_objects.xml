@@ -1,9 +1,9 @@
-<!-- The two-object study: the open floor with the blue marker (fits the gripper, slides) and the red box
+<!-- The two-object study: the open floor with the blue marker (fits the gripper, slides) and the red drum
      (too wide for the gripper, pushed by the paddles' tips). -->
 <mujoco model="pioneer_two_objects">
   <include file="pioneer.xml"/>
   <include file="marker.xml"/>
-  <include file="box.xml"/>
+  <include file="drum.xml"/>
   <option timestep="0.005" integrator="implicitfast"/>
   <visual><headlight ambient="0.5 0.5 0.5" diffuse="0.4 0.4 0.4"/></visual>
   <worldbody>
