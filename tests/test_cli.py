@@ -78,7 +78,9 @@ def one_line_error(args, fragment):
     ("args", "fragment"),
     [
         (("demo", "--goals", 0), "--goals"),
-        (("study", 4), "unknown study 4"),
+        (("study", 4), "unknown study 4; expected 1, 2, 3 or two-objects"),
+        (("study", "two-objects", "--network", "n.json"), "--network is not an option of the two-object study"),
+        (("study", "two-objects", "--trials", 2), "--trials is not an option of the two-object study"),
         (("study", 2), "give --network FILE"),
         (("study", 1, "--runs", -1), "--runs"),
         (("study", 2, "--network", "/nonexistent/net.json"), "no such network file"),
@@ -91,6 +93,7 @@ def one_line_error(args, fragment):
         (("study", 3, "--trials", 0), "--trials"),
         (("study", 1, "--duration", -5), "--duration"),
         (("sweep", "--seeds", "5-2"), "runs backwards"),
+        (("sweep", "--two-objects", "--peers", "dqn"), "--peers is not an option of --two-objects"),
         (("frobnicate",), "No such command"),
         (("run", "--robot", "turtle"), "--robot 'turtle': expected 'sim' or 'ros2'"),
         (("run", "--goal", "box:1,2"), "expected box:X,Y,HALF"),

@@ -203,6 +203,14 @@ def sweep(
         ),
     ] = None,
     trials: Annotated[int | None, typer.Option(min=1, help=TRIALS_HELP)] = None,
+    two_objects: Annotated[
+        bool,
+        typer.Option(
+            "--two-objects",
+            metavar="",
+            help="Run the two-object study per seed instead of the paper's (two-objects.json, .md, .png).",
+        ),
+    ] = False,
 ) -> None:
     """Reproduce every seed on Dask; write per-seed results and the statistics over seeds."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
@@ -211,6 +219,10 @@ def sweep(
     from expnet.sweep.run import sweep as run
 
     chosen = parse_seeds(seeds)
+    if two_objects:
+        for option, given in (("--peers", peers), ("--peer-hours", peer_hours), ("--trials", trials)):
+            if given is not None:
+                raise ExpnetError(f"{option} is not an option of --two-objects")
     warn_unlocked()
     methods, peer_budget = None, None
     if peers is not None:
@@ -250,10 +262,28 @@ def sweep(
                 if status == "failed":
                     bars.advance(task)
 
-        summary = run(
-            chosen, out, quick=quick, params=p, budget=budget, baseline=baseline, peers=methods,
-            peer_budget=peer_budget, scheduler=scheduler, workers=workers, progress=progress,
-        )  # fmt: skip
+        if two_objects:
+            from expnet.sweep.two_objects import two_objects_sweep
+
+            summary = two_objects_sweep(
+                chosen, out, quick=quick, params=p, scheduler=scheduler, workers=workers, progress=progress
+            )
+        else:
+            summary = run(
+                chosen, out, quick=quick, params=p, budget=budget, baseline=baseline, peers=methods,
+                peer_budget=peer_budget, scheduler=scheduler, workers=workers, progress=progress,
+            )  # fmt: skip
+    if two_objects:
+        from expnet.sweep.two_objects import table_lines
+
+        for line in table_lines(summary):
+            console.print(line, markup=False, highlight=False)
+        console.print(f"wrote {out / 'two-objects.json'} and {out / 'two-objects.md'}")
+        if summary["failed"]:
+            raise ExpnetError(
+                f"{len(summary['failed'])} seed(s) failed twice (see {out / 'two-objects.json'})"
+            )
+        return
     h = summary["headlines"]
     table = Table("quantity", "mean", "95% CI", title=f"expnet sweep ({len(summary['seeds'])} seeds)")
     for key in ("study1_random_s", "study1_grounded_s", "study2_pregrounded_s", "study2_fresh_first10_s",
@@ -319,7 +349,7 @@ def study(
         study_two_objects(seed, load_params(params), runs, time_limit, out, save_network)
         return
     if number not in ("1", "2", "3"):
-        raise ExpnetError(f"unknown study {number!r}; expected 1, 2, 3 or two-objects")
+        raise ExpnetError(f"unknown study {number}; expected 1, 2, 3 or two-objects")
     which = int(number)
     from expnet.core.network import ExperienceNetwork
     from expnet.io.network_file import load, save

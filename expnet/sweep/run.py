@@ -127,8 +127,6 @@ def sweep(
     ``client`` uses an existing ``distributed.Client`` (tests); otherwise one is made for
     ``scheduler`` or a new ``LocalCluster(n_workers=workers, threads_per_worker=1)``.
     """
-    from distributed import Client, LocalCluster, as_completed
-
     from expnet.sweep.report import write_sweep_report
 
     if not seeds:
@@ -142,6 +140,34 @@ def sweep(
         str(out), quick, params.to_dict(), None if budget is None else budget.to_dict(), baseline, peers,
         None if peer_budget is None else peer_budget.to_dict(),
     )  # fmt: skip
+    done, failed, tries = run_tasks(
+        task, seeds, args, scheduler=scheduler, workers=workers, progress=progress, client=client
+    )
+    summary = aggregate([done[s] for s in sorted(done)], quick, params)
+    summary["failed"] = [{"seed": s, "error": failed[s]} for s in sorted(failed)]
+    summary["retried"] = sorted(s for s, n in tries.items() if n > 1)
+    write_atomic(out / "sweep.json", json.dumps(summary, indent=1, allow_nan=False))
+    if done:
+        peer_docs = [done[s]["peers"] for s in sorted(done) if done[s].get("peers")]
+        write_sweep_report(summary, out, elapsed_s=time.perf_counter() - start, peers=peer_docs)
+    return summary
+
+
+def run_tasks(
+    task: Callable[..., dict[str, Any]],
+    seeds: list[int],
+    args: tuple[Any, ...],
+    *,
+    scheduler: str | None = None,
+    workers: int = 2,
+    progress: Callable[[int, str], None] | None = None,
+    client: Any = None,
+) -> tuple[dict[int, dict[str, Any]], dict[int, str], dict[int, int]]:
+    """``task(seed, *args)`` for every seed on Dask, each retried once if it fails; returns (the
+    results by seed, the failures' one-line errors by seed, the tries by seed). ``client``,
+    ``scheduler``, ``workers`` and ``progress``: as in ``sweep``."""
+    from distributed import Client, LocalCluster, as_completed
+
     own: list[Any] = []
     if client is None:
         if scheduler:
@@ -154,14 +180,14 @@ def sweep(
             client = Client(cluster)
         own.insert(0, client)
     token = uuid.uuid4().hex[:8]  # task keys unique to this sweep, even on a shared scheduler
+    done: dict[int, dict[str, Any]] = {}
+    failed: dict[int, str] = {}
+    tries = dict.fromkeys(seeds, 1)
     try:
         futures = {
             client.submit(task, seed, *args, pure=False, key=f"expnet-{token}-seed-{seed}-try1"): seed
             for seed in seeds
         }
-        tries = dict.fromkeys(seeds, 1)
-        done: dict[int, dict[str, Any]] = {}
-        failed: dict[int, str] = {}
         pending = as_completed(list(futures))
         for future in pending:
             seed = futures[future]
@@ -182,14 +208,7 @@ def sweep(
     finally:
         for thing in own:
             thing.close()
-    summary = aggregate([done[s] for s in sorted(done)], quick, params)
-    summary["failed"] = [{"seed": s, "error": failed[s]} for s in sorted(failed)]
-    summary["retried"] = sorted(s for s, n in tries.items() if n > 1)
-    write_atomic(out / "sweep.json", json.dumps(summary, indent=1, allow_nan=False))
-    if done:
-        peer_docs = [done[s]["peers"] for s in sorted(done) if done[s].get("peers")]
-        write_sweep_report(summary, out, elapsed_s=time.perf_counter() - start, peers=peer_docs)
-    return summary
+    return done, failed, tries
 
 
 def _one_line(err: BaseException | None) -> str:

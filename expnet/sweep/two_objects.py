@@ -1,0 +1,238 @@
+"""``expnet sweep --two-objects``: the two-object study on every seed, and its statistics over seeds.
+
+Each seed's task writes ``seed-NNN/two-objects/results.json`` (and its report); a finished one of
+the same seed, parameters and budget is re-read, not run again. The summary, ``two-objects.json``,
+holds each headline's mean, median and 95% bootstrap interval over the seeds; ``two-objects.md``
+its table and ``two-objects.png`` its figure.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from pathlib import Path
+from statistics import mean
+from typing import Any
+
+import numpy as np
+
+from expnet import __version__
+from expnet.core.errors import ExpnetError
+from expnet.core.params import Params
+from expnet.io.environment import environment
+from expnet.io.files import write_atomic
+from expnet.studies.setup import Budget
+from expnet.sweep.stats import summarise
+
+SCHEMA = "expnet/two-objects-sweep-v1"
+FOLDER = "two-objects"
+GOALS = ("red-touched", "blue-alone", "blue-middle-red-left")
+
+
+def run_two_objects_seed(
+    seed: int, out: str, quick: bool, params: dict[str, Any], budget: dict[str, Any] | None
+) -> dict[str, Any]:
+    """One seed's task: the two-object study under ``out/seed-NNN/two-objects``; its results."""
+    from expnet.report.two_objects import write_report
+    from expnet.studies import two_objects
+    from expnet.studies.results import (
+        TWO_OBJECTS,
+        ResultsFileError,
+        assemble_study,
+        read_results,
+        write_results,
+    )
+
+    p = Params.from_dict(params)
+    b = Budget(**budget) if budget else (Budget.quick() if quick else Budget())
+    folder = Path(out) / f"seed-{seed:03d}" / FOLDER
+    path = folder / "results.json"
+    if path.exists():
+        try:
+            old = read_results(path)
+        except ResultsFileError:
+            old = None
+        runs = len(old["two_objects"]["learning"]["runs"]) if old else None
+        if old and (old["seed"], old["params"], runs) == (seed, p.to_dict(), b.runs):
+            return {"seed": seed, "results": old}
+    section, _ = two_objects.run_two_objects(seed, p, b)
+    results = assemble_study(seed, p, TWO_OBJECTS, section, quick=quick)
+    folder.mkdir(parents=True, exist_ok=True)
+    write_results(results, path)
+    write_report(results, folder)
+    return {"seed": seed, "results": results}
+
+
+def _reached(runs: list[dict[str, Any]]) -> float:
+    return mean(float(r["reached"]) for r in runs)
+
+
+def _first10(runs: list[dict[str, Any]]) -> float:
+    return mean(r["time_s"] for r in runs[:10])
+
+
+def headlines(results: dict[str, Any]) -> dict[str, float]:
+    """One seed's headline numbers of the two-object study."""
+    s = results["two_objects"]
+    learning, one = s["learning"], s["one_object"]
+    two_sep, one_sep = learning["separation"], one["separation"]
+    h = {
+        "learn_reached": _reached(learning["runs"]),
+        "learn_last5_s": mean(r["time_s"] for r in learning["runs"][-5:]),
+        "one_last5_s": mean(r["time_s"] for r in one["runs"][-5:]),
+        "learn_robot_min": sum(r["time_s"] for r in learning["runs"]) / 60.0,
+        "one_robot_min": sum(r["time_s"] for r in one["runs"]) / 60.0,
+        "experiences_two": float(two_sep["experiences"]),
+        "experiences_one": float(one_sep["experiences"]),
+        "links_two": float(two_sep["links"]),
+        "links_one": float(one_sep["links"]),
+        "close_share_two": two_sep["close_pairs"] / max(1, two_sep["experiences"]),
+        "close_share_one": one_sep["close_pairs"] / max(1, one_sep["experiences"]),
+    }
+    for name, part in s["transfer"].items():
+        pre, fresh = part["pregrounded"]["runs"], part["fresh"]["runs"]
+        h[f"{name}_pre_first10_s"] = _first10(pre)
+        h[f"{name}_fresh_first10_s"] = _first10(fresh)
+        h[f"{name}_pre_reached"] = _reached(pre)
+        h[f"{name}_fresh_reached"] = _reached(fresh)
+        a, b = _first10(pre), _first10(fresh)
+        h[f"{name}_fresh_over_pre"] = b / a if a > 0 else math.nan
+    return h
+
+
+def summarise_two_objects(per_seed: list[dict[str, Any]], quick: bool, params: Params) -> dict[str, Any]:
+    """The statistics over seeds (fixed bootstrap generator: the summary is reproducible)."""
+    rng = np.random.default_rng(0)
+    rows = [headlines(s["results"]) for s in per_seed]
+    keys = list(rows[0]) if rows else []
+    return {
+        "schema": SCHEMA,
+        "version": __version__,
+        "environment": environment(),
+        "quick": quick,
+        "params": params.to_dict(),
+        "seeds": [s["seed"] for s in per_seed],
+        "headlines": {k: summarise([r[k] for r in rows], rng) for k in keys},
+        "per_seed": [{"seed": s["seed"], **r} for s, r in zip(per_seed, rows, strict=True)],
+    }
+
+
+def _cell(stat: dict[str, float], scale: float = 1.0, digits: int = 1) -> str:
+    if not stat["n"] or math.isnan(stat["mean"]):
+        return "–"
+    m, lo, hi = (stat[k] * scale for k in ("mean", "ci_low", "ci_high"))
+    return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+def table_lines(summary: dict[str, Any]) -> list[str]:
+    """The markdown tables of a summary: learning with one object against two, and transfer."""
+    h = summary["headlines"]
+    lines = [
+        f"Over {len(summary['seeds'])} seeds; mean [95% bootstrap interval].",
+        "",
+        "| learning the gripper goal | one object (study 1) | two objects |",
+        "|---|---:|---:|",
+        f"| mean of the last 5 runs (s) | {_cell(h['one_last5_s'])} | {_cell(h['learn_last5_s'])} |",
+        f"| robot time learning, 20 runs (min) | {_cell(h['one_robot_min'])} | {_cell(h['learn_robot_min'])} |",
+        f"| experiences | {_cell(h['experiences_one'], digits=0)} | {_cell(h['experiences_two'], digits=0)} |",
+        f"| links | {_cell(h['links_one'], digits=0)} | {_cell(h['links_two'], digits=0)} |",
+        f"| close pairs per experience | {_cell(h['close_share_one'], digits=2)} | "
+        f"{_cell(h['close_share_two'], digits=2)} |",
+        "",
+        "| goal never trained on | reached, pre-grounded (%) | reached, fresh (%) | first 10 runs, "
+        "pre-grounded (s) | first 10, fresh (s) | fresh ÷ pre-grounded |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for name in GOALS:
+        if f"{name}_pre_reached" not in h:
+            continue
+        lines.append(
+            f"| {name} | {_cell(h[f'{name}_pre_reached'], 100.0, 0)} | {_cell(h[f'{name}_fresh_reached'], 100.0, 0)} | "
+            f"{_cell(h[f'{name}_pre_first10_s'])} | {_cell(h[f'{name}_fresh_first10_s'])} | "
+            f"{_cell(h[f'{name}_fresh_over_pre'], digits=2)} |"
+        )
+    return lines
+
+
+def figure(summary: dict[str, Any], path: str | Path) -> Path:
+    """Each goal's mean time of the first 10 runs, pre-grounded against fresh, with 95% intervals;
+    and the network's size with one object against two."""
+    from expnet.report.figures import _save, plt
+    from expnet.report.two_objects import FRESH, ONE, PRE
+
+    h = summary["headlines"]
+    fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.3), gridspec_kw={"width_ratios": [3, 2]})
+    goals = [g for g in GOALS if f"{g}_pre_first10_s" in h]
+    for k, (side, colour, label) in enumerate((("pre", PRE, "pre-grounded"), ("fresh", FRESH, "fresh"))):
+        stats = [h[f"{g}_{side}_first10_s"] for g in goals]
+        x = np.arange(len(goals)) + (k - 0.5) * 0.38
+        m = np.array([s["mean"] for s in stats])
+        err = np.array([[s["mean"] - s["ci_low"] for s in stats], [s["ci_high"] - s["mean"] for s in stats]])
+        left.bar(x, m, width=0.38, color=colour, label=label, yerr=err, capsize=3)
+    left.set_xticks(np.arange(len(goals)), goals, fontsize=8)
+    left.set_ylabel("mean of the first 10 runs (s)")
+    left.legend(frameon=False, fontsize=8)
+    left.set_title("Goals never trained on", fontsize=10)
+    for k, (key, colour, label) in enumerate((("one", ONE, "one object"), ("two", PRE, "two objects"))):
+        stats = [h[f"experiences_{key}"], h[f"links_{key}"]]
+        x = np.arange(2) + (k - 0.5) * 0.38
+        m = np.array([s["mean"] for s in stats])
+        err = np.array([[s["mean"] - s["ci_low"] for s in stats], [s["ci_high"] - s["mean"] for s in stats]])
+        right.bar(x, m, width=0.38, color=colour, label=label, yerr=err, capsize=3)
+    right.set_xticks([0, 1], ["experiences", "links"])
+    right.legend(frameon=False, fontsize=8)
+    right.set_title("The network after learning", fontsize=10)
+    fig.suptitle(f"Two objects, one network: {len(summary['seeds'])} seeds, 95% intervals", fontsize=10)
+    return _save(fig, path)
+
+
+def write_two_objects_report(summary: dict[str, Any], out: Path) -> None:
+    """``two-objects.json``, ``two-objects.md`` and ``two-objects.png`` in ``out``."""
+    write_atomic(out / "two-objects.json", json.dumps(summary, indent=1, allow_nan=False))
+    figure(summary, out / "two-objects.png")
+    text = [
+        "# Two objects, one network: the sweep",
+        "",
+        *table_lines(summary),
+        "",
+        "![sweep](two-objects.png)",
+    ]
+    write_atomic(out / "two-objects.md", "\n".join(text) + "\n")
+
+
+def two_objects_sweep(
+    seeds: list[int],
+    out: Path,
+    *,
+    quick: bool = False,
+    params: Params | None = None,
+    budget: Budget | None = None,
+    scheduler: str | None = None,
+    workers: int = 2,
+    progress: Callable[[int, str], None] | None = None,
+    client: Any = None,
+) -> dict[str, Any]:
+    """The two-object study on every seed on Dask (as ``sweep`` runs its seeds); writes and returns
+    the summary."""
+    from expnet.sweep.run import _clean, run_tasks
+
+    if not seeds:
+        raise ExpnetError("no seeds to run")
+    params = params or Params()
+    out.mkdir(parents=True, exist_ok=True)
+    args = (str(out), quick, params.to_dict(), None if budget is None else budget.to_dict())
+    done, failed, _ = run_tasks(
+        run_two_objects_seed,
+        seeds,
+        args,
+        scheduler=scheduler,
+        workers=workers,
+        progress=progress,
+        client=client,
+    )
+    summary = _clean(summarise_two_objects([done[s] for s in sorted(done)], quick, params))
+    summary["failed"] = [{"seed": s, "error": failed[s]} for s in sorted(failed)]
+    if done:
+        write_two_objects_report(summary, out)
+    return summary

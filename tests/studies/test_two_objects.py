@@ -1,0 +1,179 @@
+"""The two-object study: its senses, goals, separation measure, results file and command."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from expnet.cli import app
+from expnet.core.behaviour import Behaviour
+from expnet.core.params import Params
+from expnet.robot.agent import Agent
+from expnet.sim.pioneer import SimPioneer
+from expnet.studies import two_objects
+from expnet.studies.results import ResultsFileError, check_two_objects, read_results
+
+P = Params()
+
+
+def sensation(bx=None, by=100.0, rx=None, ry=100.0, haptic=False):
+    return {
+        "blue_detected": bx is not None, "blue_x": math.nan if bx is None else bx, "blue_y": by,
+        "red_detected": rx is not None, "red_x": math.nan if rx is None else rx, "red_y": ry,
+        "haptic": haptic,
+    }  # fmt: skip
+
+
+def test_the_spec_is_two_blobs_and_the_beam_with_the_papers_variance():
+    spec = two_objects.sensor_spec(P)
+    assert spec.flags == ("blue_detected", "red_detected", "haptic")
+    assert [(c.name, c.gate) for c in spec.continuous] == [
+        ("blue_x", "blue_detected"), ("blue_y", "blue_detected"),
+        ("red_x", "red_detected"), ("red_y", "red_detected"),
+    ]  # fmt: skip
+    assert (spec.variances == 2000.0).all()  # Table 4's σ² of position
+
+
+def test_the_agent_senses_both_hues():
+    robot = SimPioneer("two_objects", rng=np.random.default_rng(0))
+    robot.reset(marker=(0.8, 0.2))
+    robot.world.set_object("drum", 1.0, -0.3)  # right of the marker (the robot faces +x)
+    net = two_objects.empty_network(P)
+    agent = Agent(robot, net, Behaviour(net, None, np.random.default_rng(0), P), two_objects.vision(P))
+    seen = agent.perceive().sensation
+    assert set(seen) == {"blue_detected", "blue_x", "blue_y", "red_detected", "red_x", "red_y", "haptic"}
+    assert seen["blue_detected"] and seen["red_detected"] and seen["red_x"] > seen["blue_x"]
+    robot.world.set_object("drum", -1.0, 0.0)  # behind the robot
+    again = agent.perceive().sensation
+    assert again["blue_detected"] and not again["red_detected"] and math.isnan(again["red_x"])
+
+
+def tasks():
+    return {t.name: t for t in two_objects.transfer_tasks(P)}
+
+
+def test_red_touched_is_the_drum_at_least_touch_y_low():
+    y = two_objects.touch_y(P)
+    touched = tasks()["red-touched"]
+    assert touched.watch == "red_detected"
+    assert touched.goal(sensation(rx=160.0, ry=y)) and touched.goal(sensation(bx=10.0, rx=160.0, ry=y + 20))
+    assert not touched.goal(sensation(rx=160.0, ry=y - 0.5)) and not touched.goal(
+        sensation(bx=160.0, by=239.0)
+    )
+
+
+def test_blue_alone_is_the_beam_with_no_drum_in_view():
+    alone = tasks()["blue-alone"]
+    assert alone.watch == "blue_detected"
+    assert alone.goal(sensation(bx=160.0, by=190.0, haptic=True))
+    assert not alone.goal(sensation(bx=160.0, by=190.0, rx=20.0, haptic=True))
+    assert not alone.goal(sensation(bx=160.0, by=190.0))
+
+
+def test_blue_middle_red_left_needs_all_three_conditions():
+    middle = tasks()["blue-middle-red-left"]
+    assert middle.goal(sensation(bx=175.0, by=105.0, rx=174.9))  # on the box's corner, red just left
+    assert not middle.goal(sensation(bx=175.0, by=105.0, rx=175.0))  # not left of it
+    assert not middle.goal(sensation(bx=175.1, by=120.0, rx=20.0))  # outside the box
+    assert not middle.goal(sensation(bx=160.0, by=120.0))  # no drum
+
+
+@pytest.mark.parametrize("name", ["red-touched", "blue-alone", "blue-middle-red-left"])
+def test_each_goals_mask_is_its_predicate_row_by_row(name):
+    """Property: over random experiences (gated-off values NaN), the vectorised form agrees."""
+    goal = tasks()[name].goal
+    rng = np.random.default_rng(7)
+    rows = []
+    for _ in range(400):
+        b, r = rng.random() < 0.8, rng.random() < 0.7
+        rows.append(sensation(
+            bx=float(rng.uniform(100, 220)) if b else None, by=float(rng.uniform(90, 240)),
+            rx=float(rng.uniform(0, 320)) if r else None, ry=float(rng.uniform(100, 240)),
+            haptic=bool(rng.random() < 0.3),
+        ))  # fmt: skip
+    for row in rows:  # gated-off rows carry NaN, as the network's columns do
+        for hue in ("blue", "red"):
+            if not row[f"{hue}_detected"]:
+                row[f"{hue}_y"] = math.nan
+    columns = {k: np.array([row[k] for row in rows]) for k in rows[0]}
+    assert goal.mask(columns).tolist() == [goal(row) for row in rows]
+    assert 0 < goal.mask(columns).sum() < len(rows)
+
+
+def test_separation_counts_same_flag_pairs_within_the_threshold():
+    """Means 100 and 140 px apart are two experiences (40 > r = √(2000 ln 1.8) = 34.3 px); sensing
+    130 and 120 consolidates the second to 130 (Eq. 2), 30 px from the first: 0.9 · e^(−900/2000) =
+    0.574 ≥ E_t = 0.5, a close pair. A third flag set is never paired with them."""
+    net = two_objects.empty_network(P)
+    for x in (100.0, 140.0, 130.0, 120.0):
+        net.observe(sensation(bx=x), (0.0, 0.0))
+    assert two_objects.separation(net) == {
+        "experiences": 2, "links": 1, "close_pairs": 1, "flag_sets": {"blue_detected": 2}
+    }  # fmt: skip
+    net.observe(sensation(bx=100.0, rx=100.0), (0.0, 0.0))
+    sep = two_objects.separation(net)
+    assert sep["close_pairs"] == 1 and sep["flag_sets"] == {
+        "blue_detected": 2,
+        "blue_detected,red_detected": 1,
+    }
+
+
+@pytest.fixture(scope="module")
+def quick_study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("two")
+    result = CliRunner().invoke(
+        app, ["study", "two-objects", "--runs", "2", "--time-limit", "40", "--seed", "3", "--out", str(out)]
+    )
+    assert result.exit_code == 0, result.output
+    return out
+
+
+def test_the_command_writes_a_valid_results_file_a_report_and_figures(quick_study):
+    data = read_results(quick_study / "results.json")
+    section = data["two_objects"]
+    assert data["study"] == "two-objects" and set(section["transfer"]) == set(tasks())
+    for part in section["transfer"].values():
+        assert len(part["pregrounded"]["runs"]) == len(part["fresh"]["runs"]) == 2
+    assert section["learning"]["separation"]["experiences"] == section["learning"]["runs"][-1]["experiences"]
+    report = (quick_study / "report.md").read_text()
+    assert "red-touched" in report and "close pairs" in report
+    for name in ("growth", *tasks()):
+        assert (quick_study / f"fig_two_objects_{name}.png").stat().st_size > 10_000
+
+
+def test_a_section_that_disagrees_with_itself_is_refused(quick_study):
+    section = json.loads((quick_study / "results.json").read_text())["two_objects"]
+    broken = json.loads(json.dumps(section))
+    broken["learning"]["separation"]["flag_sets"]["none"] = 1000
+    with pytest.raises(ResultsFileError, match="flag_sets"):
+        check_two_objects(broken, "two_objects")
+    broken = json.loads(json.dumps(section))
+    broken["transfer"]["blue-alone"]["fresh"]["runs"].pop()
+    with pytest.raises(ResultsFileError, match="1 runs, but learning has 2"):
+        check_two_objects(broken, "two_objects")
+
+
+def test_the_sweep_gives_each_headline_over_seeds_and_keeps_finished_seeds(tmp_path):
+    """Two seeds on Dask: per-seed results files, a summary whose headlines have n = 2 and whose
+    mean is the two seeds' mean; a second sweep re-reads the finished seeds (same summary)."""
+    from distributed import Client
+
+    from expnet.studies.setup import Budget
+    from expnet.sweep.two_objects import two_objects_sweep
+
+    budget = Budget(runs=1, run_limit_s=20.0)
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as client:
+        summary = two_objects_sweep([1, 2], tmp_path, budget=budget, client=client)
+        stamp = (tmp_path / "seed-001" / "two-objects" / "results.json").stat().st_mtime_ns
+        again = two_objects_sweep([1, 2], tmp_path, budget=budget, client=client)
+    assert summary["seeds"] == [1, 2] and not summary["failed"]
+    rows = summary["per_seed"]
+    for key in ("experiences_two", "red-touched_pre_first10_s", "blue-alone_fresh_reached"):
+        assert summary["headlines"][key]["n"] == 2
+        assert summary["headlines"][key]["mean"] == pytest.approx((rows[0][key] + rows[1][key]) / 2)
+    assert (tmp_path / "seed-001" / "two-objects" / "results.json").stat().st_mtime_ns == stamp
+    assert again["headlines"] == summary["headlines"]
+    assert {"two-objects.json", "two-objects.md", "two-objects.png"} <= {p.name for p in tmp_path.iterdir()}
+    assert "| red-touched |" in (tmp_path / "two-objects.md").read_text()
