@@ -20,6 +20,7 @@ nav:
       - ROS 2: tutorials/ros2.md
       - Many seeds: tutorials/sweeps.md
   - The paper, reproduced: paper.md
+  - "Beyond the paper: two objects": two-objects.md
   - Performance and scale: performance.md
   - Design:
       - Design: design.md

@@ -1,4 +1,4 @@
-"""The tutorials run: every ```python block of each page under docs/tutorials, in order, in one
+"""The tutorials run (and the two-object page's spec): every ```python block of each page under docs/tutorials, in order, in one
 namespace per page (a page's blocks build on each other), in an empty working folder."""
 
 import re
@@ -8,7 +8,7 @@ import pytest
 
 DOCS = Path(__file__).resolve().parent.parent / "docs"
 FENCE = re.compile(r"^```python\n(.*?)^```$", re.MULTILINE | re.DOTALL)
-PAGES = sorted((DOCS / "tutorials").glob("*.md"))
+PAGES = [*sorted((DOCS / "tutorials").glob("*.md")), DOCS / "two-objects.md"]
 
 
 def blocks(page: Path) -> list[tuple[int, str]]:

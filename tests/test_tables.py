@@ -12,7 +12,7 @@ spec = importlib.util.spec_from_file_location("tables", ROOT / "tools" / "tables
 tables = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(tables)
 
-RESULTS_PAGES = ("README.md", "docs/paper.md", "docs/index.md")
+RESULTS_PAGES = ("README.md", "docs/paper.md", "docs/index.md", "docs/two-objects.md")
 
 
 def test_every_table_is_what_its_data_gives():

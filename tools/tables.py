@@ -9,7 +9,8 @@ is rewritten. Its data:
 - ``sweep``: the 30-seed sweep, one ``results.json`` per seed in ``docs/data/sweep/``;
 - ``seed0``: the golden seed, ``tests/golden/results-seed0.json`` (what ``expnet reproduce`` gives
   under the lock, checked in CI);
-- ``peers``: ``docs/data/peers/seed*.json``, one ``peers.json`` per seed.
+- ``peers``: ``docs/data/peers/seed*.json``, one ``peers.json`` per seed;
+- ``two-objects``: ``docs/data/two-objects/seed-*.json``, one two-object ``results.json`` per seed.
 
 Each table ends with a line naming the data, the expnet version and the code that made it, and the
 versions of the packages it ran on (from the files' ``environment``). tests/test_tables.py fails when
@@ -36,11 +37,13 @@ from expnet.studies.peer_runs import read_peers
 from expnet.studies.results import read_results
 from expnet.sweep.peers import NAMES, budget_words, peers_table, seed_row, summarise_peers
 from expnet.sweep.stats import headlines, summarise
+from expnet.sweep.two_objects import summarise_two_objects, table_lines
 
 ROOT = Path(__file__).resolve().parents[1]
 SWEEP = ROOT / "docs" / "data" / "sweep"
 PEERS = ROOT / "docs" / "data" / "peers"
 PEERS_09 = ROOT / "docs" / "data" / "peers-0.9"  # 0.9's protocol, seed by seed as the runs finish
+TWO_OBJECTS = ROOT / "docs" / "data" / "two-objects"
 GOLDEN = ROOT / "tests" / "golden" / "results-seed0.json"
 PAGES = (ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md")))
 MARK = re.compile(r"(<!-- table:(?P<name>[\w.-]+) -->\n)(?P<body>.*?)(<!-- /table:(?P=name) -->)", re.S)
@@ -237,6 +240,18 @@ def peers_seed_table(docs: list[dict[str, Any]]) -> list[str]:
     return [*lines, "", provenance(docs, "`docs/data/peers/`")]
 
 
+def two_objects_table() -> list[str]:
+    """The two-object study over its committed seeds (``expnet sweep --two-objects``)."""
+    docs = [read_results(p) for p in sorted(TWO_OBJECTS.glob("seed-*.json"))]
+    if not docs:
+        return ["*No seed of the two-object study is committed yet (`docs/data/two-objects/`).*"]
+    from expnet.core.params import Params
+
+    summary = summarise_two_objects([{"seed": d["seed"], "results": d} for d in docs], False, Params())
+    what = f"{len(docs)} seeds, `expnet sweep --two-objects`, `docs/data/two-objects/`"
+    return [*table_lines(summary), "", provenance(docs, what)]
+
+
 TABLES: dict[str, Callable[[], list[str]]] = {
     "headlines": lambda: headline_table(sweep_results(), sweep_stats()),
     "study3": lambda: study3_table(sweep_results(), sweep_stats()),
@@ -244,6 +259,7 @@ TABLES: dict[str, Callable[[], list[str]]] = {
     "peers": lambda: peers_summary_table(peers_docs()),
     "peers-per-seed": lambda: peers_seed_table(peers_docs()),
     "peers-0.9": peers_09_table,
+    "two-objects": two_objects_table,
 }
 
 

@@ -181,9 +181,11 @@ def separation(network: ExperienceNetwork) -> dict[str, Any]:
     }
 
 
-def _runs(
+def run_goal(
     setup: Setup, network: ExperienceNetwork, task: Task, budget: Budget, progress: Progress | None
 ) -> dict[str, Any]:
+    """``budget.runs`` runs to ``task``'s goal in ``setup``, grounding ``network`` (changed in
+    place); returns ``{"runs", "diagnostics"}``."""
     agent = setup.agent(network, task.goal)
     hz = setup.params.frame_rate_hz
 
@@ -213,15 +215,15 @@ def run_two_objects(
 
     learn = learning_task()
     net = empty_network(params)
-    learning = _runs(setup(learn.name), net, learn, budget, progress)
+    learning = run_goal(setup(learn.name), net, learn, budget, progress)
     learning["separation"] = separation(net)
     one, one_net, _ = run_study1(seed, params, budget, progress=progress)
     transfer = {}
     for task in transfer_tasks(params):
-        pre = _runs(
+        pre = run_goal(
             setup(f"{task.name}-pregrounded"), network_from_dict(network_to_dict(net)), task, budget, progress
         )
-        fresh = _runs(setup(f"{task.name}-fresh"), empty_network(params), task, budget, progress)
+        fresh = run_goal(setup(f"{task.name}-fresh"), empty_network(params), task, budget, progress)
         transfer[task.name] = {"goal": task.goal.description, "pregrounded": pre, "fresh": fresh}
     section = {
         "objects": {
