@@ -51,6 +51,7 @@ HEADER = ("seed", "methods", "params", "budget", "bounds")
 # goal-conditioned DQN's were greedy
 RENAMED = {("en", "held-out"): "held-out, learning", ("gcdqn", "held-out"): "held-out, frozen",
            ("gcdqn", "study 2, zero-shot"): "study 2, zero-shot, frozen"}  # fmt: skip
+V1_PARTS = ("study 1", "study 2", "study 2, fresh", "held-out", "study 2, zero-shot", "study 3")  # v1's names
 
 
 class PeersFileError(ExpnetError, ValueError):
@@ -323,8 +324,7 @@ def check_peers(data: Any, where: str = "peers") -> dict[str, Any]:
         F.string(learners[method]["learner"], f"{at}.learner")
         names = {part.name for part in parts(method)}
         if old:
-            names &= set(RENAMED.get((method, n), n) for n in ("study 1", "study 2", "study 2, fresh",
-                                                                 "held-out", "study 2, zero-shot", "study 3"))  # fmt: skip
+            names &= {RENAMED.get((method, n), n) for n in V1_PARTS}
         if "wall_s" in learners[method]:  # the computer's time each part took (not in 0.7's first runs)
             for name, seconds in F.keys(learners[method]["wall_s"], names, f"{at}.wall_s").items():
                 F.number(seconds, f"{at}.wall_s.{name}", 0.0)
