@@ -7,7 +7,7 @@ import math
 import shlex
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.console import Console
@@ -219,10 +219,12 @@ def sweep(
     from expnet.sweep.run import sweep as run
 
     chosen = parse_seeds(seeds)
+    arm = None
     if two_objects:
-        for option, given in (("--peers", peers), ("--peer-hours", peer_hours), ("--trials", trials)):
+        for option, given in (("--peer-hours", peer_hours), ("--trials", trials)):
             if given is not None:
                 raise ExpnetError(f"{option} is not an option of --two-objects")
+        arm = two_object_peers(peers)
     warn_unlocked()
     methods, peer_budget = None, None
     if peers is not None:
@@ -266,8 +268,9 @@ def sweep(
             from expnet.sweep.two_objects import two_objects_sweep
 
             summary = two_objects_sweep(
-                chosen, out, quick=quick, params=p, scheduler=scheduler, workers=workers, progress=progress
-            )
+                chosen, out, quick=quick, params=p, scheduler=scheduler, workers=workers, progress=progress,
+                peers=arm,
+            )  # fmt: skip
         else:
             summary = run(
                 chosen, out, quick=quick, params=p, budget=budget, baseline=baseline, peers=methods,
@@ -335,6 +338,10 @@ def study(
         typer.Option(help="Write the study's runs (in study 3 the wander's too) as an MP4 video."),
     ] = None,
     speed: Annotated[float, typer.Option(min=0.1, help="--video: playback speed (× robot time).")] = 1.0,
+    peers: Annotated[
+        str | None,
+        typer.Option(help="two-objects: also run the goal-conditioned DQN on its goals (gcdqn)."),
+    ] = None,
 ) -> None:
     """Run one study on its own."""
     from expnet.core.goals import parse_box
@@ -346,8 +353,12 @@ def study(
         for option, given in fixed.items():
             if given:
                 raise ExpnetError(f"{option} is not an option of the two-object study")
-        study_two_objects(seed, load_params(params), runs, time_limit, out, save_network)
+        study_two_objects(
+            seed, load_params(params), runs, time_limit, out, save_network, two_object_peers(peers)
+        )
         return
+    if peers is not None:
+        raise ExpnetError("--peers is an option of the two-object study only")
     if number not in ("1", "2", "3"):
         raise ExpnetError(f"unknown study {number}; expected 1, 2, 3 or two-objects")
     which = int(number)
@@ -432,8 +443,25 @@ def show(
     console.print(f"wrote {out}")
 
 
+def two_object_peers(peers: str | None) -> Any:
+    """The two-object study's peers: ``gcdqn`` (its default arm) or none."""
+    if peers is None:
+        return None
+    if peers.strip() != "gcdqn":
+        raise ExpnetError(f"--peers {peers!r}: the two-object study runs gcdqn only")
+    from expnet.studies.two_objects import PeerArm
+
+    return PeerArm()
+
+
 def study_two_objects(
-    seed: int, p: Params, runs: int, time_limit: float, out: Path, save_network: Path | None
+    seed: int,
+    p: Params,
+    runs: int,
+    time_limit: float,
+    out: Path,
+    save_network: Path | None,
+    peers: Any = None,
 ) -> None:
     """``expnet study two-objects``: the study, its results.json, figures and report.md."""
     from expnet.io.network_file import save
@@ -444,11 +472,11 @@ def study_two_objects(
 
     out = out_dir(out, "expnet study")
     budget = Budget(runs=runs, run_limit_s=time_limit)
-    bars, advance = progress_bars([("two objects", two_objects.steps(budget))])
+    bars, advance = progress_bars([("two objects", two_objects.steps(budget, peers))])
     warn_unlocked()
     with bars:
         section, net = two_objects.run_two_objects(
-            seed, p, budget, progress=lambda n: advance("two objects", n)
+            seed, p, budget, progress=lambda n: advance("two objects", n), peers=peers
         )
     results = assemble_study(seed, p, TWO_OBJECTS, section)
     write_results(results, out / "results.json")

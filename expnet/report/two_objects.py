@@ -61,6 +61,27 @@ def _first(runs: list[dict[str, Any]], n: int = 10) -> float:
     return mean(r["time_s"] for r in runs[:n])
 
 
+def within_limit(section: dict[str, Any]) -> dict[str, dict[str, float]]:
+    """Per goal, the share of the first ``runs`` runs (the DQN's budget) that reached the goal within
+    its ``limit_s``: the EN's pre-grounded and fresh runs (grounding as they go) and the
+    goal-conditioned DQN's zero-shot (greedy, frozen) and fine-tuned ones."""
+    g = section["gcdqn"]
+    n, limit = g["budget"]["runs"], g["budget"]["limit_s"]
+
+    def share(runs: list[dict[str, Any]]) -> float:
+        return mean(float(r["reached"] and r["time_s"] <= limit) for r in runs[:n])
+
+    return {
+        name: {
+            "en_pre": share(part["pregrounded"]["runs"]),
+            "en_fresh": share(part["fresh"]["runs"]),
+            "gcdqn_zero": share(g["zero_shot"][name]),
+            "gcdqn_tuned": share(g["fine_tuned"][name]),
+        }
+        for name, part in section["transfer"].items()
+    }
+
+
 def report_lines(section: dict[str, Any]) -> list[str]:
     """The markdown of the study's numbers."""
     learning, one = section["learning"], section["one_object"]
@@ -100,6 +121,23 @@ def report_lines(section: dict[str, Any]) -> list[str]:
     lines.append("")
     for name in section["transfer"]:
         lines += [f"![{name}](fig_two_objects_{name}.png)", ""]
+    if "gcdqn" in section:
+        g = section["gcdqn"]
+        b = g["budget"]
+        lines += [
+            "## Against the goal-conditioned DQN",
+            "",
+            f"{b['learn_hours']:g} robot hours learning the gripper goal (reached in {g['learning']['reached']} "
+            f"of {len(g['learning']['runs'])} runs), then {b['runs']} runs of at most {b['limit_s']:g} s per "
+            f"goal. Reached within {b['limit_s']:g} s, of the first {b['runs']} runs:",
+            "",
+            "| goal | EN, pre-grounded | EN, fresh | DQN, zero-shot | DQN, fine-tuned |",
+            "|---|---:|---:|---:|---:|",
+        ]
+        for name, shares in within_limit(section).items():
+            cells = " | ".join(f"{round(v * b['runs'])}/{b['runs']}" for v in shares.values())
+            lines.append(f"| {name} | {cells} |")
+        lines.append("")
     return lines
 
 

@@ -342,7 +342,7 @@ def _grows(runs: list[dict[str, Any]], separation: dict[str, Any], at: str) -> N
 
 def check_two_objects(value: Any, at: str) -> dict[str, Any]:
     """The two-object study's section (``expnet.studies.two_objects``)."""
-    F.keys(value, {"objects", "touch_y", "learning", "one_object", "transfer"}, at)
+    F.keys(value, {"objects", "touch_y", "learning", "one_object", "transfer"}, at, optional={"gcdqn"})
     F.number(value["touch_y"], f"{at}.touch_y", 0.0)
     learning = F.keys(value["learning"], {"goal", "runs", "diagnostics", "separation"}, f"{at}.learning")
     F.string(learning["goal"], f"{at}.learning.goal")
@@ -367,6 +367,43 @@ def check_two_objects(value: Any, at: str) -> dict[str, Any]:
                 raise ResultsFileError(
                     f"{where}.{side}.runs: {len(side_runs)} runs, but learning has {len(runs)}"
                 )
+    if "gcdqn" in value:
+        check_gcdqn(value["gcdqn"], set(transfer), f"{at}.gcdqn")
+    return dict(value)
+
+
+def _peer_runs(value: Any, where: str, limit: float | None = None) -> list[dict[str, Any]]:
+    """A peer's runs: time, reached, and the robot time spent when each ended (their running sum)."""
+    runs = F.list(value, where)
+    spent = 0.0
+    for k, r in enumerate(runs):
+        at = f"{where}[{k}]"
+        F.keys(r, {"time_s", "reached", "robot_s"}, at)
+        t = F.number(r["time_s"], f"{at}.time_s", 0.0)
+        F.boolean(r["reached"], f"{at}.reached")
+        spent += t
+        _agrees(spent, F.number(r["robot_s"], f"{at}.robot_s", 0.0), f"{at}.robot_s", "the runs' times")
+        if limit is not None and t > limit + 1e-6:
+            raise ResultsFileError(f"{at}.time_s: {t} s, beyond the limit of {limit} s")
+    return runs
+
+
+def check_gcdqn(value: Any, goals: set[str], at: str) -> dict[str, Any]:
+    """The goal-conditioned DQN's part of the two-object study (``two_objects.run_gcdqn``)."""
+    F.keys(value, {"budget", "learning", "zero_shot", "fine_tuned"}, at)
+    budget = F.keys(value["budget"], {"learn_hours", "runs", "limit_s"}, f"{at}.budget")
+    F.number(budget["learn_hours"], f"{at}.budget.learn_hours", 0.0)
+    n = F.integer(budget["runs"], f"{at}.budget.runs", 1)
+    limit = F.number(budget["limit_s"], f"{at}.budget.limit_s", 0.0)
+    learning = F.keys(value["learning"], {"runs", "reached"}, f"{at}.learning")
+    runs = _peer_runs(learning["runs"], f"{at}.learning.runs")
+    _agrees(sum(r["reached"] for r in runs), learning["reached"], f"{at}.learning.reached", "the runs")
+    for kind in ("zero_shot", "fine_tuned"):
+        F.keys(value[kind], goals, f"{at}.{kind}")
+        for name in sorted(goals):
+            where = f"{at}.{kind}.{name}"
+            if len(_peer_runs(value[kind][name], where, limit)) != n:
+                raise ResultsFileError(f"{where}: must have {n} runs (the budget's)")
     return dict(value)
 
 

@@ -199,15 +199,22 @@ def run_goal(
     return {"runs": runs, "diagnostics": diagnostics(agent.health, network)}
 
 
-def steps(budget: Budget) -> int:
-    """How many times the study reports progress: once per run."""
-    return budget.runs * (2 + 2 * 3)
+def steps(budget: Budget, peers: PeerArm | None = None) -> int:
+    """How many times the study reports progress: once per run (the DQN's learning runs, as many
+    as its hours take, are not counted in advance)."""
+    return budget.runs * (2 + 2 * 3) + (0 if peers is None else 2 * 3 * peers.runs)
 
 
 def run_two_objects(
-    seed: int, params: Params, budget: Budget, *, progress: Progress | None = None
+    seed: int,
+    params: Params,
+    budget: Budget,
+    *,
+    progress: Progress | None = None,
+    peers: PeerArm | None = None,
 ) -> tuple[dict[str, Any], ExperienceNetwork]:
-    """The study; returns (its results.json section, the network learned with both objects)."""
+    """The study; returns (its results.json section, the network learned with both objects). With
+    ``peers``, the goal-conditioned DQN too (``run_gcdqn``; section ``gcdqn``)."""
     eyes = vision(params)
 
     def setup(name: str) -> Setup:
@@ -235,6 +242,8 @@ def run_two_objects(
         "one_object": {"runs": one["runs"], "separation": separation(one_net)},
         "transfer": transfer,
     }
+    if peers is not None:
+        section["gcdqn"] = run_gcdqn(seed, params, peers, progress=progress)
     return section, net
 
 
@@ -242,3 +251,130 @@ def first(runs: list[dict[str, Any]], n: int = 10) -> float:
     """The mean time of the first ``n`` runs (study 2's statistic), s."""
     head = runs[:n]
     return math.fsum(r["time_s"] for r in head) / len(head)
+
+
+# -- the goal-conditioned DQN on the same goals --------------------------------------------------
+
+
+class MaskedPolicy:
+    """The masked-goal DQN's policy towards ``goal``: ε-greedy and learning, or greedy."""
+
+    def __init__(
+        self, learner: Any, goal: Any, actions: list[tuple[float, float]], *, learning: bool
+    ) -> None:
+        self.learner, self.goal, self.actions, self.learning = learner, goal, actions, learning
+
+    def begin(self) -> None:
+        self.learner.begin(self.goal)
+
+    def act(self, sensation: Mapping[str, Any]) -> tuple[float, float]:
+        from expnet.peers.masked import encode
+
+        obs = encode(sensation, self.learner.elements)
+        return self.actions[self.learner.act(obs) if self.learning else self.learner.greedy(obs, self.goal)]
+
+    def end(self, sensation: Mapping[str, Any] | None, outcome: str) -> None:
+        from expnet.peers.masked import encode
+
+        if self.learning:
+            self.learner.end(None if sensation is None else encode(sensation, self.learner.elements), outcome)
+
+
+def targets(params: Params) -> dict[str, Any]:
+    """Each goal as the masked-goal DQN is told it (``expnet.peers.masked.target``): the beam; the
+    drum at ``touch_y``; the beam with no drum; the marker at the image's middle with the drum in
+    view (that it is to the left is not said: the family has no "left of")."""
+    from expnet.peers.masked import target
+
+    elements = (*vision(params).elements, "haptic")
+    cx, cy, _ = MIDDLE
+    return {
+        "learn": target(elements, haptic=True),
+        "red-touched": target(elements, red_y=touch_y(params)),
+        "blue-alone": target(elements, haptic=True, red_detected=False),
+        "blue-middle-red-left": target(elements, blue_x=cx, blue_y=cy, red_detected=True),
+    }
+
+
+@dataclass(frozen=True)
+class PeerArm:
+    """The goal-conditioned DQN's budget: robot hours learning the gripper goal, then each new goal
+    ``runs`` runs cut off at ``limit_s``, zero-shot (greedy, frozen) and fine-tuned (learning)."""
+
+    learn_hours: float = 1.0
+    runs: int = 10
+    limit_s: float = 120.0
+
+
+def run_gcdqn(
+    seed: int, params: Params, arm: PeerArm = PeerArm(), *, progress: Progress | None = None
+) -> dict[str, Any]:
+    """The goal-conditioned DQN with masked-goal hindsight on the study's goals, in the EN's set-ups
+    (the same placements); returns the results.json section ``gcdqn``."""
+    from expnet.core.seeds import generators
+    from expnet.peers.masked import MaskedGoalDQN
+    from expnet.studies.peers import PolicyController
+    from expnet.studies.protocol import frames_for, run_to_goal
+
+    eyes, told = vision(params), targets(params)
+    elements, actions = (*eyes.elements, "haptic"), list(params.actions)
+    hz = params.frame_rate_hz
+
+    def learner(name: str, frames: int, weights: Any = None) -> MaskedGoalDQN:
+        rng = generators(seed, f"learner-gcdqn-two-objects-{name}", 1)[0]
+        settings: dict[str, Any] = {"failure_frames": params.failure_time}
+        if weights is not None:  # fine-tuning: exploit what was learned, update from the first batch
+            settings.update(initial_epsilon=0.05, learning_starts=64)
+        out = MaskedGoalDQN(
+            elements, len(actions), rng, int(rng.integers(2**31)), budget_frames=frames, **settings
+        )
+        if weights is not None:
+            out.dqn.load(weights)
+        return out
+
+    def runs(
+        task: Task,
+        name: str,
+        dqn: MaskedGoalDQN,
+        learning: bool,
+        n: int,
+        limit: int,
+        total: int,
+        tick: bool = True,
+    ) -> list[dict[str, Any]]:
+        """Up to ``n`` runs to ``task`` (each cut off at ``limit`` frames) within ``total`` frames;
+        ``tick``: report each to ``progress``."""
+        setup = Setup(seed, f"two-objects-{name}", params, scene=SCENE, vision=eyes)
+        agent = setup.agent(empty_network(params), None)  # for its perception only
+        controller = PolicyController(
+            MaskedPolicy(dqn, told[task.name], actions, learning=learning), task.goal
+        )
+        out: list[dict[str, Any]] = []
+        place, spent = setup.placer(task.goal), 0
+        while len(out) < n and spent < total:
+            record = run_to_goal(agent, controller, place, min(limit, total - spent), watch=task.watch)
+            spent += record.frames
+            out.append({"time_s": record.frames / hz, "reached": record.reached, "robot_s": spent / hz})
+            if progress and tick:
+                progress(1)
+        return out
+
+    learn = learning_task()
+    total = frames_for(arm.learn_hours * 3600.0, params)
+    dqn = learner("learn", total)
+    learned = runs(learn, learn.name, dqn, True, 10**9, frames_for(600.0, params), total, tick=False)
+    weights = dqn.dqn.weights()
+    limit = frames_for(arm.limit_s, params)
+    zero, tuned = {}, {}
+    for task in transfer_tasks(params):
+        frozen = learner(f"{task.name}-zero-shot", limit)
+        frozen.dqn.load(weights)
+        zero[task.name] = runs(task, f"{task.name}-pregrounded", frozen, False, arm.runs, limit, 10**12)
+        fine = learner(f"{task.name}-fine-tuned", arm.runs * limit, weights)
+        tuned[task.name] = runs(task, f"{task.name}-pregrounded", fine, True, arm.runs, limit, 10**12)
+    return {
+        "budget": dataclasses.asdict(arm),
+        "learning": {"runs": learned, "reached": sum(r["reached"] for r in learned)},
+        "zero_shot": zero,
+        "fine_tuned": tuned,
+    }

@@ -8,6 +8,7 @@ its table and ``two-objects.png`` its figure.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections.abc import Callable
@@ -31,9 +32,16 @@ GOALS = ("red-touched", "blue-alone", "blue-middle-red-left")
 
 
 def run_two_objects_seed(
-    seed: int, out: str, quick: bool, params: dict[str, Any], budget: dict[str, Any] | None
+    seed: int,
+    out: str,
+    quick: bool,
+    params: dict[str, Any],
+    budget: dict[str, Any] | None,
+    peers: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """One seed's task: the two-object study under ``out/seed-NNN/two-objects``; its results."""
+    """One seed's task: the two-object study under ``out/seed-NNN/two-objects``; its results. With
+    ``peers`` (a ``PeerArm``'s fields) the goal-conditioned DQN too: added to a finished seed of the
+    same settings that lacks it, without running the EN's part again."""
     from expnet.report.two_objects import write_report
     from expnet.studies import two_objects
     from expnet.studies.results import (
@@ -46,17 +54,25 @@ def run_two_objects_seed(
 
     p = Params.from_dict(params)
     b = Budget(**budget) if budget else (Budget.quick() if quick else Budget())
+    arm = None if peers is None else two_objects.PeerArm(**peers)
     folder = Path(out) / f"seed-{seed:03d}" / FOLDER
     path = folder / "results.json"
+    old = None
     if path.exists():
         try:
             old = read_results(path)
         except ResultsFileError:
             old = None
         runs = len(old["two_objects"]["learning"]["runs"]) if old else None
-        if old and (old["seed"], old["params"], runs) == (seed, p.to_dict(), b.runs):
+        if not old or (old["seed"], old["params"], runs) != (seed, p.to_dict(), b.runs):
+            old = None
+    if old is not None:
+        have = old["two_objects"].get("gcdqn", {}).get("budget")
+        if arm is None or have == dataclasses.asdict(arm):
             return {"seed": seed, "results": old}
-    section, _ = two_objects.run_two_objects(seed, p, b)
+        section = {**old["two_objects"], "gcdqn": two_objects.run_gcdqn(seed, p, arm)}
+    else:
+        section, _ = two_objects.run_two_objects(seed, p, b, peers=arm)
     results = assemble_study(seed, p, TWO_OBJECTS, section, quick=quick)
     folder.mkdir(parents=True, exist_ok=True)
     write_results(results, path)
@@ -98,6 +114,24 @@ def headlines(results: dict[str, Any]) -> dict[str, float]:
         h[f"{name}_fresh_reached"] = _reached(fresh)
         a, b = _first10(pre), _first10(fresh)
         h[f"{name}_fresh_over_pre"] = b / a if a > 0 else math.nan
+    if "gcdqn" in s:
+        h.update(peer_headlines(s))
+    return h
+
+
+def peer_headlines(s: dict[str, Any]) -> dict[str, float]:
+    """The goal-conditioned DQN's numbers beside the EN's on the same terms
+    (``report.two_objects.within_limit``), and its learning runs."""
+    from expnet.report.two_objects import within_limit
+
+    g = s["gcdqn"]
+    h = {
+        "gcdqn_learn_reached": _reached(g["learning"]["runs"]),
+        "gcdqn_learn_runs": float(len(g["learning"]["runs"])),
+        **{f"gcdqn_{k}": float(v) for k, v in g["budget"].items()},  # learn_hours, runs, limit_s
+    }
+    for name, shares in within_limit(s).items():
+        h.update({f"{name}_{k}_within": v for k, v in shares.items()})
     return h
 
 
@@ -105,7 +139,8 @@ def summarise_two_objects(per_seed: list[dict[str, Any]], quick: bool, params: P
     """The statistics over seeds (fixed bootstrap generator: the summary is reproducible)."""
     rng = np.random.default_rng(0)
     rows = [headlines(s["results"]) for s in per_seed]
-    keys = list(rows[0]) if rows else []
+    keys = list(dict.fromkeys(k for r in rows for k in r))  # a seed without the DQN lacks its keys
+    rows = [{k: r.get(k, math.nan) for k in keys} for r in rows]
     return {
         "schema": SCHEMA,
         "version": __version__,
@@ -152,6 +187,25 @@ def table_lines(summary: dict[str, Any]) -> list[str]:
             f"{_cell(h[f'{name}_pre_first10_s'])} | {_cell(h[f'{name}_fresh_first10_s'])} | "
             f"{_cell(h[f'{name}_fresh_over_pre'], digits=2)} |"
         )
+    if "gcdqn_learn_reached" in h and h["gcdqn_learn_reached"]["n"]:
+        n = h["gcdqn_learn_reached"]["n"]
+        hours, runs, limit = (h[f"gcdqn_{k}"]["mean"] for k in ("learn_hours", "runs", "limit_s"))
+        lines += [
+            "",
+            f"Against the goal-conditioned DQN with hindsight ({n} seeds; `expnet.peers.masked`): {hours:g} robot "
+            f"hours learning the gripper goal (it reached it in {_cell(h['gcdqn_learn_reached'], 100.0, 0)}% of "
+            f"its {_cell(h['gcdqn_learn_runs'], digits=0)} runs), then {runs:g} runs of at most {limit:g} s per "
+            f"goal. The share of the first {runs:g} runs that reached the goal within {limit:g} s:",
+            "",
+            "| goal | EN, pre-grounded (%) | EN, fresh (%) | DQN, zero-shot (%) | DQN, fine-tuned (%) |",
+            "|---|---:|---:|---:|---:|",
+        ]
+        for name in GOALS:
+            cells = [
+                _cell(h[f"{name}_{k}_within"], 100.0, 0)
+                for k in ("en_pre", "en_fresh", "gcdqn_zero", "gcdqn_tuned")
+            ]
+            lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return lines
 
 
@@ -212,16 +266,20 @@ def two_objects_sweep(
     workers: int = 2,
     progress: Callable[[int, str], None] | None = None,
     client: Any = None,
+    peers: Any = None,
 ) -> dict[str, Any]:
-    """The two-object study on every seed on Dask (as ``sweep`` runs its seeds); writes and returns
-    the summary."""
+    """The two-object study on every seed on Dask (as ``sweep`` runs its seeds), with ``peers`` (a
+    ``PeerArm``) the goal-conditioned DQN too; writes and returns the summary."""
     from expnet.sweep.run import _clean, run_tasks
 
     if not seeds:
         raise ExpnetError("no seeds to run")
     params = params or Params()
     out.mkdir(parents=True, exist_ok=True)
-    args = (str(out), quick, params.to_dict(), None if budget is None else budget.to_dict())
+    args = (
+        str(out), quick, params.to_dict(), None if budget is None else budget.to_dict(),
+        None if peers is None else dataclasses.asdict(peers),
+    )  # fmt: skip
     done, failed, _ = run_tasks(
         run_two_objects_seed,
         seeds,

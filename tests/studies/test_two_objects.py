@@ -177,3 +177,34 @@ def test_the_sweep_gives_each_headline_over_seeds_and_keeps_finished_seeds(tmp_p
     assert again["headlines"] == summary["headlines"]
     assert {"two-objects.json", "two-objects.md", "two-objects.png"} <= {p.name for p in tmp_path.iterdir()}
     assert "| red-touched |" in (tmp_path / "two-objects.md").read_text()
+
+
+def test_the_dqn_is_added_to_a_finished_seed_without_running_the_en_again(tmp_path):
+    """A seed finished without the goal-conditioned DQN gets its section on a sweep that asks for
+    it; the EN's part is the finished one, untouched; the section is validated on reading."""
+    from distributed import Client
+
+    from expnet.studies.setup import Budget
+    from expnet.sweep.two_objects import two_objects_sweep
+
+    budget, arm = (
+        Budget(runs=1, run_limit_s=20.0),
+        two_objects.PeerArm(learn_hours=0.01, runs=2, limit_s=10.0),
+    )
+    path = tmp_path / "seed-004" / "two-objects" / "results.json"
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as client:
+        two_objects_sweep([4], tmp_path, budget=budget, client=client)
+        before = read_results(path)["two_objects"]
+        summary = two_objects_sweep([4], tmp_path, budget=budget, client=client, peers=arm)
+    after = read_results(path)["two_objects"]
+    assert {k: v for k, v in after.items() if k != "gcdqn"} == before
+    g = after["gcdqn"]
+    assert g["budget"] == {"learn_hours": 0.01, "runs": 2, "limit_s": 10.0}
+    assert sum(r["time_s"] for r in g["learning"]["runs"]) == pytest.approx(36.0)  # 0.01 h of robot time
+    for kind in ("zero_shot", "fine_tuned"):
+        assert all(len(runs) == 2 and all(r["time_s"] <= 10.0 for r in runs) for runs in g[kind].values())
+    assert summary["headlines"]["red-touched_gcdqn_zero_within"]["n"] == 1
+    broken = json.loads(json.dumps(after))
+    broken["gcdqn"]["zero_shot"]["blue-alone"].pop()
+    with pytest.raises(ResultsFileError, match="must have 2 runs"):
+        check_two_objects(broken, "two_objects")
