@@ -13,6 +13,11 @@ elements, a ``SensorSpec`` of Table 4's variances (``specs``); nothing in the co
 
 The experimenter places both objects in view (``Experimenter.place_objects``) at the start of every
 run, and again whenever the goal's object leaves the view. A run entry is study 1's.
+
+- **Against the peers** (``run_gcdqn``, optional): the goal-conditioned DQN with hindsight, its goals
+  target sensations and masks (``expnet.peers.masked``), learning the gripper goal in the same
+  set-up for ``PeerArm.learn_hours`` of robot time, then on each new goal zero-shot (greedy) and
+  fine-tuned, in the pre-grounded EN's set-ups (the same placements).
 """
 
 from __future__ import annotations
@@ -245,12 +250,6 @@ def run_two_objects(
     if peers is not None:
         section["gcdqn"] = run_gcdqn(seed, params, peers, progress=progress)
     return section, net
-
-
-def first(runs: list[dict[str, Any]], n: int = 10) -> float:
-    """The mean time of the first ``n`` runs (study 2's statistic), s."""
-    head = runs[:n]
-    return math.fsum(r["time_s"] for r in head) / len(head)
 
 
 # -- the goal-conditioned DQN on the same goals --------------------------------------------------
