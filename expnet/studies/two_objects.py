@@ -217,26 +217,60 @@ def run_two_objects(
     *,
     progress: Progress | None = None,
     peers: PeerArm | None = None,
+    state: dict[str, Any] | None = None,
+    checkpoint: Callable[[dict[str, Any]], None] | None = None,
 ) -> tuple[dict[str, Any], ExperienceNetwork]:
     """The study; returns (its results.json section, the network learned with both objects). With
-    ``peers``, the goal-conditioned DQN too (``run_gcdqn``; section ``gcdqn``)."""
+    ``peers``, the goal-conditioned DQN too (``run_gcdqn``; section ``gcdqn``).
+
+    The study is eight parts (learning, study 1, each goal's pre-grounded and fresh runs), each
+    seeded by its own name and started from data (the learned network's file dictionary), so
+    ``checkpoint(state)`` after each part and ``state`` to resume give the same results as one
+    uninterrupted run; the parts done are ``state["parts"]``, by name."""
     eyes = vision(params)
+    done: dict[str, Any] = dict((state or {}).get("parts", {}))
+    if progress:
+        progress(sum(len(part["runs"]) for part in done.values() if "runs" in part))
+
+    def part(name: str, compute: Callable[[], dict[str, Any]]) -> dict[str, Any]:
+        if name not in done:
+            done[name] = compute()
+            if checkpoint:
+                checkpoint({"parts": done})
+        return done[name]
 
     def setup(name: str) -> Setup:
         return Setup(seed, f"two-objects-{name}", params, scene=SCENE, vision=eyes)
 
+    def learned() -> dict[str, Any]:
+        net = empty_network(params)
+        out = run_goal(setup(learn.name), net, learn, budget, progress)
+        return {**out, "separation": separation(net), "network": network_to_dict(net)}
+
+    def study1() -> dict[str, Any]:
+        one, one_net, _ = run_study1(seed, params, budget, progress=progress)
+        return {"runs": one["runs"], "separation": separation(one_net)}
+
     learn = learning_task()
-    net = empty_network(params)
-    learning = run_goal(setup(learn.name), net, learn, budget, progress)
-    learning["separation"] = separation(net)
-    one, one_net, _ = run_study1(seed, params, budget, progress=progress)
+    learning = dict(part("learning", learned))
+    net_data = learning.pop("network")
+    one = part("one_object", study1)
     transfer = {}
     for task in transfer_tasks(params):
-        pre = run_goal(
-            setup(f"{task.name}-pregrounded"), network_from_dict(network_to_dict(net)), task, budget, progress
-        )
-        fresh = run_goal(setup(f"{task.name}-fresh"), empty_network(params), task, budget, progress)
-        transfer[task.name] = {"goal": task.goal.description, "pregrounded": pre, "fresh": fresh}
+
+        def pre(task: Task = task) -> dict[str, Any]:
+            start = network_from_dict(net_data)
+            return run_goal(setup(f"{task.name}-pregrounded"), start, task, budget, progress)
+
+        def fresh(task: Task = task) -> dict[str, Any]:
+            return run_goal(setup(f"{task.name}-fresh"), empty_network(params), task, budget, progress)
+
+        transfer[task.name] = {
+            "goal": task.goal.description,
+            "pregrounded": part(f"{task.name}-pregrounded", pre),
+            "fresh": part(f"{task.name}-fresh", fresh),
+        }
+    net = network_from_dict(net_data)
     section = {
         "objects": {
             BLUE: "marker: cylinder 0.12 m across, fits the gripper",
@@ -244,11 +278,11 @@ def run_two_objects(
         },
         "touch_y": touch_y(params),
         "learning": {"goal": learn.goal.description, **learning},
-        "one_object": {"runs": one["runs"], "separation": separation(one_net)},
+        "one_object": one,
         "transfer": transfer,
     }
     if peers is not None:
-        section["gcdqn"] = run_gcdqn(seed, params, peers, progress=progress)
+        section["gcdqn"] = part("gcdqn", lambda: run_gcdqn(seed, params, peers, progress=progress))
     return section, net
 
 

@@ -208,3 +208,29 @@ def test_the_dqn_is_added_to_a_finished_seed_without_running_the_en_again(tmp_pa
     broken["gcdqn"]["zero_shot"]["blue-alone"].pop()
     with pytest.raises(ResultsFileError, match="must have 2 runs"):
         check_two_objects(broken, "two_objects")
+
+
+def test_a_study_stopped_between_parts_resumes_to_the_same_results():
+    """Stopped after its third part (the checkpoint as data, through JSON), the study resumes to
+    the section an uninterrupted run gives, running only the parts left."""
+    from expnet.studies.setup import Budget
+
+    budget = Budget(runs=1, run_limit_s=15.0)
+    whole, _ = two_objects.run_two_objects(5, P, budget)
+    saved = []
+
+    class Stop(Exception):
+        pass
+
+    def checkpoint(state):
+        saved.append(json.loads(json.dumps(state)))
+        if len(saved) == 3:
+            raise Stop
+
+    with pytest.raises(Stop):
+        two_objects.run_two_objects(5, P, budget, checkpoint=checkpoint)
+    assert list(saved[-1]["parts"]) == ["learning", "one_object", "red-touched-pregrounded"]
+    ticks = []
+    resumed, _ = two_objects.run_two_objects(5, P, budget, state=saved[-1], progress=ticks.append)
+    assert resumed == whole
+    assert ticks[0] == 3 and sum(ticks) == two_objects.steps(budget)  # the done parts' runs at once
