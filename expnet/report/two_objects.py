@@ -127,7 +127,7 @@ def report_lines(section: dict[str, Any]) -> list[str]:
         lines += [
             "## Against the goal-conditioned DQN",
             "",
-            f"{b['learn_hours']:g} robot hours learning the gripper goal (reached in {g['learning']['reached']} "
+            f"{b['learn_hours']:g} robot hour{'' if b['learn_hours'] == 1 else 's'} learning the gripper goal (reached in {g['learning']['reached']} "
             f"of {len(g['learning']['runs'])} runs), then {b['runs']} runs of at most {b['limit_s']:g} s per "
             f"goal. Reached within {b['limit_s']:g} s, of the first {b['runs']} runs:",
             "",

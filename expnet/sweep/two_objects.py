@@ -222,7 +222,7 @@ def table_lines(summary: dict[str, Any]) -> list[str]:
         lines += [
             "",
             f"Against the goal-conditioned DQN with hindsight ({n} seeds; `expnet.peers.masked`): {hours:g} robot "
-            f"hours learning the gripper goal (it reached it in {_cell(h['gcdqn_learn_reached'], 100.0, 0)}% of "
+            f"hour{'' if hours == 1 else 's'} learning the gripper goal (it reached it in {_cell(h['gcdqn_learn_reached'], 100.0, 0)}% of "
             f"its {_cell(h['gcdqn_learn_runs'], digits=0)} runs), then {runs:g} runs of at most {limit:g} s per "
             f"goal. The share of the first {runs:g} runs that reached the goal within {limit:g} s:",
             "",
@@ -266,7 +266,7 @@ def figure(summary: dict[str, Any], path: str | Path) -> Path:
     right.set_xticks([0, 1], ["experiences", "links"])
     right.legend(frameon=False, fontsize=8)
     right.set_title("The network after learning", fontsize=10)
-    fig.suptitle(f"Two objects, one network: {len(summary['seeds'])} seeds, 95% intervals", fontsize=10)
+    fig.suptitle(f"Two objects, one network: {len(summary['seeds'])} seeds, 95% intervals", fontsize=10, y=1.04)
     return _save(fig, path)
 
 
