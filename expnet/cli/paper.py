@@ -193,7 +193,10 @@ def sweep(
     ] = True,
     peers: Annotated[
         str | None,
-        typer.Option(help="Also run these learners per seed, as expnet peers does: e.g. dqn,gcdqn,dyna."),
+        typer.Option(
+            help="Also run these learners per seed, as expnet peers does: e.g. dqn,gcdqn,dyna "
+            "(with --two-objects: gcdqn)."
+        ),
     ] = None,
     peer_hours: Annotated[
         float | None,
@@ -313,7 +316,9 @@ def study(
         Path | None, typer.Option(help="Start from this saved network (needed by studies 2 and 3).")
     ] = None,
     save_network: Annotated[Path | None, typer.Option(help="Save the network after the study here.")] = None,
-    runs: Annotated[int, typer.Option(min=1, help="Runs to the goal (studies 1 and 2).")] = 20,
+    runs: Annotated[
+        int, typer.Option(min=1, help="Runs to the goal (studies 1 and 2; each part of two-objects).")
+    ] = 20,
     trials: Annotated[
         int, typer.Option(min=1, help="Trials per condition (study 1's random control, study 3).")
     ] = 3,
