@@ -79,3 +79,15 @@ def test_the_drum_is_low_in_the_image_exactly_when_it_is_near_the_tips():
     for ahead, low in ((touching, True), (touching + 0.01, True), (touching + 0.05, False), (1.0, False)):
         robot.world.place_object_relative("drum", ahead, 0.0)
         assert (red.detect(robot.camera.render()).y >= y) is low
+
+
+def test_a_scene_of_two_objects_needs_a_vision_of_two_hues():
+    from expnet.core.errors import ExpnetError
+    from expnet.studies.setup import Setup
+
+    with pytest.raises(ExpnetError, match="scene 'two_objects' has 2 objects but the vision 1 hues"):
+        Setup(0, "x", Params(), scene="two_objects")
+    assert Setup(0, "x", Params(), scene="two_objects", vision=two_objects.vision(Params())).objects == (
+        "marker",
+        "drum",
+    )
