@@ -79,7 +79,10 @@ def one_line_error(args, fragment):
     [
         (("demo", "--goals", 0), "--goals"),
         (("study", 4), "unknown study 4; expected 1, 2, 3 or two-objects"),
-        (("study", "two-objects", "--network", "n.json"), "--network is not an option of the two-object study"),
+        (
+            ("study", "two-objects", "--network", "n.json"),
+            "--network is not an option of the two-object study",
+        ),
         (("study", "two-objects", "--trials", 2), "--trials is not an option of the two-object study"),
         (("study", 2), "give --network FILE"),
         (("study", 1, "--runs", -1), "--runs"),

@@ -266,7 +266,9 @@ def figure(summary: dict[str, Any], path: str | Path) -> Path:
     right.set_xticks([0, 1], ["experiences", "links"])
     right.legend(frameon=False, fontsize=8)
     right.set_title("The network after learning", fontsize=10)
-    fig.suptitle(f"Two objects, one network: {len(summary['seeds'])} seeds, 95% intervals", fontsize=10, y=1.04)
+    fig.suptitle(
+        f"Two objects, one network: {len(summary['seeds'])} seeds, 95% intervals", fontsize=10, y=1.04
+    )
     return _save(fig, path)
 
 
