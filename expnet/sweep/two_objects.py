@@ -198,7 +198,7 @@ def table_lines(summary: dict[str, Any]) -> list[str]:
         "| learning the gripper goal | one object (study 1) | two objects |",
         "|---|---:|---:|",
         f"| mean of the last 5 runs (s) | {_cell(h['one_last5_s'])} | {_cell(h['learn_last5_s'])} |",
-        f"| robot time learning, 20 runs (min) | {_cell(h['one_robot_min'])} | {_cell(h['learn_robot_min'])} |",
+        f"| robot time learning (min) | {_cell(h['one_robot_min'])} | {_cell(h['learn_robot_min'])} |",
         f"| experiences | {_cell(h['experiences_one'], digits=0)} | {_cell(h['experiences_two'], digits=0)} |",
         f"| links | {_cell(h['links_one'], digits=0)} | {_cell(h['links_two'], digits=0)} |",
         f"| close pairs per experience | {_cell(h['close_share_one'], digits=2)} | "
