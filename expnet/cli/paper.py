@@ -479,13 +479,19 @@ def study_two_objects(
     budget = Budget(runs=runs, run_limit_s=time_limit)
     bars, advance = progress_bars([("two objects", two_objects.steps(budget, peers))])
     warn_unlocked()
+    parts = two_objects.PartFile(out, seed, p, budget)
+    state = parts.state()
+    if state:
+        console.print(f"resuming: {', '.join(state['parts'])} done, from {parts.path}")
     with bars:
         section, net = two_objects.run_two_objects(
-            seed, p, budget, progress=lambda n: advance("two objects", n), peers=peers
-        )
+            seed, p, budget, progress=lambda n: advance("two objects", n), peers=peers, state=state,
+            checkpoint=parts.save,
+        )  # fmt: skip
     results = assemble_study(seed, p, TWO_OBJECTS, section)
     write_results(results, out / "results.json")
     write_report(results, out)
+    parts.remove()
     if save_network is not None:
         save(net, save_network)
     console.print(f"wrote {out / 'results.json'} and {out / 'report.md'}")

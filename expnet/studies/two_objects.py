@@ -23,18 +23,22 @@ run, and again whenever the goal's object leaves the view. A run entry is study 
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from functools import cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from expnet.core.errors import ExpnetError
 from expnet.core.goals import Columns, Goal, goal
 from expnet.core.network import ExperienceNetwork
 from expnet.core.params import Params
 from expnet.core.spec import Continuous, SensorSpec, pioneer_specs
+from expnet.io.files import read_json, write_atomic
 from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.robot.control import EnController
 from expnet.robot.perception import BlobDetector, Vision
@@ -202,6 +206,38 @@ def run_goal(
         checkpoint=None, progress=progress, watch=task.watch,
     )  # fmt: skip
     return {"runs": runs, "diagnostics": diagnostics(agent.health, network)}
+
+
+CHECKPOINT = "checkpoint.json"
+
+
+class PartFile:
+    """The study's checkpoint in ``folder`` (``checkpoint.json``): the parts done, under the seed,
+    parameters and budget that made them; written atomically after each part."""
+
+    def __init__(self, folder: Path, seed: int, params: Params, budget: Budget) -> None:
+        self.folder, self.path = folder, folder / CHECKPOINT
+        self.settings = {"seed": seed, "params": params.to_dict(), "budget": budget.to_dict()}
+
+    def state(self) -> dict[str, Any] | None:
+        """The parts done, if the file holds a checkpoint of the same settings (a damaged one, or
+        another settings', is started afresh and replaced)."""
+        if not self.path.exists():
+            return None
+        try:
+            data = read_json(self.path, ExpnetError, missing="", unreadable="")
+        except ExpnetError:
+            return None
+        if not isinstance(data, dict) or any(data.get(k) != v for k, v in self.settings.items()):
+            return None
+        return {"parts": data.get("parts", {})}
+
+    def save(self, state: dict[str, Any]) -> None:
+        self.folder.mkdir(parents=True, exist_ok=True)
+        write_atomic(self.path, json.dumps({**self.settings, **state}, allow_nan=False))
+
+    def remove(self) -> None:
+        self.path.unlink(missing_ok=True)
 
 
 def steps(budget: Budget, peers: PeerArm | None = None) -> int:

@@ -22,13 +22,12 @@ from expnet import __version__
 from expnet.core.errors import ExpnetError
 from expnet.core.params import Params
 from expnet.io.environment import environment
-from expnet.io.files import read_json, write_atomic
+from expnet.io.files import write_atomic
 from expnet.studies.setup import Budget
 from expnet.sweep.stats import summarise
 
 SCHEMA = "expnet/two-objects-sweep-v1"
 FOLDER = "two-objects"
-CHECKPOINT = "checkpoint.json"
 GOALS = ("red-touched", "blue-alone", "blue-middle-red-left")
 
 
@@ -77,36 +76,16 @@ def run_two_objects_seed(
             return {"seed": seed, "results": old}
         section = {**old["two_objects"], "gcdqn": two_objects.run_gcdqn(seed, p, arm)}
     else:
-        ck = folder / CHECKPOINT
-        settings = {"seed": seed, "params": p.to_dict(), "budget": b.to_dict()}
-
-        def save(state: dict[str, Any]) -> None:
-            folder.mkdir(parents=True, exist_ok=True)
-            write_atomic(ck, json.dumps({**settings, **state}, allow_nan=False))
-
+        parts = two_objects.PartFile(folder, seed, p, b)
         section, _ = two_objects.run_two_objects(
-            seed, p, b, peers=arm, state=resumable(ck, settings), checkpoint=save
+            seed, p, b, peers=arm, state=parts.state(), checkpoint=parts.save
         )
     results = check_results(assemble_study(seed, p, TWO_OBJECTS, section, quick=quick))
     folder.mkdir(parents=True, exist_ok=True)
     write_results(results, path)
     write_report(results, folder)
-    (folder / CHECKPOINT).unlink(missing_ok=True)
+    two_objects.PartFile(folder, seed, p, b).remove()
     return {"seed": seed, "results": results}
-
-
-def resumable(path: Path, settings: dict[str, Any]) -> dict[str, Any] | None:
-    """The parts done of an unfinished seed, if ``path`` holds a checkpoint of the same settings
-    (a damaged or another settings' checkpoint is started afresh, and replaced)."""
-    if not path.exists():
-        return None
-    try:
-        data = read_json(path, ExpnetError, missing="", unreadable="")
-    except ExpnetError:
-        return None
-    if not isinstance(data, dict) or any(data.get(k) != v for k, v in settings.items()):
-        return None
-    return {"parts": data.get("parts", {})}
 
 
 def _reached(runs: list[dict[str, Any]]) -> float:

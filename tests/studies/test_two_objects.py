@@ -210,9 +210,10 @@ def test_the_dqn_is_added_to_a_finished_seed_without_running_the_en_again(tmp_pa
         check_two_objects(broken, "two_objects")
 
 
-def test_a_study_stopped_between_parts_resumes_to_the_same_results():
+def test_a_study_stopped_between_parts_resumes_to_the_same_results(tmp_path):
     """Stopped after its third part (the checkpoint as data, through JSON), the study resumes to
-    the section an uninterrupted run gives, running only the parts left."""
+    the section an uninterrupted run gives, running only the parts left; so does the command, from
+    the checkpoint file it finds in --out, which it removes when done."""
     from expnet.studies.setup import Budget
 
     budget = Budget(runs=1, run_limit_s=15.0)
@@ -234,3 +235,25 @@ def test_a_study_stopped_between_parts_resumes_to_the_same_results():
     resumed, _ = two_objects.run_two_objects(5, P, budget, state=saved[-1], progress=ticks.append)
     assert resumed == whole
     assert ticks[0] == 3 and sum(ticks) == two_objects.steps(budget)  # the done parts' runs at once
+    parts = two_objects.PartFile(tmp_path, 5, P, budget)
+    parts.save(saved[-1])
+    args = [
+        "study",
+        "two-objects",
+        "--runs",
+        "1",
+        "--time-limit",
+        "15",
+        "--seed",
+        "5",
+        "--out",
+        str(tmp_path),
+    ]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert "resuming: learning, one_object, red-touched-pregrounded done" in result.output
+    assert read_results(tmp_path / "results.json")["two_objects"] == json.loads(json.dumps(whole))
+    assert not parts.path.exists()
+    other = two_objects.PartFile(tmp_path, 6, P, budget)  # another seed's checkpoint is not taken
+    parts.save(saved[-1])
+    assert other.state() is None and parts.state() == saved[-1]
