@@ -57,15 +57,19 @@ def parts(steps: int) -> dict[str, float]:
         images.append(robot.camera.render(robot.rng))
     arena = SimPioneer("arena", rng=np.random.default_rng(0))
     arena.reset(robot=(0.5, 0.3, 1.0), marker=(0.0, 0.0))
+
+    def look(frame: Any) -> Any:
+        """The blob, inside the frame's plain box where the camera gives one (from 0.11)."""
+        plain = getattr(frame, "plain", None)
+        return detector.detect(frame.image) if plain is None else detector.detect(frame.image, plain=plain)
+
     return {
         "physics (10 Hz step: 20 substeps of 5 ms)": per_call(drive, steps),
         "projection render (ours)": per_call(lambda k: robot.camera.render(robot.rng), steps),
         "perception (hue blob)": per_call(lambda k: detector.detect(images[k % len(images)]), steps),
         "laser, open floor (no walls: no rays)": per_call(lambda k: robot.laser.read(robot.rng), steps),
         "laser, arena (668 rays)": per_call(lambda k: arena.laser.read(arena.rng), steps),
-        "full step: act + sense + perception": per_call(
-            lambda k: (drive(k), detector.detect(robot.sense().image)), steps
-        ),
+        "full step: act + sense + perception": per_call(lambda k: (drive(k), look(robot.sense())), steps),
     }
 
 

@@ -5,6 +5,6 @@ Importing ``expnet.robot`` or ``expnet.robot.protocol`` needs no OpenCV: a bridg
 implements the protocol without the rest.
 """
 
-from expnet.robot.protocol import Frame, FrameError, Robot, check_frame, check_image
+from expnet.robot.protocol import Frame, FrameError, Plain, Robot, check_frame, check_image
 
-__all__ = ["Frame", "FrameError", "Robot", "check_frame", "check_image"]
+__all__ = ["Frame", "FrameError", "Plain", "Robot", "check_frame", "check_image"]

@@ -150,7 +150,7 @@ class Agent:
         frame = self.robot.sense() if frame is None else frame
         check_frame(frame)
         if frame.image is not None:
-            blobs = self.blobs = self.vision.look(frame.image, checked=True)  # by check_frame
+            blobs = self.blobs = self.vision.look(frame.image, checked=True, plain=frame.plain)
             self.blob = blobs[0]
             self._view, self._held = tuple(v for b in blobs for v in (b.detected, b.x, b.y)), 0
         else:

@@ -40,7 +40,9 @@ class FaultyRobot:
         self.dropped += int(drop)
         self.spiked += int(spike)
         odometry = SPIKES[int(self.rng.integers(len(SPIKES)))] if spike else frame.odometry
-        return dataclasses.replace(frame, image=None if drop else frame.image, odometry=odometry)
+        return dataclasses.replace(
+            frame, image=None if drop else frame.image, plain=None if drop else frame.plain, odometry=odometry
+        )
 
     def act(self, v: float, w: float) -> None:
         self.robot.act(v, w)

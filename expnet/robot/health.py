@@ -14,6 +14,10 @@ from expnet.core.behaviour import Decision, Mode
 from expnet.core.state import FIELDS
 
 BINS = 10  # P(goal) in [0, 0.1), [0.1, 0.2), …, [0.9, 1]
+DIGITS = 9
+"""P(goal) is binned to this many decimals: a plan's P is often an exact tenth (a goal reached by
+one outcome in two), which the solver's last bits put 10⁻¹³ either side of it, differently on
+different CPUs (OpenBLAS picks its kernels by CPU); rounded, it counts in the tenth's own bin."""
 LONG_FOLLOW_S = 15.0  # a following episode longer than this counts as long
 
 
@@ -40,7 +44,7 @@ class Health:
 
     def decided(self, decision: Decision, new: bool) -> None:
         if new and decision.p_goal is not None:
-            self.p_goal[min(int(decision.p_goal * BINS), BINS - 1)] += 1
+            self.p_goal[min(int(round(decision.p_goal, DIGITS) * BINS), BINS - 1)] += 1
         if decision.mode is Mode.FOLLOW:
             self._following += 1
         else:

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from expnet.core.params import Params
-from expnet.robot.protocol import check_image
+from expnet.robot.protocol import Plain, check_image
 
 
 @dataclass(frozen=True)
@@ -32,6 +32,28 @@ class Blob:
 
 
 NO_BLOB = Blob(False, float("nan"), float("nan"), 0)
+
+
+@dataclass(frozen=True)
+class _Region:
+    """The part of a frame that perception looks at, in RGB and in OpenCV's HSV (converted once for
+    every hue), with its top-left pixel's place in the frame."""
+
+    image: NDArray[np.uint8]
+    hsv: NDArray[np.uint8]
+    left: int
+    top: int
+
+    @classmethod
+    def of(cls, image: NDArray[np.uint8], plain: Plain | None, min_saturation: int) -> _Region:
+        """The whole ``image``, or only ``plain``'s box where no pixel outside it reaches
+        ``min_saturation`` (so none outside can be of a feature's colour)."""
+        left = top = 0
+        if plain is not None and plain.saturation < min_saturation:
+            left, top, width, height = plain.box
+            image = image[top : top + height, left : left + width]
+        hsv = cv2.cvtColor(image, cv2.COLOR_RGB2HSV) if image.size else image
+        return cls(image, np.asarray(hsv, dtype=np.uint8), left, top)
 
 
 @dataclass(frozen=True)
@@ -109,7 +131,7 @@ class BlobDetector:
                 spans.append((u, u))
         return spans, table
 
-    def detect(self, image: NDArray[np.uint8], *, checked: bool = False) -> Blob:
+    def detect(self, image: NDArray[np.uint8], *, checked: bool = False, plain: Plain | None = None) -> Blob:
         """The largest 8-connected blob of the feature's colour, or ``NO_BLOB`` if none reaches
         ``min_area``. Ties go to the blob met first in raster order.
 
@@ -124,17 +146,26 @@ class BlobDetector:
             one of them, inside its bounding box, so only components whose box could hold
             ``min_area`` pixels are looked at, and the exact hue is computed within their boxes.
             ``checked``: the caller has refused bad images already (``check_image``).
+
+            ``plain``: what a simulated camera knows of ``image`` (``expnet.robot.protocol.Plain``):
+            where no pixel outside its box can reach ``min_saturation``, only the box is looked at,
+            and the blob is the same, since every pixel of the feature's colour lies inside it.
         """
         if not checked:
             check_image(image)
-        hsv = np.asarray(cv2.cvtColor(image, cv2.COLOR_RGB2HSV), dtype=np.uint8)
-        near = self._near(hsv)
+        return self._find(_Region.of(image, plain, self.min_saturation))
+
+    def _find(self, region: _Region) -> Blob:
+        """``detect`` in ``region``, the blob's centroid in the frame's pixels."""
+        if region.image.size == 0:
+            return NO_BLOB
+        near = self._near(region.hsv)
         best, rank = NO_BLOB, (0, 0, 0)
         for left, top, width, height in self._boxes(near):
-            region = np.s_[top : top + height, left : left + width]
-            mask = near[region].copy()
-            self._exact(mask, image[region], hsv[region])
-            blob, found = self._largest(mask, left, top)
+            box = np.s_[top : top + height, left : left + width]
+            mask = near[box].copy()
+            self._exact(mask, region.image[box], region.hsv[box])
+            blob, found = self._largest(mask, left + region.left, top + region.top)
             if found > rank:
                 best, rank = blob, found
         return best
@@ -232,11 +263,14 @@ class Vision:
             f"{name}_{key}" if name else key for name, _ in self.hues for key in ("detected", "x", "y")
         )
 
-    def look(self, image: NDArray[np.uint8], *, checked: bool = False) -> tuple[Blob, ...]:
-        """Each hue's blob in ``image`` (``BlobDetector.detect``)."""
+    def look(
+        self, image: NDArray[np.uint8], *, checked: bool = False, plain: Plain | None = None
+    ) -> tuple[Blob, ...]:
+        """Each hue's blob in ``image`` (``BlobDetector.detect``; the image converted to HSV once)."""
         if not checked:
             check_image(image)
-        return tuple(detector.detect(image, checked=True) for _, detector in self.hues)
+        region = _Region.of(image, plain, min(detector.min_saturation for _, detector in self.hues))
+        return tuple(detector._find(region) for _, detector in self.hues)
 
     def sensation(self, blobs: tuple[Blob, ...], haptic: bool = False) -> dict[str, bool | float]:
         """The sensation of one blob per hue and a break-beam reading.

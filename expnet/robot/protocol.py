@@ -33,6 +33,21 @@ def check_image(image: object) -> None:
 
 
 @dataclass(frozen=True)
+class Plain:
+    """What a simulated camera knows of its image, that perception may skip: outside ``box`` (left,
+    top, width, height, in pixels) every pixel is of a plain colour (the floor's, or beyond it) whose
+    saturation, after the camera's noise, is at most ``saturation`` (OpenCV's HSV, 0–255).
+
+    A detector whose least saturation is above it can find no pixel of its hue outside the box, so
+    it looks inside the box alone and finds the same blob (``BlobDetector.detect``). A real camera
+    knows nothing of the kind: its frames have no ``Plain``.
+    """
+
+    box: tuple[int, int, int, int]
+    saturation: int
+
+
+@dataclass(frozen=True)
 class Frame:
     """One frame of the robot's senses.
 
@@ -42,6 +57,7 @@ class Frame:
         scan: laser ranges in metres, right to left over the field of view.
         odometry: (v mm/s, w deg/s) measured by the encoders over the frame that led here.
         time: seconds of robot time since the start.
+        plain: where a simulated camera's image is plain (``Plain``), or ``None`` (look at it all).
     """
 
     image: NDArray[np.uint8] | None
@@ -49,6 +65,7 @@ class Frame:
     scan: NDArray[np.float64]
     odometry: tuple[float, float]
     time: float
+    plain: Plain | None = None
 
 
 def check_frame(frame: Frame) -> None:
@@ -62,6 +79,8 @@ def check_frame(frame: Frame) -> None:
         raise FrameError(f"a robot must sense a Frame, got {type(frame).__name__}")
     if frame.image is not None:
         check_image(frame.image)
+        if frame.plain is not None:
+            check_plain(frame.plain, frame.image)
     if not isinstance(frame.break_beam, (bool, np.bool_)):
         raise FrameError(f"break_beam must be a bool, got {shorten(frame.break_beam)}")
     scan = frame.scan
@@ -80,6 +99,20 @@ def check_frame(frame: Frame) -> None:
         raise FrameError(f"odometry must be two numbers (v mm/s, w deg/s), got {shorten(odometry)}")
     if not is_finite(frame.time):
         raise FrameError(f"time must be a finite number, got {shorten(frame.time)}")
+
+
+def check_plain(plain: object, image: NDArray[np.uint8]) -> None:
+    """Refuse a ``Plain`` whose box is not whole pixels inside ``image`` or whose saturation is not
+    an integer in 0–255 (``FrameError``, one line)."""
+    if not isinstance(plain, Plain):
+        raise FrameError(f"plain must be a Plain or None, got {type(plain).__name__}")
+    box = plain.box
+    whole = isinstance(box, tuple) and len(box) == 4 and all(type(v) is int for v in box)
+    height, width = image.shape[:2]
+    if not whole or min(box) < 0 or box[0] + box[2] > width or box[1] + box[3] > height:
+        raise FrameError(f"plain.box must be (left, top, width, height) inside the image, got {shorten(box)}")
+    if type(plain.saturation) is not int or not 0 <= plain.saturation <= 255:
+        raise FrameError(f"plain.saturation must be an integer in 0–255, got {shorten(plain.saturation)}")
 
 
 @runtime_checkable

@@ -135,7 +135,8 @@ class PioneerEnv(gym.Env[dict[str, Any], np.ndarray]):
         self._robot.act(float(v), float(w))
         obs = self._observe()
         if self.scene == "arena":
-            reward = -1.0 if self._detector.detect(obs["image"]).detected else 0.0
+            seen = self._detector.detect(obs["image"], plain=self._robot.camera.plain).detected
+            reward = -1.0 if seen else 0.0
             terminated = False
         else:
             reward = 1.0 if self._beam else 0.0

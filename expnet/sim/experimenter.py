@@ -87,7 +87,8 @@ class Experimenter:
             world.place_marker_relative(*spot)
             if world.marker_contacts_robot() or self.robot.break_beam.read():
                 continue
-            blob = self.detector.detect(self.robot.camera.render(self.rng))
+            camera = self.robot.camera
+            blob = self.detector.detect(camera.render(self.rng), plain=camera.plain)
             if self.acceptable(blob) and not (reject is not None and reject(blob)):
                 return blob
         raise ExpnetError(f"the experimenter found no place in view after {self.max_tries} tries")
@@ -123,7 +124,8 @@ class Experimenter:
                 world.place_object_relative(thing.name, *spot)  # type: ignore[misc]
             if any(world.object_contacts_robot(n) for n in names) or self.robot.break_beam.read():
                 continue
-            blobs = vision.look(self.robot.camera.render(self.rng), checked=True)
+            camera = self.robot.camera
+            blobs = vision.look(camera.render(self.rng), checked=True, plain=camera.plain)
             if all(self.acceptable(b) for b in blobs) and not (reject is not None and reject(blobs)):
                 return blobs
         raise ExpnetError(

@@ -43,7 +43,8 @@ class SimPioneer:
             # the camera's bank of noise images, seeded from the robot's generator without drawing
             # from it (a spawned child), so each run's camera noise is its own
             bank = self.rng.spawn(1)[0]
-            options = {"noise": p.camera_noise, "seed": int(bank.integers(2**63))}
+            seed = int(bank.integers(2**63))
+            options = {"noise": p.camera_noise, "seed": seed, "plain_below": p.min_saturation}
         self.camera = make_renderer(self.world, renderer, **options)
         self.break_beam = BreakBeam(self.world)
         self.laser = Laser(self.world, step_deg=laser_step_deg, noise=p.laser_noise_m)
@@ -75,6 +76,7 @@ class SimPioneer:
             scan=self.laser.read(self.rng),
             odometry=self._odometry,
             time=self.world.time,
+            plain=self.camera.plain,
         )
 
     def act(self, v: float, w: float) -> None:

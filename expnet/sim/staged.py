@@ -46,7 +46,9 @@ class StagedPioneer:
     def sense(self) -> Frame:
         frame = self.robot.sense()
         if self.experimenter is not None and frame.image is not None:
-            self._replace = frame.break_beam or not self.detector.detect(frame.image).detected
+            self._replace = (
+                frame.break_beam or not self.detector.detect(frame.image, plain=frame.plain).detected
+            )
         return frame
 
     def act(self, v: float, w: float) -> None:

@@ -10,7 +10,7 @@ from expnet import Behaviour, ExperienceNetwork, Params
 from expnet.robot.agent import Agent, plausible_odometry
 from expnet.robot.control import EnController
 from expnet.robot.faults import FaultyRobot
-from expnet.robot.protocol import Frame, FrameError
+from expnet.robot.protocol import Frame, FrameError, Plain
 from expnet.studies.protocol import frames_for, run_to_goal
 
 MAX_HELD_FRAMES = Params().max_held_frames
@@ -61,6 +61,10 @@ def agent_for(frames, params=None):
         ({"odometry": (1.0,)}, "odometry must be two numbers"),
         ({"odometry": ("fast", 0.0)}, "odometry must be two numbers"),
         ({"time": math.inf}, "time must be a finite number"),
+        ({"plain": (0, 0, 10, 10)}, "plain must be a Plain or None"),
+        ({"plain": Plain((300, 0, 30, 10), 60)}, r"plain.box must be .* inside the image"),
+        ({"plain": Plain((0, 0, 10.0, 10), 60)}, r"plain.box must be .* inside the image"),
+        ({"plain": Plain((0, 0, 10, 10), 256)}, "plain.saturation must be an integer in 0–255"),
     ],
 )
 def test_malformed_frames_are_refused_and_nothing_is_grounded(change, message):

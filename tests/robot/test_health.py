@@ -1,3 +1,5 @@
+import numpy as np
+
 from expnet.core.behaviour import Decision, Mode
 from expnet.robot.health import Health
 
@@ -46,3 +48,11 @@ def test_state_round_trips():
     g = Health(long_follow_frames=3)
     g.set_state(h.get_state())
     assert g.get_state() == h.get_state() and g.to_dict() == h.to_dict()
+
+
+def test_a_p_goal_a_hair_either_side_of_a_tenth_counts_as_that_tenth():
+    h = Health(long_follow_frames=3)
+    below = np.nextafter(0.5, 0.0)  # 0.49999999999999994: what another CPU's solve may give for 0.5
+    for p in (0.5 + 1e-13, below, 0.3 - 1e-6, 1.0):
+        h.decided(Decision((0.0, 0.0), Mode.FOLLOW, 0, p), new=True)
+    assert h.to_dict()["p_goal_at_decisions"] == [0, 0, 1, 0, 0, 2, 0, 0, 0, 1]  # 0.3 − 10⁻⁶ stays below

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from expnet.robot.perception import BlobDetector, hue_degrees, hue_distance
-from expnet.robot.protocol import FrameError
+from expnet.robot.perception import BlobDetector, Vision, hue_degrees, hue_distance
+from expnet.robot.protocol import FrameError, Plain
 
 BLUE = (40, 122, 230)  # hue 214°: (240 + 60 · (40 − 122)/190) = 214.1
 
@@ -115,3 +115,36 @@ def test_a_square_blobs_centre_and_nothing_seen():
 def test_bad_frames_are_refused(image, fragment):
     with pytest.raises(FrameError, match=fragment):
         BlobDetector().detect(image)
+
+
+# --- a simulated camera's Plain: look inside its box alone, only where nothing outside can count --
+
+
+def test_a_blob_inside_the_plain_box_is_found_as_in_the_whole_image():
+    img = floor()
+    img[100:120, 50:80] = BLUE
+    whole = BlobDetector().detect(img)
+    boxed = BlobDetector().detect(img, plain=Plain((40, 90, 60, 40), 30))  # the box's pixels only
+    assert boxed == whole  # centroid (64.5, 109.5), area 600 and bbox in the frame's pixels
+    assert (boxed.x, boxed.y, boxed.bbox) == (64.5, 109.5, (50, 100, 30, 20))
+
+
+def test_the_box_alone_is_looked_at_only_when_nothing_outside_can_reach_the_least_saturation():
+    img = floor()
+    img[10:40, 200:240] = BLUE  # 1,200 px outside the box
+    img[150:170, 50:80] = BLUE  # 600 px inside it
+    box = (40, 140, 60, 40)
+    assert BlobDetector().detect(img, plain=Plain(box, 89)).area == 600  # 89 < 90: the box alone
+    assert BlobDetector().detect(img, plain=Plain(box, 90)).area == 1200  # 90 may count: it all
+    assert not BlobDetector().detect(img, plain=Plain((0, 0, 0, 0), 0)).detected  # nothing drawn
+
+
+def test_vision_looks_at_the_box_once_for_every_hue_and_finds_each_hues_blob():
+    img = floor()
+    img[150:170, 50:80] = BLUE
+    img[150:180, 120:140] = (230, 48, 40)  # hue 2.5°: 60 · (48 − 40)/190
+    vision = Vision((("blue", BlobDetector()), ("red", BlobDetector(hue=2.0))))
+    blue, red = vision.look(img, plain=Plain((40, 140, 110, 45), 60))
+    assert (blue.area, blue.x, blue.y) == (600, 64.5, 159.5)
+    assert (red.area, red.x, red.y) == (600, 129.5, 164.5)
+    assert vision.look(img) == (blue, red)

@@ -21,6 +21,7 @@ class MujocoRenderer:
         self._option = mujoco.MjvOption()
         self._option.geomgroup[:4] = 1  # the floor is in group 3
         self._option.sitegroup[:] = 0
+        self.plain = None  # OpenGL's image: nothing known of where it is plain
 
     def render(self, rng: np.random.Generator | None = None) -> NDArray[np.uint8]:
         self._renderer.update_scene(self.world.data, self.camera, scene_option=self._option)

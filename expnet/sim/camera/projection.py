@@ -21,6 +21,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from expnet.core.params import Params
+from expnet.robot.protocol import Plain
 from expnet.sim.camera.pinhole import HEIGHT, WIDTH, Pinhole, camera_frame
 from expnet.sim.world import World
 
@@ -242,10 +243,24 @@ class ProjectionRenderer:
         camera: the MuJoCo camera's name.
         noise: standard deviation of the per-pixel sensor noise, in 8-bit levels (0 for none).
         seed: seeds the fixed bank of noise images; each frame takes a random window of it.
+        plain_below: a fixed solid (a wall) whose noisy pixels stay below this saturation is plain.
+
+    After each ``render``, ``plain`` says where the image is plain (``expnet.robot.protocol.Plain``):
+    the box round every solid drawn that is not plain (2 px wider each way than their projected
+    faces: whatever moves, and fixed solids of saturated colours), and the most saturated pixel that
+    the plain colours outside it can give under any window of the noise bank: the floor's, the fixed
+    plain solids' and, when the floor does not fill the image, the background's beyond it, each
+    worked out once per colour by OpenCV itself. Nothing here decides what perception finds: a
+    detector looks inside the box alone only when no pixel outside it can reach its least saturation.
     """
 
     def __init__(
-        self, world: World, camera: str = "webcam", noise: float = Params.camera_noise, seed: int = 0
+        self,
+        world: World,
+        camera: str = "webcam",
+        noise: float = Params.camera_noise,
+        seed: int = 0,
+        plain_below: int = Params.min_saturation,
     ) -> None:
         m = world.model
         self.world = world
@@ -304,6 +319,17 @@ class ProjectionRenderer:
         self._noise_up = np.clip(bank, 0, 255).astype(np.uint8)
         self._noise_down = np.clip(-bank, 0, 255).astype(np.uint8)
         self._pad = pad
+        self._saturation: dict[tuple[int, ...], int] = {}  # a plain colour's most saturated noisy pixel
+        self._plain_below = plain_below
+        fixed = m.body_weldid[m.geom_bodyid] == 0  # welded to the world: never moves, nor its shading
+        self._face_plane = m.geom_type[self._geom] == mujoco.mjtGeom.mjGEOM_PLANE
+        self._face_fixed = fixed[self._geom]
+        self._face_bound = np.full(len(faces), -1)  # a fixed face's plain bound, once it was shown
+        self._unbounded = self._face_fixed.copy()  # fixed faces not shown yet: their bound unknown
+        self._face_plain = np.zeros(len(faces), dtype=bool)  # fixed faces known to be plain
+        self._boxable = ~self._face_plane  # solid faces not known to be plain
+        self.plain: Plain | None = None
+        """Where the last image is plain (see the class's docstring)."""
 
     def render(self, rng: np.random.Generator | None = None) -> NDArray[np.uint8]:
         """The current camera image, 240×320×3 RGB uint8; ``rng`` picks the noise window."""
@@ -331,7 +357,57 @@ class ProjectionRenderer:
                 cv2.fillConvexPoly(
                     image, polygon[j, : npoly[j]], colours[j], lineType=cv2.LINE_8, shift=_SHIFT
                 )
+        self.plain = self._plain()
         return self._add_noise(image, rng)
+
+    def _plain(self) -> Plain:
+        """The frame's ``Plain``: the box round the solids drawn that are not plain, and the plain
+        colours' bound."""
+        shown = self._status == SHOWN
+        new = shown & self._unbounded
+        if new.any():  # fixed faces shown for the first time: their colours' bounds, once
+            for j in np.flatnonzero(new).tolist():
+                self._face_bound[j] = self._plain_saturation(self._shade[j])
+                self._face_plain[j] = self._face_plane[j] or self._face_bound[j] < self._plain_below
+            self._unbounded &= ~new
+            self._boxable = ~self._face_plane & ~self._face_plain
+        plain = shown & self._face_plain
+        boxed = self._geom[shown & self._boxable]
+        box = (0, 0, 0, 0)
+        if boxed.size:
+            u0, v0 = self._box[boxed, :2].min(axis=0).tolist()
+            u1, v1 = self._box[boxed, 2:].max(axis=0).tolist()
+            left, top = max(0, math.floor(u0) - 2), max(0, math.floor(v0) - 2)
+            right, bottom = min(WIDTH, math.ceil(u1) + 3), min(HEIGHT, math.ceil(v1) + 3)
+            if right > left and bottom > top:
+                box = (left, top, right - left, bottom - top)
+        saturation = int(self._face_bound[plain].max()) if plain.any() else 0
+        floors = np.flatnonzero(shown & self._face_plane).tolist()
+        if not any(self._fills_image(j) for j in floors):  # the background shows beyond the floor
+            saturation = max(saturation, self._plain_saturation(self._background[0, 0]))
+        return Plain(box, saturation)
+
+    def _fills_image(self, face: int) -> bool:
+        """Whether the shown face covers every pixel: its convex polygon holds the image's corners
+        2 px outside it, so every pixel's centre lies more than a pixel inside its edges."""
+        outline = self._polygon[face, : self._npoly[face]].astype(np.float32) / (1 << _SHIFT)
+        corners = ((-2.0, -2.0), (WIDTH + 1.0, -2.0), (WIDTH + 1.0, HEIGHT + 1.0), (-2.0, HEIGHT + 1.0))
+        return all(cv2.pointPolygonTest(outline, corner, False) >= 0 for corner in corners)
+
+    def _plain_saturation(self, colour: NDArray[np.float64] | NDArray[np.uint8]) -> int:
+        """The highest OpenCV saturation of a pixel painted ``colour`` under any noise of the bank:
+        the colour as ``fillConvexPoly`` rounds it, plus every pixel of the bank, through
+        ``cv2.cvtColor`` (once per colour)."""
+        dot = np.zeros((1, 1, 3), dtype=np.uint8)
+        cv2.rectangle(dot, (0, 0), (0, 0), [float(c) for c in colour], thickness=-1)
+        key = tuple(dot[0, 0].tolist())
+        if key not in self._saturation:
+            pixels = np.empty((self._noise_up[..., 0].size, 1, 3), dtype=np.uint8)
+            pixels[:] = dot
+            cv2.add(pixels, self._noise_up.reshape(-1, 1, 3), dst=pixels)
+            cv2.subtract(pixels, self._noise_down.reshape(-1, 1, 3), dst=pixels)
+            self._saturation[key] = int(cv2.cvtColor(pixels, cv2.COLOR_RGB2HSV)[..., 1].max())
+        return self._saturation[key]
 
     def _in_frustum(self, origin: NDArray[np.float64], R: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Per geom, whether its bounding sphere may be in view: a cheap, conservative first cull."""
