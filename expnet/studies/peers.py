@@ -441,12 +441,11 @@ class Context:
 class Learner(Protocol):
     """A learner, declared: the parts it runs and, for each, how it starts (``fresh``, or
     ``resume`` from a carry), what it carries on (``carry``), and how it acts towards a goal,
-    learning or not (``make``). Study 3 is ``trial`` (with ``trains`` it first learns in the
-    arena)."""
+    learning or not (``make``). Study 3 is ``trial`` (a ``PolicyLearner`` first learns in the
+    arena with its ``policy``)."""
 
     key: str
     parts: tuple[str, ...]
-    trains: bool
 
     def fresh(self, c: Context, part: Part) -> Any: ...
 
@@ -466,7 +465,6 @@ class EN:
     (``ExperienceNetwork.freeze``); in the arena it grounds on from trial to trial."""
 
     key: str = "en"
-    trains: bool = False
     parts: tuple[str, ...] = ("study 1", "study 2", "study 2, fresh", "study 2, zero-shot, frozen",
              "study 2, zero-shot, learning", "held-out, frozen", "held-out, learning", "study 3")  # fmt: skip
 
@@ -520,12 +518,25 @@ def dqn_learner(c: Context, part: Part, weights: Data | None = None, *, goal_con
     return learner
 
 
-class DQN:
+class PolicyLearner:
+    """A learner that acts through a ``Policy`` (DQN, the tables): towards a goal (``make``), in
+    study 3's trials and, learning, in the arena before them, it steers with ``policy``."""
+
+    def policy(self, c: Context, learner: Any, learning: bool) -> Policy:
+        raise NotImplementedError
+
+    def make(self, c: Context, learner: Any, goal: Goal, target: Target, learning: bool) -> Make:
+        return with_policy(self.policy(c, learner, learning), goal, c.params)
+
+    def trial(self, c: Context, learner: Any, name: str, learning: bool) -> Data:
+        return policy_trial(c.seed, name, c.params, c.budget.duration_s, self.policy(c, learner, learning))
+
+
+class DQN(PolicyLearner):
     """DQN, one network per goal (study 3's trained afresh for "not detected"); a carry is its
     weights."""
 
     key: str = "dqn"
-    trains: bool = True
     parts: tuple[str, ...] = ("study 1", "study 2", "study 2, fresh", "study 3")
 
     def fresh(self, c: Context, part: Part) -> DQNLearner:
@@ -539,12 +550,8 @@ class DQN:
     def carry(self, learner: DQNLearner) -> Data:
         return {"weights": learner.weights()}
 
-    def make(self, c: Context, learner: DQNLearner, goal: Goal, target: Target, learning: bool) -> Make:
-        return with_policy(DQNPolicy(learner, c.actions, learning=learning), goal, c.params)
-
-    def trial(self, c: Context, learner: DQNLearner, name: str, learning: bool) -> Data:
-        policy = DQNPolicy(learner, c.actions, learning=learning)
-        return policy_trial(c.seed, name, c.params, c.budget.duration_s, policy)
+    def policy(self, c: Context, learner: DQNLearner, learning: bool) -> Policy:
+        return DQNPolicy(learner, c.actions, learning=learning)
 
     def section(self, learner: DQNLearner) -> Data:
         return {}
@@ -555,7 +562,6 @@ class GoalConditionedDQN:
     it never trained on (no study 3: its goal is no box)."""
 
     key: str = "gcdqn"
-    trains: bool = False
     parts: tuple[str, ...] = ("study 1", "study 2", "study 2, zero-shot, frozen", "study 2, zero-shot, learning",
                               "held-out, frozen", "held-out, learning")  # fmt: skip
 
@@ -578,10 +584,9 @@ class GoalConditionedDQN:
         return {}
 
 
-class Table:
+class Table(PolicyLearner):
     """Q-learning or Dyna-Q (``key``); a carry is its table (and Dyna's model)."""
 
-    trains: bool = True
     parts: tuple[str, ...] = ("study 1", "study 2", "study 2, fresh", "study 3")
 
     def __init__(self, key: str) -> None:
@@ -598,12 +603,8 @@ class Table:
     def carry(self, learner: QLearner) -> Data:
         return {"table": learner.get_table()}
 
-    def make(self, c: Context, learner: QLearner, goal: Goal, target: Target, learning: bool) -> Make:
-        return with_policy(TablePolicy(learner, c.params.q_cell_px, learning=learning), goal, c.params)
-
-    def trial(self, c: Context, learner: QLearner, name: str, learning: bool) -> Data:
-        policy = TablePolicy(learner, c.params.q_cell_px, learning=learning)
-        return policy_trial(c.seed, name, c.params, c.budget.duration_s, policy)
+    def policy(self, c: Context, learner: QLearner, learning: bool) -> Policy:
+        return TablePolicy(learner, c.params.q_cell_px, learning=learning)
 
     def section(self, learner: QLearner) -> Data:
         return {}
@@ -638,20 +639,14 @@ def run_part(method: str, part: Part, c: Context, carry: Mapping[str, Any],
         return ({"boxes": boxes} if part.goal == "held-out" else boxes[0]), {}
     learner = start()
     out: Data = {}
-    if adapter.trains:
+    trains = isinstance(adapter, PolicyLearner)  # it learns in the arena first, then steers greedily
+    if isinstance(adapter, PolicyLearner):
         out["training"] = train_in_arena(
-            c.seed, c.params, c.budget, _arena_policy(adapter, c, learner), advance
+            c.seed, c.params, c.budget, adapter.policy(c, learner, True), advance
         )
-    out.update(arena(c.seed, c.params, c.budget, lambda name: adapter.trial(c, learner, name, not adapter.trains),
+    out.update(arena(c.seed, c.params, c.budget, lambda name: adapter.trial(c, learner, name, not trains),
                      advance))  # fmt: skip
     return out, {}
-
-
-def _arena_policy(adapter: Learner, c: Context, learner: Any) -> Policy:
-    """A learner's policy in the arena, learning: what ``trial`` steers with."""
-    if isinstance(adapter, Table):
-        return TablePolicy(learner, c.params.q_cell_px)
-    return DQNPolicy(learner, c.actions)
 
 
 def parts(method: str) -> list[Part]:
@@ -682,7 +677,7 @@ def ceiling_s(method: str, budget: PeerBudget) -> float:
         if part.kind == ZERO_SHOT:
             total += len(part.targets()) * zero
         elif part.kind == ARENA:
-            trained = budget.later_seconds if LEARNERS[method].trains else 0.0
+            trained = budget.later_seconds if isinstance(LEARNERS[method], PolicyLearner) else 0.0
             total += trained + 2 * budget.trials * budget.duration_s
         else:
             seconds = budget.seconds if part.name == "study 1" else budget.later_seconds

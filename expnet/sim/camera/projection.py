@@ -175,6 +175,59 @@ def project_faces(  # noqa: D417 (its arguments are described in groups)
         status[j] = SHOWN
 
 
+@njit(cache=True)
+def summarise_plain(
+    status: NDArray[np.int8],
+    geom: NDArray[np.intp],
+    box: NDArray[np.float64],
+    polygon: NDArray[np.int32],
+    corners: NDArray[np.intp],
+    boxable: NDArray[np.bool_],
+    plain: NDArray[np.bool_],
+    plane: NDArray[np.bool_],
+    pending: NDArray[np.bool_],
+    bound: NDArray[np.int64],
+    width: int,
+    height: int,
+) -> tuple[float, float, float, float, int, bool, bool]:
+    """A frame's ``Plain``, from ``project_faces``'s outputs: the bounds (u0, v0, u1, v1, px) of the
+    geoms of the shown ``boxable`` faces, the highest ``bound`` of the shown ``plain`` faces (−1 if
+    none), whether a shown ``plane`` face's polygon holds the image's corners 2 px outside it, and
+    whether a ``pending`` face (its bound not yet known) is shown."""
+    u0, v0, u1, v1 = np.inf, np.inf, -np.inf, -np.inf
+    saturation, covered, waiting = -1, False, False
+    test = ((-2.0, -2.0), (width + 1.0, -2.0), (width + 1.0, height + 1.0), (-2.0, height + 1.0))
+    scale = float(1 << _SHIFT)
+    for j in range(status.shape[0]):
+        if status[j] != SHOWN:
+            continue
+        waiting |= pending[j]
+        if boxable[j]:
+            g = geom[j]
+            u0, v0 = min(u0, box[g, 0]), min(v0, box[g, 1])
+            u1, v1 = max(u1, box[g, 2]), max(v1, box[g, 3])
+        if plain[j]:
+            saturation = max(saturation, bound[j])
+        if plane[j] and not covered:
+            n = corners[j]
+            inside = True
+            for px, py in test:  # inside a convex polygon: on the same side of every edge
+                sign = 0.0
+                for v in range(n):
+                    ax, ay = polygon[j, v, 0] / scale, polygon[j, v, 1] / scale
+                    bx, by = polygon[j, (v + 1) % n, 0] / scale, polygon[j, (v + 1) % n, 1] / scale
+                    cross = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+                    if cross * sign < 0.0:
+                        inside = False
+                        break
+                    if cross != 0.0:
+                        sign = cross
+                if not inside:
+                    break
+            covered = inside
+    return u0, v0, u1, v1, saturation, covered, waiting
+
+
 class _Visible:
     """One convex geom as the camera sees it: its shown faces, and what the painter's order needs.
 
@@ -362,37 +415,27 @@ class ProjectionRenderer:
 
     def _plain(self) -> Plain:
         """The frame's ``Plain``: the box round the solids drawn that are not plain, and the plain
-        colours' bound."""
-        shown = self._status == SHOWN
-        new = shown & self._unbounded
-        if new.any():  # fixed faces shown for the first time: their colours' bounds, once
+        colours' bound (``summarise_plain``; a fixed face's bound is worked out when first shown)."""
+        args = (self._status, self._geom, self._box, self._polygon, self._npoly)
+        masks = (self._boxable, self._face_plain, self._face_plane, self._unbounded, self._face_bound)
+        u0, v0, u1, v1, saturation, covered, pending = summarise_plain(*args, *masks, WIDTH, HEIGHT)
+        if pending:  # fixed faces shown for the first time: their colours' bounds, once
+            new = (self._status == SHOWN) & self._unbounded
             for j in np.flatnonzero(new).tolist():
                 self._face_bound[j] = self._plain_saturation(self._shade[j])
                 self._face_plain[j] = self._face_plane[j] or self._face_bound[j] < self._plain_below
             self._unbounded &= ~new
-            self._boxable = ~self._face_plane & ~self._face_plain
-        plain = shown & self._face_plain
-        boxed = self._geom[shown & self._boxable]
+            self._boxable[:] = ~self._face_plane & ~self._face_plain
+            return self._plain()
         box = (0, 0, 0, 0)
-        if boxed.size:
-            u0, v0 = self._box[boxed, :2].min(axis=0).tolist()
-            u1, v1 = self._box[boxed, 2:].max(axis=0).tolist()
+        if u1 >= u0:  # a solid to box (else the bounds are still ±∞)
             left, top = max(0, math.floor(u0) - 2), max(0, math.floor(v0) - 2)
             right, bottom = min(WIDTH, math.ceil(u1) + 3), min(HEIGHT, math.ceil(v1) + 3)
             if right > left and bottom > top:
                 box = (left, top, right - left, bottom - top)
-        saturation = int(self._face_bound[plain].max()) if plain.any() else 0
-        floors = np.flatnonzero(shown & self._face_plane).tolist()
-        if not any(self._fills_image(j) for j in floors):  # the background shows beyond the floor
+        if not covered:  # the background shows beyond the floor
             saturation = max(saturation, self._plain_saturation(self._background[0, 0]))
-        return Plain(box, saturation)
-
-    def _fills_image(self, face: int) -> bool:
-        """Whether the shown face covers every pixel: its convex polygon holds the image's corners
-        2 px outside it, so every pixel's centre lies more than a pixel inside its edges."""
-        outline = self._polygon[face, : self._npoly[face]].astype(np.float32) / (1 << _SHIFT)
-        corners = ((-2.0, -2.0), (WIDTH + 1.0, -2.0), (WIDTH + 1.0, HEIGHT + 1.0), (-2.0, HEIGHT + 1.0))
-        return all(cv2.pointPolygonTest(outline, corner, False) >= 0 for corner in corners)
+        return Plain(box, max(saturation, 0))
 
     def _plain_saturation(self, colour: NDArray[np.float64] | NDArray[np.uint8]) -> int:
         """The highest OpenCV saturation of a pixel painted ``colour`` under any noise of the bank:
