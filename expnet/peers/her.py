@@ -16,29 +16,18 @@ sees it as four numbers after the observation: the box scaled as the blob is and
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from expnet.peers.dqn import CUT_OFF, HEIGHT, SIZE, WIDTH, DQNLearner
+from expnet.peers.dqn import HEIGHT, SIZE, WIDTH, DQNLearner
+from expnet.peers.hindsight import HindsightDQN, Step, Transition
 
 Box = tuple[float, float, float]  # centre x, centre y, half-size (px)
 HAPTIC = None  # the goal "the beam is broken"
 Target = Box | None
 GOAL_SIZE = 4
-
-
-@dataclass(frozen=True)
-class Step:
-    """One frame of an episode: what was seen, the action, what was seen next, and where the blob
-    was then (``None``: not detected)."""
-
-    observation: NDArray[np.float32]
-    action: int
-    next_observation: NDArray[np.float32]
-    achieved: tuple[float, float] | None
 
 
 def in_box(achieved: tuple[float, float] | None, box: Box) -> bool:
@@ -56,9 +45,6 @@ def with_goal(observation: NDArray[np.float32], goal: Target) -> NDArray[np.floa
     else:
         code = (goal[0] / WIDTH, goal[1] / HEIGHT, goal[2] / WIDTH, 0.0)
     return np.concatenate([observation, np.array(code, dtype=np.float32)])
-
-
-Transition = tuple[NDArray[np.float32], int, float, NDArray[np.float32], bool]
 
 
 def relabel(episode: list[Step], half: float) -> list[Transition]:
@@ -97,10 +83,11 @@ def relabel_future(episode: list[Step], half: float, k: int, rng: np.random.Gene
     return out
 
 
-class GoalDQN:
+class GoalDQN(HindsightDQN):
     """DQN over (observation, goal), one network for any box and the beam, with HER: every episode
     is also stored relabelled towards boxes where it went (``relabel_future``, ``k`` a step);
-    ``half`` is the size of those boxes when the episode's own goal is the beam."""
+    ``half`` is the size of those boxes when the episode's own goal is the beam. A step's
+    ``achieved`` is where the blob was (``act``, ``end``)."""
 
     def __init__(
         self,
@@ -113,49 +100,13 @@ class GoalDQN:
         k: int = 4,
         **kw: Any,
     ) -> None:
-        self.dqn = DQNLearner(n_actions, rng, seed, budget_frames=budget_frames, size=SIZE + GOAL_SIZE, **kw)
-        self.goal: Target = HAPTIC
+        dqn = DQNLearner(n_actions, rng, seed, budget_frames=budget_frames, size=SIZE + GOAL_SIZE, **kw)
+        super().__init__(dqn, HAPTIC)
         self.half, self.k = half, k
-        self._episode: list[Step] = []
-        self._last: tuple[NDArray[np.float32], int] | None = None
 
-    def begin(self, goal: Target) -> None:
-        """A new episode towards ``goal``."""
-        self.goal, self._episode, self._last = goal, [], None
-        self.dqn.begin()
+    def conditioned(self, observation: NDArray[np.float32], goal: Target) -> NDArray[np.float32]:
+        return with_goal(observation, goal)
 
-    def greedy(self, observation: NDArray[np.float32], goal: Target) -> int:
-        return self.dqn.greedy(with_goal(observation, goal))
-
-    def act(self, observation: NDArray[np.float32], achieved: tuple[float, float] | None) -> int:
-        """Learn from the frame that led here (where the blob is: ``achieved``) and choose."""
-        self._remember(observation, achieved)
-        action = self.dqn.act(with_goal(observation, self.goal))
-        self._last = (observation, action)
-        return action
-
-    def end(
-        self, observation: NDArray[np.float32] | None, achieved: tuple[float, float] | None, outcome: str
-    ) -> None:
-        """The episode ended (``outcome``: ``DQNLearner.end``'s; ``observation`` ``None`` when cut
-        off); its relabelled copy joins the replay memory (no extra update). A cut-off episode is
-        relabelled up to its last sensed step."""
-        if outcome != CUT_OFF and observation is not None:
-            self._remember(observation, achieved)
-        self.dqn.end(None if observation is None else with_goal(observation, self.goal), outcome)
-        memory = self.dqn.agent.memory
+    def hindsight(self, episode: list[Step]) -> list[Transition]:
         half = self.half if self.goal is HAPTIC else self.goal[2]
-        for obs, action, reward, after, terminated in relabel_future(
-            self._episode, half, self.k, self.dqn.rng
-        ):
-            memory.add_samples(
-                observations=obs[None, :], states=None, actions=np.array([[action]]),
-                rewards=np.array([[reward]], dtype=np.float32), next_observations=after[None, :],
-                next_states=None, terminated=np.array([[terminated]]),
-            )  # fmt: skip
-        self._episode, self._last = [], None
-
-    def _remember(self, observation: NDArray[np.float32], achieved: tuple[float, float] | None) -> None:
-        if self._last is not None:
-            before, action = self._last
-            self._episode.append(Step(before, action, observation, achieved))
+        return relabel_future(episode, half, self.k, self.dqn.rng)

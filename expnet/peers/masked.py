@@ -24,7 +24,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from expnet.peers.dqn import CUT_OFF, HEIGHT, WIDTH, DQNLearner
+from expnet.peers.dqn import HEIGHT, WIDTH, DQNLearner
+from expnet.peers.hindsight import HindsightDQN, Step, Transition
 
 
 def encode(sensation: Mapping[str, Any], elements: Sequence[str]) -> NDArray[np.float32]:
@@ -85,7 +86,7 @@ def matches(achieved: NDArray[np.float32], goal: Target, scale: NDArray[np.float
     return bool((np.abs(achieved - np.array(goal.values, dtype=np.float32))[mask] <= scale[mask]).all())
 
 
-class MaskedGoalDQN:
+class MaskedGoalDQN(HindsightDQN):
     """DQN over (observation, target values, mask), with hindsight towards masked later sensations.
 
     Args:
@@ -109,57 +110,28 @@ class MaskedGoalDQN:
     ) -> None:
         self.elements = tuple(elements)
         n = len(self.elements)
-        self.dqn = DQNLearner(n_actions, rng, seed, budget_frames=budget_frames, size=3 * n, **kw)
+        dqn = DQNLearner(n_actions, rng, seed, budget_frames=budget_frames, size=3 * n, **kw)
+        super().__init__(dqn, Target((0.0,) * n, (True,) * n))
         self.k = k
         self.scale = np.array(
             [tolerance_px / WIDTH if e.endswith("_x") else tolerance_px / HEIGHT if e.endswith("_y") else 0.5
              for e in self.elements], dtype=np.float32,
         )  # fmt: skip
-        self.goal = Target((0.0,) * n, (True,) * n)
-        self._episode: list[tuple[NDArray[np.float32], int, NDArray[np.float32]]] = []
-        self._last: tuple[NDArray[np.float32], int] | None = None
 
     def conditioned(self, observation: NDArray[np.float32], goal: Target) -> NDArray[np.float32]:
         return np.concatenate([observation, goal.code()])
 
-    def begin(self, goal: Target) -> None:
-        self.goal, self._episode, self._last = goal, [], None
-        self.dqn.begin()
-
-    def greedy(self, observation: NDArray[np.float32], goal: Target) -> int:
-        return self.dqn.greedy(self.conditioned(observation, goal))
-
-    def act(self, observation: NDArray[np.float32]) -> int:
-        """Learn from the frame that led here and choose (ε-greedy towards the episode's goal)."""
-        self._remember(observation)
-        action = self.dqn.act(self.conditioned(observation, self.goal))
-        self._last = (observation, action)
-        return action
-
-    def end(self, observation: NDArray[np.float32] | None, outcome: str) -> None:
-        """The episode ended (``DQNLearner.end``'s outcomes; ``observation`` ``None`` when cut off);
-        its hindsight copies join the replay memory."""
-        if outcome != CUT_OFF and observation is not None:
-            self._remember(observation)
-        self.dqn.end(None if observation is None else self.conditioned(observation, self.goal), outcome)
-        memory, rng = self.dqn.agent.memory, self.dqn.rng
-        n = len(self.elements)
-        for i, (before, action, after) in enumerate(self._episode):
-            for j in rng.integers(i, len(self._episode), size=self.k):
+    def hindsight(self, episode: list[Step]) -> list[Transition]:
+        """Each step towards ``k`` targets: a later step's sensation under a random mask."""
+        rng, n = self.dqn.rng, len(self.elements)
+        out: list[Transition] = []
+        for i, step in enumerate(episode):
+            for j in rng.integers(i, len(episode), size=self.k):
                 mask = rng.random(n) < 0.5
                 if not mask.any():
                     mask[int(rng.integers(n))] = True
-                goal = Target(tuple(self._episode[int(j)][2].tolist()), tuple(mask.tolist()))
-                reached = matches(after, goal, self.scale)
-                memory.add_samples(
-                    observations=self.conditioned(before, goal)[None, :], states=None,
-                    actions=np.array([[action]]), rewards=np.array([[0.0 if reached else -1.0]], dtype=np.float32),
-                    next_observations=self.conditioned(after, goal)[None, :], next_states=None,
-                    terminated=np.array([[reached]]),
-                )  # fmt: skip
-        self._episode, self._last = [], None
-
-    def _remember(self, observation: NDArray[np.float32]) -> None:
-        if self._last is not None:
-            before, action = self._last
-            self._episode.append((before, action, observation))
+                goal = Target(tuple(episode[int(j)].next_observation.tolist()), tuple(mask.tolist()))
+                reached = matches(step.next_observation, goal, self.scale)
+                out.append((self.conditioned(step.observation, goal), step.action, 0.0 if reached else -1.0,
+                            self.conditioned(step.next_observation, goal), reached))  # fmt: skip
+        return out

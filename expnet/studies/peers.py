@@ -187,9 +187,9 @@ class GoalPolicy:
     def end(self, sensation: Mapping[str, Any] | None, outcome: str) -> None:
         if self.learning:
             if sensation is None:
-                self.learner.end(None, None, outcome)
+                self.learner.end(None, outcome)
             else:
-                self.learner.end(observation(sensation), _achieved(sensation), outcome)
+                self.learner.end(observation(sensation), outcome, _achieved(sensation))
 
 
 class TablePolicy:

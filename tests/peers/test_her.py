@@ -6,7 +6,8 @@ import pytest
 pytest.importorskip("skrl")
 
 from expnet.peers.dqn import CUT_OFF, REACHED, observation
-from expnet.peers.her import GoalDQN, Step, in_box, relabel, relabel_future, with_goal
+from expnet.peers.her import GoalDQN, in_box, relabel, relabel_future, with_goal
+from expnet.peers.hindsight import Step
 
 CELLS = 6
 HALF = 320.0 / (2 * CELLS)  # a box one cell wide
@@ -90,9 +91,9 @@ def test_one_network_reaches_goals_it_never_trained_on():
             cell = min(max(cell + (1 if action == 0 else -1), 0), CELLS)
             if cell == goal or steps >= 30:
                 if cell == goal:
-                    gc.end(seen(cell), (x(cell), 120.0), REACHED)
+                    gc.end(seen(cell), REACHED, (x(cell), 120.0))
                 else:
-                    gc.end(None, None, CUT_OFF)
+                    gc.end(None, CUT_OFF)
                 break
 
     def greedy_steps(goal):
