@@ -407,12 +407,12 @@ def run_gcdqn(
         dqn: MaskedGoalDQN,
         learning: bool,
         n: int,
-        limit: int,
-        total: int,
+        limit_frames: int,
+        total_frames: int,
         tick: bool = True,
     ) -> list[dict[str, Any]]:
-        """Up to ``n`` runs to ``task`` (each cut off at ``limit`` frames) within ``total`` frames;
-        ``tick``: report each to ``progress``."""
+        """Up to ``n`` runs to ``task``, each cut off at ``limit_frames``, within ``total_frames``
+        of robot time; ``tick``: report each to ``progress``."""
         setup = Setup(seed, f"two-objects-{name}", params, scene=SCENE, vision=eyes)
         agent = setup.agent(empty_network(params), None)  # for its perception only
         controller = PolicyController(
@@ -420,8 +420,10 @@ def run_gcdqn(
         )
         out: list[dict[str, Any]] = []
         place, spent = setup.placer(task.goal), 0
-        while len(out) < n and spent < total:
-            record = run_to_goal(agent, controller, place, min(limit, total - spent), watch=task.watch)
+        while len(out) < n and spent < total_frames:
+            record = run_to_goal(
+                agent, controller, place, min(limit_frames, total_frames - spent), watch=task.watch
+            )
             spent += record.frames
             out.append({"time_s": record.frames / hz, "reached": record.reached, "robot_s": spent / hz})
             if progress and tick:

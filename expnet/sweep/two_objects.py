@@ -116,11 +116,10 @@ def headlines(results: dict[str, Any]) -> dict[str, float]:
     }
     for name, part in s["transfer"].items():
         pre, fresh = part["pregrounded"]["runs"], part["fresh"]["runs"]
-        h[f"{name}_pre_first10_s"] = _first10(pre)
-        h[f"{name}_fresh_first10_s"] = _first10(fresh)
+        a, b = _first10(pre), _first10(fresh)
+        h[f"{name}_pre_first10_s"], h[f"{name}_fresh_first10_s"] = a, b
         h[f"{name}_pre_reached"] = _reached(pre)
         h[f"{name}_fresh_reached"] = _reached(fresh)
-        a, b = _first10(pre), _first10(fresh)
         h[f"{name}_fresh_over_pre"] = b / a if a > 0 else math.nan
     if "gcdqn" in s:
         h.update(peer_headlines(s))
