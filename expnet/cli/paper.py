@@ -6,6 +6,7 @@ import dataclasses
 import math
 import shlex
 import sys
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -262,6 +263,9 @@ def sweep(
         def progress(seed: int, status: str) -> None:
             if status == "done":
                 bars.advance(task)
+                if not err.is_terminal:  # a log file: no live bar, so a line a seed, with the time
+                    done = int(bars.tasks[0].completed)
+                    err.print(f"{time.strftime('%H:%M:%S')} seed {seed}: done ({done} of {len(chosen)})")
             else:
                 bars.console.print(f"seed {seed}: {status}")
                 if status == "failed":

@@ -141,3 +141,23 @@ def test_a_seeds_peers_resume_and_an_unfinished_run_of_other_settings_is_refused
         run_seed(*args, ["q"], tiny)
     assert json.loads((where / CHECKPOINT).read_text()) == state, "the unfinished run was overwritten"
     assert replaced["peers"]["learners"]["q"]["parts"]["study 1"]
+
+
+def test_a_sweep_logged_to_a_file_says_when_each_seed_is_done(tmp_path, monkeypatch):
+    # no live bar off a terminal: a line a finished seed, with the time and the count
+    from typer.testing import CliRunner
+
+    import expnet.sweep.run
+    from expnet.cli import app
+
+    def fake(seeds, out, progress=None, **kw):
+        for seed in seeds:
+            progress(seed, "done")
+        return {"headlines": {}, "seeds": list(seeds), "failed": []}
+
+    monkeypatch.setattr(expnet.sweep.run, "sweep", fake)
+    result = CliRunner().invoke(app, ["sweep", "--seeds", "3-4", "--out", str(tmp_path / "s")])
+    assert result.exit_code == 0, result.output
+    lines = [line for line in result.output.splitlines() if ": done (" in line]
+    assert [line.split(" ", 1)[1] for line in lines] == ["seed 3: done (1 of 2)", "seed 4: done (2 of 2)"]
+    assert all(len(line.split(" ", 1)[0]) == 8 for line in lines)  # HH:MM:SS
