@@ -487,10 +487,18 @@ def study_two_objects(
     state = parts.state()
     if state:
         console.print(f"resuming: {', '.join(state['parts'])} done, from {parts.path}")
+    err = Console(stderr=True)
+
+    def saved(state: dict[str, Any]) -> None:
+        parts.save(state)
+        if not err.is_terminal:  # a log file: no live bar, so a line a part (eight), with the time
+            done = list(state["parts"])
+            err.print(f"{time.strftime('%H:%M:%S')} {done[-1]}: done ({len(done)} of 8 parts)")
+
     with bars:
         section, net = two_objects.run_two_objects(
             seed, p, budget, progress=lambda n: advance("two objects", n), peers=peers, state=state,
-            checkpoint=parts.save,
+            checkpoint=saved,
         )  # fmt: skip
     results = assemble_study(seed, p, TWO_OBJECTS, section)
     write_results(results, out / "results.json")

@@ -252,6 +252,9 @@ def test_a_study_stopped_between_parts_resumes_to_the_same_results(tmp_path):
     result = CliRunner().invoke(app, args)
     assert result.exit_code == 0, result.output
     assert "resuming: learning, one_object, red-touched-pregrounded done" in result.output
+    # off a terminal, a timed line as each part left is done: parts 4 to 8 here
+    lines = [line.split(" ", 1)[1] for line in result.output.splitlines() if "of 8 parts)" in line]
+    assert lines[0] == "red-touched-fresh: done (4 of 8 parts)" and len(lines) == 5
     assert read_results(tmp_path / "results.json")["two_objects"] == json.loads(json.dumps(whole))
     assert not parts.path.exists()
     other = two_objects.PartFile(tmp_path, 6, P, budget)  # another seed's checkpoint is not taken
