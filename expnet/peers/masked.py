@@ -91,9 +91,13 @@ class MaskedGoalDQN(HindsightDQN):
 
     Args:
         elements: the sensation's element names, in order.
-        n_actions, rng, seed, budget_frames, **kw: ``DQNLearner``'s.
+        n_actions: the number of actions.
+        rng: the learner's generator.
+        seed: seeds the network's weights.
+        budget_frames: the learning budget, in frames (``DQNLearner``'s: ε's schedule).
         tolerance_px: how near a hindsight target's positions must be met (study 2's half-width).
         k: hindsight targets per step.
+        **kw: ``DQNLearner``'s other settings.
     """
 
     def __init__(
