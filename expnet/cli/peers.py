@@ -4,6 +4,7 @@ robot time (``expnet.studies.peers``), with a progress bar in robot hours."""
 from __future__ import annotations
 
 import dataclasses
+import time
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -92,8 +93,15 @@ def peers(
     with bars:
         task = bars.add_task("bounds", total=ceiling_h)
 
+        log = None if bars.console.is_terminal else bars.console  # a log file: no live bar
+
         def started(learner: str, part: str) -> None:
             bars.update(task, description=f"{NAMES[learner]}: {part}")
+            if log is not None:  # a timed line a part, with the robot time so far
+                hours = bars.tasks[0].completed
+                log.print(
+                    f"{time.strftime('%H:%M:%S')} {NAMES[learner]}: {part} ({hours:.2f} robot h so far)"
+                )
 
         def advance(seconds: float) -> None:
             bars.advance(task, seconds / 3600.0)

@@ -277,6 +277,9 @@ def test_the_command_resumes_with_its_checkpoints_settings(tmp_path):
     assert first.exit_code == 0, first.output
     written = (tmp_path / FILE).read_text()
     assert "Q-learning" in first.output and "study 1: robot time to criterion" in first.output
+    # off a terminal, a timed line as each of Q-learning's parts starts: study 1 first, at 0 robot h
+    parts = [line.split(" ", 1)[1] for line in first.output.splitlines() if "robot h so far)" in line]
+    assert parts[0] == "Q-learning: study 1 (0.00 robot h so far)" and len(parts) == 4
     again = runner.invoke(app, ["peers", "--resume", "--out", str(tmp_path)])
     assert again.exit_code == 0, again.output
     assert (tmp_path / FILE).read_text() == written
