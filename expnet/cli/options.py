@@ -24,6 +24,15 @@ def _bars(label_width: int) -> Any:
     )  # fmt: skip
 
 
+def log_line(out: Console, text: str) -> None:
+    """``text`` after the time of day, when ``out`` is a log file rather than a terminal: there a
+    long run's live bar shows nothing until the end, so each step it reaches says so in a line."""
+    if not out.is_terminal:
+        import time
+
+        out.print(f"{time.strftime('%H:%M:%S')} {text}")
+
+
 def progress_bars(stages: list[tuple[str, int]]) -> tuple[Any, Callable[[str, int], None]]:
     """A rich progress display with one bar per stage, and the callback that advances them."""
     bars = _bars(16)

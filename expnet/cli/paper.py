@@ -6,7 +6,6 @@ import dataclasses
 import math
 import shlex
 import sys
-import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -19,6 +18,7 @@ from expnet.cli.options import (
     TRIALS_HELP,
     PartBars,
     load_params,
+    log_line,
     observers,
     out_dir,
     progress_bars,
@@ -263,9 +263,7 @@ def sweep(
         def progress(seed: int, status: str) -> None:
             if status == "done":
                 bars.advance(task)
-                if not err.is_terminal:  # a log file: no live bar, so a line a seed, with the time
-                    done = int(bars.tasks[0].completed)
-                    err.print(f"{time.strftime('%H:%M:%S')} seed {seed}: done ({done} of {len(chosen)})")
+                log_line(err, f"seed {seed}: done ({int(bars.tasks[0].completed)} of {len(chosen)})")
             else:
                 bars.console.print(f"seed {seed}: {status}")
                 if status == "failed":
@@ -487,13 +485,12 @@ def study_two_objects(
     state = parts.state()
     if state:
         console.print(f"resuming: {', '.join(state['parts'])} done, from {parts.path}")
-    err = Console(stderr=True)
+    err, total = Console(stderr=True), len(two_objects.part_names(p))
 
     def saved(state: dict[str, Any]) -> None:
         parts.save(state)
-        if not err.is_terminal:  # a log file: no live bar, so a line a part (eight), with the time
-            done = list(state["parts"])
-            err.print(f"{time.strftime('%H:%M:%S')} {done[-1]}: done ({len(done)} of 8 parts)")
+        done = list(state["parts"])
+        log_line(err, f"{done[-1]}: done ({len(done)} of {total} parts)")
 
     with bars:
         section, net = two_objects.run_two_objects(

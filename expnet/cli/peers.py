@@ -4,7 +4,6 @@ robot time (``expnet.studies.peers``), with a progress bar in robot hours."""
 from __future__ import annotations
 
 import dataclasses
-import time
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -13,7 +12,7 @@ from rich.console import Console
 from rich.table import Table
 
 from expnet.cli.app import app, console
-from expnet.cli.options import load_params, out_dir, resumable, warn_unlocked
+from expnet.cli.options import load_params, log_line, out_dir, resumable, warn_unlocked
 from expnet.core.errors import ExpnetError
 
 METHODS_HELP = "Learners, comma-separated: en, dqn, gcdqn (goal-conditioned DQN + HER), dyna, q."
@@ -93,15 +92,9 @@ def peers(
     with bars:
         task = bars.add_task("bounds", total=ceiling_h)
 
-        log = None if bars.console.is_terminal else bars.console  # a log file: no live bar
-
         def started(learner: str, part: str) -> None:
             bars.update(task, description=f"{NAMES[learner]}: {part}")
-            if log is not None:  # a timed line a part, with the robot time so far
-                hours = bars.tasks[0].completed
-                log.print(
-                    f"{time.strftime('%H:%M:%S')} {NAMES[learner]}: {part} ({hours:.2f} robot h so far)"
-                )
+            log_line(bars.console, f"{NAMES[learner]}: {part} ({bars.tasks[0].completed:.2f} robot h so far)")
 
         def advance(seconds: float) -> None:
             bars.advance(task, seconds / 3600.0)

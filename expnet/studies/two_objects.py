@@ -240,6 +240,12 @@ class PartFile:
         self.path.unlink(missing_ok=True)
 
 
+def part_names(params: Params) -> list[str]:
+    """The study's eight parts, in the order it runs them (``run_two_objects``, ``checkpoint``)."""
+    sides = ("pregrounded", "fresh")
+    return ["learning", "one_object", *(f"{t.name}-{side}" for t in transfer_tasks(params) for side in sides)]
+
+
 def steps(budget: Budget, peers: PeerArm | None = None) -> int:
     """How many times the study reports progress: once per run (the DQN's learning runs, as many
     as its hours take, are not counted in advance)."""
