@@ -2,7 +2,7 @@
 
 Run: OPENBLAS_NUM_THREADS=1 python bench/bench_plan.py N [--save FILE.npz]
 
-Prints both plans' times, the policy-iteration steps and the first experiences' T and P; ``--save``
+Prints both plans' times (rows that ``bench/side_by_side.py`` compares), the policy-iteration steps and the first experiences' T and P; ``--save``
 keeps T, P and a* so that two checkouts' plans can be compared (``PYTHONPATH=<other checkout>``
 runs the other code with this script).
 """
@@ -35,8 +35,9 @@ def main() -> None:
         plan = expnet.plan(net, target)
         times.append(time.perf_counter() - t0)
     where = Path(expnet.__file__).parent.parent
-    print(f"{where}: {args.n} experiences, plans {times[0]:.2f} s and {times[1]:.2f} s, "
-          f"{plan.sweeps} policy steps; T[:3] {plan.time[:3].round(6).tolist()}", flush=True)  # fmt: skip
+    print(f"{where}: {args.n} experiences, {plan.sweeps} policy steps; T[:3] {plan.time[:3].round(6).tolist()}")
+    print(f"full plan at {args.n}, the process's first (s)  {times[0]:.2f}")
+    print(f"full plan at {args.n}, the next (s)  {times[1]:.2f}", flush=True)
     if args.save:
         np.savez(args.save, time=plan.time, probability=plan.probability, best=plan.best_link)
 

@@ -38,13 +38,15 @@ def rows(output: str) -> dict[str, float]:
 
 
 def run(tree: Path, command: list[str]) -> dict[str, float]:
-    """The script's rows under ``tree``: run from an empty folder, so that neither the working
-    folder nor the script's own folder puts another tree's package first on ``sys.path``."""
+    """The script's rows under ``tree``: run from a folder holding the bench scripts alone (a
+    script may import its siblings, as ``bench_plan`` imports ``bench_core``), so that neither the
+    working folder nor the script's own folder puts another tree's package first on ``sys.path``."""
     env = dict(os.environ, PYTHONPATH=str(tree))
     script, *rest = command
     with tempfile.TemporaryDirectory() as empty:
+        for sibling in (HERE / script).parent.glob("*.py"):
+            shutil.copy(sibling, Path(empty) / sibling.name)
         copy = Path(empty) / Path(script).name
-        shutil.copy(HERE / script, copy)
         done = subprocess.run(
             [sys.executable, str(copy), *rest], env=env, capture_output=True, text=True, cwd=empty
         )

@@ -23,6 +23,15 @@ SPARSE = True
 SciPy: value iteration, as before 0.3."""
 
 
+def _compiled() -> Any:
+    """``expnet.core.triangle`` (the compiled Gauss–Seidel sweep), or ``None`` without numba."""
+    try:
+        from expnet.core import triangle
+    except ImportError:
+        return None
+    return triangle
+
+
 def sparse_available() -> bool:
     """Whether SciPy's sparse solvers can be imported (large plans need them)."""
     try:
@@ -91,7 +100,7 @@ def sparse_solve(
     if np.count_nonzero(c) < m // 2:
         krylov.reverse()  # zero at most experiences (Eq. 8's, near the goal): BiCGSTAB breaks down
     if order is not None:
-        x = _gauss_seidel_krylov(P, c, guess, rtol, scale, order, krylov[0])
+        x = _gauss_seidel_krylov(P, operator, c, guess, rtol, scale, order, krylov[0])
         if x is not None and (residual := accepted(x, 0)) is not None:
             return x, residual
     for method, options in krylov:
@@ -118,6 +127,7 @@ def sparse_solve(
 
 def _gauss_seidel_krylov(
     P: Any,
+    operator: Any,
     c: NDArray[np.float64],
     guess: NDArray[np.float64] | None,
     rtol: float,
@@ -128,11 +138,17 @@ def _gauss_seidel_krylov(
     """``sparse_solve``'s first try: ``krylov`` on (I − P) x = c with the experiences sorted by
     ``order``, preconditioned by the lower triangle (a Gauss–Seidel sweep); ``None`` if it fails.
 
+    From ``SPARSE_FROM`` experiences, with numba, the sweep is compiled (``expnet.core.triangle``) and
+    the Krylov solver works on the system as it stands, the sweep reading it in the order; below
+    that, or without numba, SuperLU factorises the permuted triangle and the solver works on the
+    permuted system. The two are the same solve in exact arithmetic and agree to the solver's
+    tolerance (a test); at 10⁵ experiences SuperLU's factorisation took half a plan's time. The
+    networks below ``SPARSE_FROM`` keep SuperLU so that plans of hundreds of experiences (the
+    two-object study's) are what they were, to the last bit.
+
     Keeping one policy's triangle for the next policies' solves was tried: the stale sweep needs so
     many more products that plans at 10⁵ took three times as long.
     """
-    import warnings
-
     import scipy.sparse as sparse
     from scipy.sparse.linalg import LinearOperator, splu
 
@@ -140,6 +156,13 @@ def _gauss_seidel_krylov(
     perm = np.argsort(np.where(np.isfinite(order), order, np.inf), kind="stable")
     at = np.empty(m, dtype=np.int64)
     at[perm] = np.arange(m)  # each experience's place in the order
+    if m >= SPARSE_FROM and (triangle := _compiled()) is not None:
+        lower = triangle.lower_in_order(P.indptr, P.indices, P.data, at)
+        if np.any(lower[3] <= 0.0):
+            return None  # a step that stays with certainty: no sweep can divide by it
+        M = LinearOperator((m, m), lambda v: triangle.sweep(*lower, perm, v.ravel()), dtype=np.float64)
+        return _preconditioned(krylov, operator, c, guess, rtol, scale, M)
+
     coo = P.tocoo()
     diagonal = np.arange(m)
     rows, cols = np.r_[at[coo.row], diagonal], np.r_[at[coo.col], diagonal]
@@ -153,20 +176,30 @@ def _gauss_seidel_krylov(
         factor = splu(lower, permc_spec="NATURAL", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
     except RuntimeError:
         return None
+    M = LinearOperator((m, m), lambda v: np.asarray(factor.solve(v), dtype=np.float64), dtype=np.float64)
+    y = _preconditioned(krylov, A, c[perm], None if guess is None else guess[perm], rtol, scale, M)
+    return None if y is None else y[at]
 
-    def sweep(v: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.asarray(factor.solve(v), dtype=np.float64)
+
+def _preconditioned(
+    krylov: tuple[Any, dict[str, int]],
+    A: Any,
+    c: NDArray[np.float64],
+    start: NDArray[np.float64] | None,
+    rtol: float,
+    scale: float,
+    M: Any,
+) -> NDArray[np.float64] | None:
+    """``krylov`` on A x = c from ``start``, preconditioned by M; ``None`` if it fails."""
+    import warnings
 
     method, options = krylov
-    start = None if guess is None else guess[perm]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # a breakdown shows in ``info``; the caller checks the residual
         try:
-            y, info = method(
-                A, c[perm], x0=start, rtol=rtol, atol=rtol * scale, M=LinearOperator((m, m), sweep), **options
-            )
+            x, info = method(A, c, x0=start, rtol=rtol, atol=rtol * scale, M=M, **options)
         except (RuntimeError, ValueError, np.linalg.LinAlgError):
             return None
-    if info != 0 or not np.all(np.isfinite(y)):
+    if info != 0 or not np.all(np.isfinite(x)):
         return None
-    return np.asarray(y[at], dtype=np.float64)
+    return np.asarray(x, dtype=np.float64)
