@@ -8,6 +8,7 @@ optional dependencies when they are used.
 from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
 
 from expnet.core.behaviour import Behaviour, Decision, Mode, exploration_weights
 from expnet.core.errors import ExpnetError
@@ -19,11 +20,12 @@ from expnet.core.replan import Planner
 from expnet.core.similarity import link_similarity, recognition_radius, recognition_score
 from expnet.core.spec import Continuous, MotorSpec, SensorSpec, SpecError, pioneer_specs
 from expnet.core.views import Experience, Link
+from expnet.io.fingerprint import tree_version
 from expnet.io.graph import to_networkx, write_graphml
 from expnet.io.network_file import NetworkFileError, load, save
 
-try:
-    __version__ = version("expnet")
+try:  # the running code's own: its source tree's, else the installed package's
+    __version__ = tree_version(Path(__file__).parent) or version("expnet")
 except PackageNotFoundError:  # pragma: no cover - running from a source tree that is not installed
     __version__ = "0.0.0+unknown"
 

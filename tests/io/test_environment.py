@@ -1,7 +1,10 @@
 """The environment record and the lock: what results files record, and what a run warns about."""
 
+from pathlib import Path
+
 import pytest
 
+import expnet
 from expnet.core.errors import ExpnetError
 from expnet.core.validate import Fields
 from expnet.io.environment import (
@@ -66,3 +69,17 @@ def test_the_lock_parser_takes_pins_and_ignores_comments_and_markers():
 def test_a_damaged_record_is_refused_in_one_line(bad, message):
     with pytest.raises(ExpnetError, match=message):
         check_environment(bad, "env", F)
+
+
+def test_the_version_is_the_running_trees_own(tmp_path):
+    """A worktree first on PYTHONPATH reports its pyproject's version, not the installed one's."""
+    from expnet.io.fingerprint import tree_version
+
+    (tmp_path / "expnet").mkdir()
+    assert tree_version(tmp_path / "expnet") is None  # no pyproject: the installed metadata decides
+    (tmp_path / "pyproject.toml").write_text('[project]\nname = "other"\nversion = "9.9.9"\n')
+    assert tree_version(tmp_path / "expnet") is None  # another project's tree
+    (tmp_path / "pyproject.toml").write_text('[project]\nname = "expnet"\nversion = "0.9.0"\n')
+    assert tree_version(tmp_path / "expnet") == "0.9.0"
+    tree = Path(expnet.__file__).parent
+    assert expnet.__version__ == tree_version(tree) is not None  # this checkout's own
