@@ -1,0 +1,50 @@
+"""The robot's answer to one frame's command: what the hand-written bounds and the EN's actions rely on.
+
+Both act a frame at a time: the study-1 bound centres the blob by turns of a frame or a few, and the
+EN changes action whenever its experience changes. A change of the physics (timestep, substeps,
+solver, contacts) that keeps the held speeds and turn rates can still change these: with a 10 ms
+timestep in the scene (tried on a copy, docs/performance.md) a held turn keeps its rate (17.07° in
+40 frames against 17.16°), but a frame of turning then a frame of standing turns 1.0° in 40 frames
+instead of 8.6°, and seed 0's study-1 bound doubled (8.4 s a run to 16.9 s). The last test fails
+there; these tests hold the 5 ms physics to its own numbers.
+"""
+
+import math
+
+import pytest
+
+from expnet.sim.world import World
+
+TURN = 5.0  # deg/s, Table 3's turn
+
+
+def heading_deg(world: World) -> float:
+    return math.degrees(world.robot_pose()[2])
+
+
+def turned(commands: list[tuple[float, float]], frames: int = 40) -> list[float]:
+    """The heading change of each frame, from rest, the commands repeated in turn."""
+    world = World()
+    world.reset(marker=(-3.0, 0.0))
+    out, before = [], heading_deg(world)
+    for k in range(frames):
+        world.command(*commands[k % len(commands)])
+        world.step()
+        now = heading_deg(world)
+        out.append(now - before)
+        before = now
+    return out
+
+
+def test_a_held_turn_turns_the_body_a_little_slower_than_the_wheels_say():
+    # 5 deg/s is 0.5° a frame; the wheels scrub on the floor as they turn the body, which turns
+    # 0.41–0.42° a frame once under way (the encoders read the wheels: 5 deg/s, test_sensors)
+    steps = turned([(0.0, TURN)], frames=60)
+    assert sum(steps[20:]) / 40 == pytest.approx(0.415, abs=0.01)
+
+
+def test_turns_of_one_frame_add_up_to_their_share_of_a_held_turn():
+    held = sum(turned([(0.0, TURN)]))
+    pulsed = sum(turned([(0.0, TURN), (0.0, 0.0)]))  # a frame turning, a frame standing
+    assert held == pytest.approx(17.16, abs=0.3)
+    assert pulsed / held == pytest.approx(0.5, abs=0.05)  # each pulse turns, and stops, within its frame
