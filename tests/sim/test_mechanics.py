@@ -48,3 +48,35 @@ def test_turns_of_one_frame_add_up_to_their_share_of_a_held_turn():
     pulsed = sum(turned([(0.0, TURN), (0.0, 0.0)]))  # a frame turning, a frame standing
     assert held == pytest.approx(17.16, abs=0.3)
     assert pulsed / held == pytest.approx(0.5, abs=0.05)  # each pulse turns, and stops, within its frame
+
+
+def substeps_in_the_air(commands: list[tuple[float, float]], frames: int = 40) -> int:
+    """How many physics substeps, from rest, end with neither wheel touching the floor."""
+    world = World()
+    world.reset(marker=(-3.0, 0.0))
+    m, d = world.model, world.data
+    wheels = {m.body("left_wheel").id, m.body("right_wheel").id}
+    air = 0
+    for k in range(frames):
+        world.command(*commands[k % len(commands)])
+        world.substeps, substeps = 1, world.substeps  # the same ramp and steps, one substep at a time
+        for _ in range(substeps):
+            world.step()
+            air += not any(
+                m.geom_bodyid[d.contact[i].geom1] in wheels or m.geom_bodyid[d.contact[i].geom2] in wheels
+                for i in range(d.ncon)
+            )
+        world.substeps = substeps
+    return air
+
+
+def test_held_commands_keep_the_wheels_on_the_floor():
+    assert substeps_in_the_air([(100.0, 0.0)]) <= 10  # 8 of 800, all in the start from rest
+    assert substeps_in_the_air([(0.0, TURN)]) == 0
+
+
+@pytest.mark.xfail(
+    strict=True, reason="known: the robot hops when its command changes every frame (docs/simulation.md)"
+)
+def test_commands_that_change_every_frame_keep_the_wheels_on_the_floor():
+    assert substeps_in_the_air([(100.0, 0.0), (0.0, 0.0)]) <= 10  # 288 of 800 today
