@@ -23,8 +23,16 @@ SPARSE = True
 SciPy: value iteration, as before 0.3."""
 
 
+COMPILED = True
+"""Precondition large plans by the compiled sweep when numba is installed; ``False``: by SuperLU's
+factorised triangle, as without numba."""
+
+
 def _compiled() -> Any:
-    """``expnet.core.triangle`` (the compiled Gauss–Seidel sweep), or ``None`` without numba."""
+    """``expnet.core.triangle`` (the compiled Gauss–Seidel sweep), or ``None`` without numba or
+    with ``COMPILED`` off."""
+    if not COMPILED:
+        return None
     try:
         from expnet.core import triangle
     except ImportError:
@@ -138,13 +146,13 @@ def _gauss_seidel_krylov(
     """``sparse_solve``'s first try: ``krylov`` on (I − P) x = c with the experiences sorted by
     ``order``, preconditioned by the lower triangle (a Gauss–Seidel sweep); ``None`` if it fails.
 
-    From ``SPARSE_FROM`` experiences, with numba, the sweep is compiled (``expnet.core.triangle``) and
-    the Krylov solver works on the system as it stands, the sweep reading it in the order; below
-    that, or without numba, SuperLU factorises the permuted triangle and the solver works on the
-    permuted system. The two are the same solve in exact arithmetic and agree to the solver's
-    tolerance (a test); at 10⁵ experiences SuperLU's factorisation took half a plan's time. The
-    networks below ``SPARSE_FROM`` keep SuperLU so that plans of hundreds of experiences (the
-    two-object study's) are what they were, to the last bit.
+    With numba the sweep is compiled (``expnet.core.triangle``) and the Krylov solver works on the
+    system as it stands, the sweep reading it in the order; without, SuperLU factorises the
+    permuted triangle and the solver works on the permuted system. The two are the same solve in
+    exact arithmetic and agree to the solver's tolerance (a test); at 10⁵ experiences SuperLU's
+    factorisation took half a plan's time, and on the two-object study's networks of hundreds of
+    experiences the compiled sweep's plans are 1.5–2.8 times as fast, with the same actions
+    (docs/performance.md).
 
     Keeping one policy's triangle for the next policies' solves was tried: the stale sweep needs so
     many more products that plans at 10⁵ took three times as long.
@@ -156,7 +164,7 @@ def _gauss_seidel_krylov(
     perm = np.argsort(np.where(np.isfinite(order), order, np.inf), kind="stable")
     at = np.empty(m, dtype=np.int64)
     at[perm] = np.arange(m)  # each experience's place in the order
-    if m >= SPARSE_FROM and (triangle := _compiled()) is not None:
+    if (triangle := _compiled()) is not None:
         lower = triangle.lower_in_order(P.indptr, P.indices, P.data, at)
         if np.any(lower[3] <= 0.0):
             return None  # a step that stays with certainty: no sweep can divide by it

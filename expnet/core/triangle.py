@@ -1,8 +1,8 @@
 """One Gauss–Seidel sweep of (I − P) x = v in a given order, compiled (numba).
 
 Large plans precondition their Krylov solves by such a sweep (``expnet.core.solvers``). This
-module needs numba, which ``expnet[sim]`` installs; ``solvers`` imports it only for networks of
-``SPARSE_FROM`` experiences or more, and factorises the triangle with SciPy's SuperLU without it.
+module needs numba, which ``expnet[sim]`` installs; ``solvers`` imports it when a plan first needs
+a sparse solve, and factorises the triangle with SciPy's SuperLU without it.
 
 The sweep reads the system in its own order: ``at[i]`` is experience i's place, and the lower
 triangle is what each experience's row holds of the experiences before it. Both loops pass over

@@ -260,11 +260,14 @@ def test_a_warm_started_plan_is_the_plan_from_scratch(seed, monkeypatch):
 
 @pytest.mark.parametrize("seed", range(4))
 @pytest.mark.parametrize("unseen", [0.0, 1.0])
-def test_the_large_network_path_is_the_small_one(seed, unseen, monkeypatch):
+@pytest.mark.parametrize("compiled", [True, False])
+def test_the_large_network_path_is_the_small_one(seed, unseen, compiled, monkeypatch):
     """Beyond the limits: hops by csgraph, Eq. 5 as one sparse product, rough then exact sparse
-    evaluations. On small networks forced down that path, the same plan as the dense one."""
+    evaluations (preconditioned by the compiled sweep, or as without numba by SuperLU). On small
+    networks forced down that path, the same plan as the dense one."""
     net = random_network(np.random.default_rng(seed), params=Params(unseen_outcomes=unseen))
     dense = planning.plan(net, HAPTIC)
+    monkeypatch.setattr(solvers, "COMPILED", compiled)
     monkeypatch.setattr(solvers, "DENSE_LIMIT", 0)
     monkeypatch.setattr(solvers, "SPARSE_FROM", 0)
     large = planning.plan(net, HAPTIC)

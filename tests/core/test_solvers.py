@@ -52,9 +52,9 @@ def test_the_compiled_sweep_and_superlu_solve_alike(seed, monkeypatch):
             P, operator, c, None, 1e-12, 1 + c.max(), order, (bicgstab, {"maxiter": 400})
         )
 
-    factorised = first_try()  # below SPARSE_FROM: SuperLU
-    monkeypatch.setattr(solvers, "SPARSE_FROM", 0)
     compiled = first_try()
+    monkeypatch.setattr(solvers, "COMPILED", False)  # as without numba: SuperLU's factorised triangle
+    factorised = first_try()
     np.testing.assert_allclose(factorised, exact, rtol=1e-9)
     np.testing.assert_allclose(compiled, exact, rtol=1e-9)
     np.testing.assert_allclose(compiled, factorised, rtol=1e-10)
