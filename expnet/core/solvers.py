@@ -151,7 +151,7 @@ def _gauss_seidel_krylov(
     permuted triangle and the solver works on the permuted system. The two are the same solve in
     exact arithmetic and agree to the solver's tolerance (a test); at 10⁵ experiences SuperLU's
     factorisation took half a plan's time, and on the two-object study's networks of hundreds of
-    experiences the compiled sweep's plans are 1.5–2.8 times as fast, with the same actions
+    experiences the compiled sweep's plans take 0.6–0.9 of the time, with the same actions
     (docs/performance.md).
 
     Keeping one policy's triangle for the next policies' solves was tried: the stale sweep needs so
