@@ -9,7 +9,8 @@ is rewritten. Its data:
 - ``sweep``: the 30-seed sweep, one ``results.json`` per seed in ``docs/data/sweep/``;
 - ``seed0``: the golden seed, ``tests/golden/results-seed0.json`` (what ``expnet reproduce`` gives
   under the lock, checked in CI);
-- ``peers``: ``docs/data/peers/seed*.json``, one ``peers.json`` per seed;
+- ``peers``: ``docs/data/peers/seed*.json``, one ``peers.json`` per seed (0.9's protocol; 0.8's
+  runs, in ``docs/data/peers-0.8/``, make ``peers-0.8``);
 - ``two-objects``: ``docs/data/two-objects/seed-*.json``, one two-object ``results.json`` per seed.
 
 Each table ends with a line naming the data, the expnet version and the code that made it, and the
@@ -41,8 +42,8 @@ from expnet.sweep.two_objects import summarise_two_objects, table_lines
 
 ROOT = Path(__file__).resolve().parents[1]
 SWEEP = ROOT / "docs" / "data" / "sweep"
-PEERS = ROOT / "docs" / "data" / "peers"
-PEERS_09 = ROOT / "docs" / "data" / "peers-0.9"  # 0.9's protocol, seed by seed as the runs finish
+PEERS = ROOT / "docs" / "data" / "peers"  # 0.9's protocol
+PEERS_08 = ROOT / "docs" / "data" / "peers-0.8"  # 0.8's runs (one robot hour a part): history
 TWO_OBJECTS = ROOT / "docs" / "data" / "two-objects"
 GOLDEN = ROOT / "tests" / "golden" / "results-seed0.json"
 PAGES = (ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md")))
@@ -58,15 +59,6 @@ def sweep_results() -> list[dict[str, Any]]:
 @cache
 def peers_docs(folder: Path = PEERS) -> list[dict[str, Any]]:
     return [read_peers(p) for p in sorted(folder.glob("seed*.json"), key=lambda p: int(p.stem[4:]))]
-
-
-def peers_09_table() -> list[str]:
-    """0.9's runs so far (``docs/data/peers-0.9/``), or a line saying none has finished."""
-    docs = peers_docs(PEERS_09)
-    if not docs:
-        return ["*No seed of 0.9's protocol has finished yet (`docs/data/peers-0.9/`).*"]
-    what = f"seeds {_seeds([d['seed'] for d in docs])}, {budget_words(docs[0]['budget'])}, `docs/data/peers-0.9/`"
-    return [*peers_table(summarise_peers(docs)), "", provenance(docs, what)]
 
 
 def _seeds(seeds: list[int]) -> str:
@@ -203,8 +195,9 @@ def seed0_table(golden: dict[str, Any]) -> list[str]:
     ]
 
 
-def peers_summary_table(docs: list[dict[str, Any]]) -> list[str]:
-    what = f"seeds {_seeds([d['seed'] for d in docs])}, {budget_words(docs[0]['budget'])}, `docs/data/peers/`"
+def peers_summary_table(docs: list[dict[str, Any]], folder: Path = PEERS) -> list[str]:
+    where = folder.relative_to(ROOT).as_posix()
+    what = f"seeds {_seeds([d['seed'] for d in docs])}, {budget_words(docs[0]['budget'])}, `{where}/`"
     return [*peers_table(summarise_peers(docs)), "", provenance(docs, what)]
 
 
@@ -258,7 +251,7 @@ TABLES: dict[str, Callable[[], list[str]]] = {
     "seed0": lambda: seed0_table(read_results(GOLDEN)),
     "peers": lambda: peers_summary_table(peers_docs()),
     "peers-per-seed": lambda: peers_seed_table(peers_docs()),
-    "peers-0.9": peers_09_table,
+    "peers-0.8": lambda: peers_summary_table(peers_docs(PEERS_08), PEERS_08),
     "two-objects": two_objects_table,
 }
 

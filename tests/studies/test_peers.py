@@ -66,7 +66,7 @@ def test_the_criterion_is_five_reached_runs_within_one_and_a_half_bounds():
     assert not c.window_met([run(9.1)] * 5, 6.0)
     assert c.window_met([run(100.0), *[run(9.0)] * 5], 6.0)  # the last five count, not the first
     # 0.7 counted runs that never reached: the goal-conditioned DQN's seed 0, study 1, was "met" by
-    # its last five (docs/data/peers/seed0.json), the last two cut off by the budget; bound 8.425 s
+    # its last five (0.7's docs/data/peers/seed0.json), the last two cut off by the budget; bound 8.425 s
     times = [
         run(15.9),
         run(3.6),
