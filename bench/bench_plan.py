@@ -35,7 +35,9 @@ def main() -> None:
         plan = expnet.plan(net, target)
         times.append(time.perf_counter() - t0)
     where = Path(expnet.__file__).parent.parent
-    print(f"{where}: {args.n} experiences, {plan.sweeps} policy steps; T[:3] {plan.time[:3].round(6).tolist()}")
+    print(
+        f"{where}: {args.n} experiences, {plan.sweeps} policy steps; T[:3] {plan.time[:3].round(6).tolist()}"
+    )
     print(f"full plan at {args.n}, the process's first (s)  {times[0]:.2f}")
     print(f"full plan at {args.n}, the next (s)  {times[1]:.2f}", flush=True)
     if args.save:

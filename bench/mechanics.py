@@ -36,7 +36,9 @@ def trace(pattern: list[tuple[float, float]], frames: int) -> None:
         world.step()
         axle = (world.robot_pose()[0] - x) * 1000.0
         rims = float(world.wheel_travel.mean()) * WHEEL_RADIUS * 1000.0
-        print(f"{k:>5} {f'({v:g}, {w:g})':>12} {axle:>8.2f} {rims:>8.2f} {pitch_deg(world):>8.3f} {world.data.ncon:>8}")
+        print(
+            f"{k:>5} {f'({v:g}, {w:g})':>12} {axle:>8.2f} {rims:>8.2f} {pitch_deg(world):>8.3f} {world.data.ncon:>8}"
+        )
 
 
 def main() -> None:
