@@ -165,10 +165,14 @@ def _gauss_seidel_krylov(
     at = np.empty(m, dtype=np.int64)
     at[perm] = np.arange(m)  # each experience's place in the order
     if (triangle := _compiled()) is not None:
-        lower = triangle.lower_in_order(P.indptr, P.indices, P.data, at)
-        if np.any(lower[3] <= 0.0):
+        start, places, values, diagonal = triangle.lower_in_order(P.indptr, P.indices, P.data, at)
+        if np.any(diagonal <= 0.0):
             return None  # a step that stays with certainty: no sweep can divide by it
-        M = LinearOperator((m, m), lambda v: triangle.sweep(*lower, perm, v.ravel()), dtype=np.float64)
+        M = LinearOperator(
+            (m, m),
+            lambda v: triangle.sweep(start, places, values, diagonal, perm, v.ravel()),
+            dtype=np.float64,
+        )
         return _preconditioned(krylov, operator, c, guess, rtol, scale, M)
 
     coo = P.tocoo()

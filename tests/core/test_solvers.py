@@ -18,7 +18,7 @@ def substochastic(rng, m, per_row=4, leak=0.05):
     return P
 
 
-def test_the_lower_triangle_is_the_permuted_matrix_s():
+def test_the_gathered_triangle_is_the_permuted_matrixs_lower_triangle():
     rng = np.random.default_rng(0)
     m = 40
     P = substochastic(rng, m)
