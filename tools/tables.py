@@ -7,6 +7,8 @@ A table sits between ``<!-- table:NAME -->`` and ``<!-- /table:NAME -->``; every
 is rewritten. Its data:
 
 - ``sweep``: the 30-seed sweep, one ``results.json`` per seed in ``docs/data/sweep/``;
+- ``equivalence-…``: the rule for a change that moved results (``expnet.sweep.equivalence``): the
+  sweeps before and after it, each a folder of ``docs/data/`` (``EQUIVALENCE``);
 - ``seed0``: the golden seed, ``tests/golden/results-seed0.json`` (what ``expnet reproduce`` gives
   under the lock, checked in CI);
 - ``peers``: ``docs/data/peers/seed*.json``, one ``peers.json`` per seed (0.9's protocol; 0.8's
@@ -29,19 +31,18 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from expnet.io.files import write_atomic
 from expnet.report.paper import PAPER
 from expnet.report.report import comparison_rows
 from expnet.studies.peer_runs import read_peers
 from expnet.studies.results import read_results
+from expnet.sweep.equivalence import compare_sweeps, summaries, verdict
 from expnet.sweep.peers import NAMES, budget_words, peers_table, seed_row, summarise_peers
-from expnet.sweep.stats import headlines, summarise
 from expnet.sweep.two_objects import summarise_two_objects, table_lines
 
 ROOT = Path(__file__).resolve().parents[1]
-SWEEP = ROOT / "docs" / "data" / "sweep"
+DATA = ROOT / "docs" / "data"
+SWEEP = DATA / "sweep"
 PEERS = ROOT / "docs" / "data" / "peers"  # 0.9's protocol
 PEERS_08 = ROOT / "docs" / "data" / "peers-0.8"  # 0.8's runs (one robot hour a part): history
 TWO_OBJECTS = ROOT / "docs" / "data" / "two-objects"
@@ -51,9 +52,9 @@ MARK = re.compile(r"(<!-- table:(?P<name>[\w.-]+) -->\n)(?P<body>.*?)(<!-- /tabl
 
 
 @cache
-def sweep_results() -> list[dict[str, Any]]:
-    """The sweep's results files, each validated (a damaged one is refused in one line)."""
-    return [read_results(p) for p in sorted(SWEEP.glob("seed-*.json"))]
+def sweep_results(folder: Path = SWEEP) -> list[dict[str, Any]]:
+    """A sweep's results files, each validated (a damaged one is refused in one line)."""
+    return [read_results(p) for p in sorted(folder.glob("seed-*.json"))]
 
 
 @cache
@@ -113,9 +114,7 @@ def cell(s: dict[str, float], kind: str) -> str:
 def sweep_stats() -> dict[str, dict[str, float]]:
     """Every headline over the sweep's seeds, as ``expnet sweep`` summarises them (the same fixed
     resampling), computed once for all the tables."""
-    rng = np.random.default_rng(0)
-    rows = [headlines(r) for r in sweep_results()]
-    return {k: summarise([r[k] for r in rows], rng) for k in rows[0]}
+    return summaries(sweep_results())
 
 
 # -- the tables ---------------------------------------------------------------------------------
@@ -183,6 +182,42 @@ def study3_table(results: list[dict[str, Any]], stats: dict[str, dict[str, float
         f"{cell(stats['study3_nearest_edge_share'], '%')} | – |"
     )
     return [*lines, "", provenance(results, f"{len(results)} seeds, `docs/data/sweep/`")]
+
+
+EQUIVALENCE = {  # a change that moved results: its table, (the sweep before it, the sweep after it)
+    "equivalence-drive": ("sweep-0.8", "sweep-0.13-5ms"),
+    "equivalence-step": ("sweep-0.13-5ms", "sweep"),
+}
+
+
+def equivalence_table(before: str, after: str) -> list[str]:
+    """The rule's table for one change: every headline over the same seeds before and after it."""
+    a, b = sweep_results(DATA / before), sweep_results(DATA / after)
+    rows = compare_sweeps(a, b, [key for key, *_ in HEADLINES])
+    lines = [
+        f"| headline | before (`{before}`) | after (`{after}`) | after's mean in before's interval "
+        "| before's in after's | conclusion |",
+        "|---|---|---|---|---|---|",
+    ]
+    for row, (_, label, _, unit) in zip(rows, HEADLINES, strict=True):
+        said = row.conclusion_before
+        if said != row.conclusion_after:
+            said = f"{row.conclusion_before} → {row.conclusion_after}"
+        lines.append(
+            f"| {label} | {cell(row.before, unit)} | {cell(row.after, unit)} | "
+            f"{'yes' if row.after_in_before else '**no**'} | {'yes' if row.before_in_after else '**no**'} | "
+            f"{said or '–'} |"
+        )
+    seeds = _seeds([r["seed"] for r in a])
+    return [
+        *lines,
+        "",
+        f"**{verdict(rows)}** (seeds {seeds}).",
+        "",
+        provenance(a, f"before: `docs/data/{before}/`"),
+        "",
+        provenance(b, f"after: `docs/data/{after}/`"),
+    ]
 
 
 def seed0_table(golden: dict[str, Any]) -> list[str]:
@@ -253,6 +288,7 @@ TABLES: dict[str, Callable[[], list[str]]] = {
     "peers-per-seed": lambda: peers_seed_table(peers_docs()),
     "peers-0.8": lambda: peers_summary_table(peers_docs(PEERS_08), PEERS_08),
     "two-objects": two_objects_table,
+    **{name: (lambda pair=pair: equivalence_table(*pair)) for name, pair in EQUIVALENCE.items()},
 }
 
 
