@@ -185,14 +185,17 @@ def study3_table(results: list[dict[str, Any]], stats: dict[str, dict[str, float
 
 
 EQUIVALENCE = {  # a change that moved results: its table, (the sweep before it, the sweep after it)
-    "equivalence-drive": ("sweep-0.8", "sweep-0.13-5ms"),
-    "equivalence-step": ("sweep-0.13-5ms", "sweep"),
+    "equivalence-drive": ("sweep-0.8", "sweep"),  # 0.13's drive, adopted
+    "equivalence-10ms": ("sweep", "sweep-0.13-10ms"),  # a 10 ms physics step, not adopted
 }
 
 
 def equivalence_table(before: str, after: str) -> list[str]:
-    """The rule's table for one change: every headline over the same seeds before and after it."""
+    """The rule's table for one change: every headline over the seeds both sweeps hold (a change
+    found wanting may have stopped short of 30), before and after it."""
     a, b = sweep_results(DATA / before), sweep_results(DATA / after)
+    both = {r["seed"] for r in a} & {r["seed"] for r in b}
+    a, b = [r for r in a if r["seed"] in both], [r for r in b if r["seed"] in both]
     rows = compare_sweeps(a, b, [key for key, *_ in HEADLINES])
     lines = [
         f"| headline | before (`{before}`) | after (`{after}`) | after's mean in before's interval "

@@ -127,7 +127,7 @@ def test_an_unfinished_run_is_not_overwritten(reference, tmp_path):
         (lambda d: d["stages"].update(extra={}), "unknown field 'extra'"),
         (
             lambda d: d["stages"]["study 1"]["live"]["robot"]["world"]["physics"].pop(),
-            "physics: must have 91",
+            "physics: must have 93",  # MuJoCo's integration state; 93 with the wheel servos' 2 activations
         ),
         (lambda d: d["stages"]["study 1"]["live"]["agent"].pop("command"), "missing field 'command'"),
         (
