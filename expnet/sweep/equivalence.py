@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from expnet.sweep.stats import headlines, summarise
+from expnet.sweep.stats import headlines, summarise_rows
 
 # the headlines read against a reference: ratios against 1, paired differences against 0
 REFERENCES = {
@@ -95,9 +95,7 @@ def compare(
 def summaries(results: list[dict[str, Any]]) -> dict[str, dict[str, float]]:
     """Every headline over a sweep's seeds (``results.json`` each), as ``expnet sweep`` and the
     docs' tables summarise them: one generator of seed 0 resampling the headlines in turn."""
-    rng = np.random.default_rng(0)
-    rows = [headlines(r) for r in results]
-    return {k: summarise([r[k] for r in rows], rng) for k in rows[0]}
+    return summarise_rows([headlines(r) for r in results], np.random.default_rng(0))
 
 
 def compare_sweeps(

@@ -28,7 +28,7 @@ from expnet.core.validate import json_number
 from expnet.io.environment import environment
 from expnet.io.files import write_atomic
 from expnet.studies.setup import Budget
-from expnet.sweep.stats import baseline_headlines, headlines, per_run_bands, summarise
+from expnet.sweep.stats import baseline_headlines, headlines, per_run_bands, summarise_rows
 
 SCHEMA = "expnet/sweep-v1"
 BASELINE = "baseline.json"
@@ -233,8 +233,8 @@ def aggregate(per_seed: list[dict[str, Any]], quick: bool, params: Params) -> di
     rng = np.random.default_rng(0)  # the bootstrap's resampling: fixed, so the summary is reproducible
     rows = [headlines(s["results"]) for s in per_seed]
     q_rows = [baseline_headlines(s["baseline"]) for s in per_seed if s.get("baseline")]
-    stats = {k: summarise([r[k] for r in rows], rng) for k in (rows[0] if rows else {})}
-    stats.update({k: summarise([r[k] for r in q_rows], rng) for k in (q_rows[0] if q_rows else {})})
+    stats = summarise_rows(rows, rng)
+    stats.update(summarise_rows(q_rows, rng))
 
     def curves(get: Callable[[dict[str, Any]], list[dict[str, Any]]]) -> dict[str, list[float]] | None:
         lists = [[r["time_s"] for r in get(s)] for s in per_seed]

@@ -163,6 +163,12 @@ def summarise(values: Any, rng: np.random.Generator, *, resamples: int = 10_000)
     }
 
 
+def summarise_rows(rows: list[dict[str, float]], rng: np.random.Generator) -> dict[str, dict[str, float]]:
+    """Each key of the rows (one per seed) summarised over them, in the first row's order, with one
+    generator resampling the keys in turn (so a summary depends on the keys before it)."""
+    return {k: summarise([r[k] for r in rows], rng) for k in (rows[0] if rows else {})}
+
+
 def per_run_bands(
     curves: list[list[float]], rng: np.random.Generator, *, resamples: int = 2_000
 ) -> dict[str, list[float]]:
