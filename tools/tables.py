@@ -38,7 +38,7 @@ from expnet.studies.peer_runs import read_peers
 from expnet.studies.results import read_results
 from expnet.sweep.equivalence import compare_sweeps, summaries, verdict
 from expnet.sweep.peers import NAMES, budget_words, peers_table, seed_row, summarise_peers
-from expnet.sweep.two_objects import summarise_two_objects, table_lines
+from expnet.sweep.two_objects import seed_lines, summarise_two_objects, table_lines
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "docs" / "data"
@@ -271,8 +271,9 @@ def peers_seed_table(docs: list[dict[str, Any]]) -> list[str]:
     return [*lines, "", provenance(docs, "`docs/data/peers/`")]
 
 
-def two_objects_table() -> list[str]:
-    """The two-object study over its committed seeds (``expnet sweep --two-objects``)."""
+def two_objects_table(lines: Callable[[dict[str, Any]], list[str]] = table_lines) -> list[str]:
+    """The two-object study over its committed seeds (``expnet sweep --two-objects``): its
+    statistics over seeds, or (``lines=seed_lines``) each seed's numbers."""
     docs = [read_results(p) for p in sorted(TWO_OBJECTS.glob("seed-*.json"))]
     if not docs:
         return ["*No seed of the two-object study is committed yet (`docs/data/two-objects/`).*"]
@@ -280,7 +281,7 @@ def two_objects_table() -> list[str]:
 
     summary = summarise_two_objects([{"seed": d["seed"], "results": d} for d in docs], False, Params())
     what = f"{len(docs)} seeds, `expnet sweep --two-objects`, `docs/data/two-objects/`"
-    return [*table_lines(summary), "", provenance(docs, what)]
+    return [*lines(summary), "", provenance(docs, what)]
 
 
 TABLES: dict[str, Callable[[], list[str]]] = {
@@ -291,6 +292,7 @@ TABLES: dict[str, Callable[[], list[str]]] = {
     "peers-per-seed": lambda: peers_seed_table(peers_docs()),
     "peers-0.8": lambda: peers_summary_table(peers_docs(PEERS_08), PEERS_08),
     "two-objects": two_objects_table,
+    "two-objects-per-seed": lambda: two_objects_table(seed_lines),
     **{name: (lambda pair=pair: equivalence_table(*pair)) for name, pair in EQUIVALENCE.items()},
 }
 

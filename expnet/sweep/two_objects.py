@@ -96,6 +96,18 @@ def _first10(runs: list[dict[str, Any]]) -> float:
     return mean(r["time_s"] for r in runs[:10])
 
 
+def _views(separation: dict[str, Any]) -> dict[str, float]:
+    """The share of the two-object network's experiences that see both blobs, and how many see
+    the marker (blue) alone, from its flag combinations (``studies.two_objects.separation``)."""
+    sets = [(set(flags.split(",")), n) for flags, n in separation["flag_sets"].items()]
+    both = sum(n for flags, n in sets if {"blue_detected", "red_detected"} <= flags)
+    alone = sum(n for flags, n in sets if "blue_detected" in flags and "red_detected" not in flags)
+    return {
+        "joint_view_share": both / max(1, separation["experiences"]),
+        "marker_alone_experiences": float(alone),
+    }
+
+
 def headlines(results: dict[str, Any]) -> dict[str, float]:
     """One seed's headline numbers of the two-object study."""
     s = results["two_objects"]
@@ -113,6 +125,7 @@ def headlines(results: dict[str, Any]) -> dict[str, float]:
         "links_one": float(one_sep["links"]),
         "close_share_two": two_sep["close_pairs"] / max(1, two_sep["experiences"]),
         "close_share_one": one_sep["close_pairs"] / max(1, one_sep["experiences"]),
+        **_views(two_sep),
     }
     for name, part in s["transfer"].items():
         pre, fresh = part["pregrounded"]["runs"], part["fresh"]["runs"]
@@ -213,6 +226,76 @@ def table_lines(summary: dict[str, Any]) -> list[str]:
                 for k in ("en_pre", "en_fresh", "gcdqn_zero", "gcdqn_tuned")
             ]
             lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def seed_lines(summary: dict[str, Any]) -> list[str]:
+    """The markdown tables of each seed's numbers, the figures an account of the study quotes:
+    the network's growth, transfer, and (where it ran) the goal-conditioned DQN."""
+    rows = summary["per_seed"]
+
+    def f(v: float, digits: int = 0, scale: float = 1.0) -> str:
+        return "–" if v is None or math.isnan(v) else f"{v * scale:.{digits}f}"
+
+    def pair(r: dict[str, float], one: str, two: str, digits: int = 0) -> str:
+        return f"{f(r[one], digits)} → {f(r[two], digits)} ({f(r[two] / r[one], 1)}×)"
+
+    lines = [
+        "Each seed, one object (study 1 on the same seed and budget) → two objects (×: the ratio):",
+        "",
+        "| seed | experiences | links | robot time learning (min) | last 5 runs (s) | both blobs in view (%) "
+        "| marker alone | close pairs per experience, one / two |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['seed']} | {pair(r, 'experiences_one', 'experiences_two')} | {pair(r, 'links_one', 'links_two')} | "
+            f"{pair(r, 'one_robot_min', 'learn_robot_min', 1)} | {pair(r, 'one_last5_s', 'learn_last5_s', 1)} | "
+            f"{f(r['joint_view_share'], 0, 100.0)} | {f(r['marker_alone_experiences'])} | "
+            f"{f(r['close_share_one'], 2)} / {f(r['close_share_two'], 2)} |"
+        )
+    goals = [g for g in GOALS if f"{g}_pre_reached" in rows[0]]
+    lines += [
+        "",
+        "Each seed's transfer: the share of its 20 runs that reached the goal, pre-grounded / fresh (%), "
+        "and the mean of the fresh network's first 10 runs over the pre-grounded one's:",
+        "",
+        "| seed | " + " | ".join(f"{g}: reached (%) | {g}: fresh ÷ pre" for g in goals) + " |",
+        "|---:|" + "---:|---:|" * len(goals),
+    ]
+    for r in rows:
+        cells = [
+            f"{f(r[f'{g}_pre_reached'], 0, 100.0)} / {f(r[f'{g}_fresh_reached'], 0, 100.0)} | "
+            f"{f(r[f'{g}_fresh_over_pre'], 2)}"
+            for g in goals
+        ]
+        lines.append(f"| {r['seed']} | " + " | ".join(cells) + " |")
+    dqn = [r for r in rows if not math.isnan(r.get("gcdqn_learn_runs", math.nan))]
+    if dqn:
+        n = int(dqn[0]["gcdqn_runs"])
+        lines += [
+            "",
+            f"Each seed against the goal-conditioned DQN: its learning runs that reached the gripper goal, "
+            f"and per goal how many of the first {n} runs reached it within "
+            f"{dqn[0]['gcdqn_limit_s']:g} s: EN pre-grounded / DQN zero-shot / DQN fine-tuned:",
+            "",
+            "| seed | DQN learning, reached | " + " | ".join(goals) + " |",
+            "|---:|---:|" + "---:|" * len(goals),
+        ]
+        for r in dqn:
+            runs = r["gcdqn_learn_runs"]
+            cells = [
+                " / ".join(
+                    f(r[f"{g}_{k}_within"], 0, r["gcdqn_runs"])
+                    for k in ("en_pre", "gcdqn_zero", "gcdqn_tuned")
+                )
+                for g in goals
+            ]
+            lines.append(
+                f"| {r['seed']} | {f(r['gcdqn_learn_reached'], 0, runs)} of {f(runs)} | "
+                + " | ".join(cells)
+                + " |"
+            )
     return lines
 
 

@@ -130,6 +130,40 @@ def quick_study(tmp_path_factory):
     return out
 
 
+def test_the_joint_view_is_counted_from_the_flag_combinations():
+    """Seed 0's network: 376 + 7 of its 438 experiences see both blobs, 33 + 2 the marker alone;
+    the drum alone (19) and nothing (1) count in neither."""
+    from expnet.sweep.two_objects import _views
+
+    sets = {"none": 1, "red_detected": 19, "blue_detected": 33, "blue_detected,haptic": 2,
+            "blue_detected,red_detected": 376, "blue_detected,red_detected,haptic": 7}  # fmt: skip
+    views = _views({"experiences": 438, "flag_sets": sets})
+    assert views == {"joint_view_share": pytest.approx(383 / 438), "marker_alone_experiences": 35.0}
+
+
+def test_each_seeds_table_shows_its_growth_transfer_and_dqn_counts():
+    """One seed by hand: 37 → 438 experiences is 11.8 times; 0.55 of 20 runs reached is 55%; the
+    DQN's within-limit shares of its 10 runs as counts (0.7 → 7)."""
+    from expnet.sweep.two_objects import GOALS, seed_lines
+
+    row = {
+        "seed": 3, "experiences_one": 37.0, "experiences_two": 438.0, "links_one": 181.0, "links_two": 1724.0,
+        "one_robot_min": 14.2, "learn_robot_min": 65.9, "one_last5_s": 21.2, "learn_last5_s": 81.1,
+        "joint_view_share": 0.874, "marker_alone_experiences": 35.0, "close_share_one": 0.73, "close_share_two": 0.49,
+        "gcdqn_runs": 10.0, "gcdqn_limit_s": 120.0, "gcdqn_learn_runs": 8.0, "gcdqn_learn_reached": 0.5,
+    }  # fmt: skip
+    for g in GOALS:
+        row |= {f"{g}_pre_reached": 0.55, f"{g}_fresh_reached": 0.7, f"{g}_fresh_over_pre": 0.857}
+        row |= {f"{g}_en_pre_within": 0.7, f"{g}_gcdqn_zero_within": 0.1, f"{g}_gcdqn_tuned_within": 1.0}
+    text = "\n".join(seed_lines({"per_seed": [row]}))
+    assert (
+        "| 3 | 37 → 438 (11.8×) | 181 → 1724 (9.5×) | 14.2 → 65.9 (4.6×) | 21.2 → 81.1 (3.8×) | 87 | 35 |"
+        in text
+    )
+    assert "| 3 | 55 / 70 | 0.86 | 55 / 70 | 0.86 | 55 / 70 | 0.86 |" in text
+    assert "| 3 | 4 of 8 | 7 / 1 / 10 | 7 / 1 / 10 | 7 / 1 / 10 |" in text
+
+
 def test_the_command_writes_a_valid_results_file_a_report_and_figures(quick_study):
     data = read_results(quick_study / "results.json")
     section = data["two_objects"]
