@@ -6,6 +6,7 @@ import dataclasses
 import math
 import shlex
 import sys
+import threading
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -259,8 +260,22 @@ def sweep(
     )
     with bars:
         task = bars.add_task("seeds", total=len(chosen))
+        running: dict[int, Any] = {}  # a bar per running seed, for the tasks that tell their runs
+        lock = threading.Lock()  # on_event runs on Dask's event thread
+
+        def on_event(seed: int, fields: dict[str, Any]) -> None:
+            with lock:
+                if "advance" in fields:
+                    if seed not in running:
+                        running[seed] = bars.add_task(f"seed {seed}", total=fields["total"])
+                    bars.advance(running[seed], fields["advance"])
+                if "line" in fields:
+                    log_line(err, f"seed {seed}: {fields['line']}")
 
         def progress(seed: int, status: str) -> None:
+            with lock:  # a retry starts its bar again
+                if seed in running:
+                    bars.remove_task(running.pop(seed))
             if status == "done":
                 bars.advance(task)
                 log_line(err, f"seed {seed}: done ({int(bars.tasks[0].completed)} of {len(chosen)})")
@@ -274,7 +289,7 @@ def sweep(
 
             summary = two_objects_sweep(
                 chosen, out, quick=quick, params=p, scheduler=scheduler, workers=workers, progress=progress,
-                peers=arm,
+                on_event=on_event, peers=arm,
             )  # fmt: skip
         else:
             summary = run(

@@ -153,6 +153,21 @@ def sweep(
     return summary
 
 
+PROGRESS_TOPIC = "expnet-progress"  # the Dask event topic a task's ``tell`` writes to
+
+
+def tell(**fields: Any) -> None:
+    """From inside a task of ``run_tasks``: pass ``fields`` to its ``on_event`` while the task runs
+    (a Dask event of the running task's key). Outside a Dask worker, nothing."""
+    try:
+        from distributed import get_worker
+
+        worker = get_worker()
+    except (ImportError, ValueError):  # not on a worker
+        return
+    worker.log_event(PROGRESS_TOPIC, {"key": worker.get_current_task(), **fields})
+
+
 def run_tasks(
     task: Callable[..., dict[str, Any]],
     seeds: list[int],
@@ -161,11 +176,14 @@ def run_tasks(
     scheduler: str | None = None,
     workers: int = 2,
     progress: Callable[[int, str], None] | None = None,
+    on_event: Callable[[int, dict[str, Any]], None] | None = None,
     client: Any = None,
 ) -> tuple[dict[int, dict[str, Any]], dict[int, str], dict[int, int]]:
     """``task(seed, *args)`` for every seed on Dask, each retried once if it fails; returns (the
     results by seed, the failures' one-line errors by seed, the tries by seed). ``client``,
-    ``scheduler``, ``workers`` and ``progress``: as in ``sweep``."""
+    ``scheduler``, ``workers`` and ``progress``: as in ``sweep``. ``on_event(seed, fields)`` is
+    called, on the client's event thread, for each ``tell(**fields)`` of a running task; a worker
+    sends its events before its task's end, so a seed's events come before its "done"."""
     from distributed import Client, LocalCluster, as_completed
 
     own: list[Any] = []
@@ -183,11 +201,22 @@ def run_tasks(
     done: dict[int, dict[str, Any]] = {}
     failed: dict[int, str] = {}
     tries = dict.fromkeys(seeds, 1)
+
+    def key(seed: int, attempt: int) -> str:
+        return f"expnet-{token}-seed-{seed}-try{attempt}"
+
+    keys = {key(seed, n): seed for seed in seeds for n in (1, 2)}
+
+    def forward(event: tuple[float, dict[str, Any]]) -> None:
+        fields = dict(event[1])
+        seed = keys.get(fields.pop("key", None))
+        if seed is not None and on_event is not None:
+            on_event(seed, fields)
+
+    if on_event is not None:
+        client.subscribe_topic(PROGRESS_TOPIC, forward)
     try:
-        futures = {
-            client.submit(task, seed, *args, pure=False, key=f"expnet-{token}-seed-{seed}-try1"): seed
-            for seed in seeds
-        }
+        futures = {client.submit(task, seed, *args, pure=False, key=key(seed, 1)): seed for seed in seeds}
         pending = as_completed(list(futures))
         for future in pending:
             seed = futures[future]
@@ -196,7 +225,7 @@ def run_tasks(
                 status = "done"
             elif tries[seed] == 1:
                 tries[seed] = 2
-                retry = client.submit(task, seed, *args, pure=False, key=f"expnet-{token}-seed-{seed}-try2")
+                retry = client.submit(task, seed, *args, pure=False, key=key(seed, 2))
                 futures[retry] = seed
                 pending.add(retry)
                 status = "retrying"
@@ -206,6 +235,8 @@ def run_tasks(
             if progress:
                 progress(seed, status)
     finally:
+        if on_event is not None:
+            client.unsubscribe_topic(PROGRESS_TOPIC)
         for thing in own:
             thing.close()
     return done, failed, tries

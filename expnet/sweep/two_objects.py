@@ -44,7 +44,8 @@ def run_two_objects_seed(
     same settings that lacks it, without running the EN's part again.
 
     The study checkpoints after each of its parts (``checkpoint.json`` beside ``results.json``); a
-    killed task resumes from the parts done under the same seed, parameters and budget."""
+    killed task resumes from the parts done under the same seed, parameters and budget. On Dask it
+    ``tell``s the sweep each run (``advance``, of ``total``) and each part that ends (``line``)."""
     from expnet.report.two_objects import write_report
     from expnet.studies import two_objects
     from expnet.studies.results import (
@@ -55,6 +56,7 @@ def run_two_objects_seed(
         read_results,
         write_results,
     )
+    from expnet.sweep.run import tell
 
     p = Params.from_dict(params)
     b = Budget(**budget) if budget else (Budget.quick() if quick else Budget())
@@ -70,21 +72,33 @@ def run_two_objects_seed(
         runs = len(old["two_objects"]["learning"]["runs"]) if old else None
         if not old or (old["seed"], old["params"], runs) != (seed, p.to_dict(), b.runs):
             old = None
+    parts = two_objects.PartFile(folder, seed, p, b)
+    total = two_objects.steps(b, arm)
+    names = [*two_objects.part_names(p), *([] if arm is None else ["gcdqn"])]
+
+    def advance(n: int) -> None:
+        tell(advance=n, total=total)
+
+    def save(state: dict[str, Any]) -> None:
+        parts.save(state)
+        last = next(reversed(state["parts"]))
+        tell(line=f"{last} done ({len(state['parts'])} of {len(names)} parts)")
+
     if old is not None:
         have = old["two_objects"].get("gcdqn", {}).get("budget")
         if arm is None or have == dataclasses.asdict(arm):
             return {"seed": seed, "results": old}
-        section = {**old["two_objects"], "gcdqn": two_objects.run_gcdqn(seed, p, arm)}
+        advance(two_objects.steps(b))  # the EN's parts: done
+        section = {**old["two_objects"], "gcdqn": two_objects.run_gcdqn(seed, p, arm, progress=advance)}
     else:
-        parts = two_objects.PartFile(folder, seed, p, b)
         section, _ = two_objects.run_two_objects(
-            seed, p, b, peers=arm, state=parts.state(), checkpoint=parts.save
+            seed, p, b, progress=advance, peers=arm, state=parts.state(), checkpoint=save
         )
     results = check_results(assemble_study(seed, p, TWO_OBJECTS, section, quick=quick))
     folder.mkdir(parents=True, exist_ok=True)
     write_results(results, path)
     write_report(results, folder)
-    two_objects.PartFile(folder, seed, p, b).remove()
+    parts.remove()
     return {"seed": seed, "results": results}
 
 
@@ -357,11 +371,13 @@ def two_objects_sweep(
     scheduler: str | None = None,
     workers: int = 2,
     progress: Callable[[int, str], None] | None = None,
+    on_event: Callable[[int, dict[str, Any]], None] | None = None,
     client: Any = None,
     peers: Any = None,
 ) -> dict[str, Any]:
     """The two-object study on every seed on Dask (as ``sweep`` runs its seeds), with ``peers`` (a
-    ``PeerArm``) the goal-conditioned DQN too; writes and returns the summary."""
+    ``PeerArm``) the goal-conditioned DQN too; writes and returns the summary. ``on_event(seed,
+    fields)`` hears each seed's runs and parts as they end (``run_two_objects_seed``)."""
     from expnet.sweep.run import _clean, run_tasks
 
     if not seeds:
@@ -379,6 +395,7 @@ def two_objects_sweep(
         scheduler=scheduler,
         workers=workers,
         progress=progress,
+        on_event=on_event,
         client=client,
     )
     summary = _clean(summarise_two_objects([done[s] for s in sorted(done)], quick, params))

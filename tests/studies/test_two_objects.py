@@ -191,17 +191,42 @@ def test_a_section_that_disagrees_with_itself_is_refused(quick_study):
 
 def test_the_sweep_gives_each_headline_over_seeds_and_keeps_finished_seeds(tmp_path):
     """Two seeds on Dask: per-seed results files, a summary whose headlines have n = 2 and whose
-    mean is the two seeds' mean; a second sweep re-reads the finished seeds (same summary)."""
+    mean is the two seeds' mean; a second sweep re-reads the finished seeds (same summary).
+    While a seed runs, the sweep hears each of its runs and parts, before the seed's "done"."""
     from distributed import Client
 
     from expnet.studies.setup import Budget
     from expnet.sweep.two_objects import two_objects_sweep
 
     budget = Budget(runs=1, run_limit_s=20.0)
+    heard: list[tuple[int, object]] = []
+    totals = set()
+
+    def on_event(seed, fields):  # on Dask's event thread: record, check after
+        heard.append((seed, fields.get("line", fields.get("advance"))))
+        totals.add(fields.get("total"))
+
+    def progress(seed, status):
+        heard.append((seed, status))
+
     with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as client:
-        summary = two_objects_sweep([1, 2], tmp_path, budget=budget, client=client)
+        summary = two_objects_sweep(
+            [1, 2], tmp_path, budget=budget, client=client, on_event=on_event, progress=progress
+        )
         stamp = (tmp_path / "seed-001" / "two-objects" / "results.json").stat().st_mtime_ns
-        again = two_objects_sweep([1, 2], tmp_path, budget=budget, client=client)
+        told = len(heard)
+        again = two_objects_sweep([1, 2], tmp_path, budget=budget, client=client, on_event=on_event)
+    names = two_objects.part_names(Params())
+    for seed in (1, 2):
+        mine = [what for s, what in heard[:told] if s == seed]
+        assert mine[0] == 0  # nothing done yet, then a run and a part at a time, then the seed
+        assert [w for w in mine if isinstance(w, str)] == [
+            *(f"{name} done ({i} of 8 parts)" for i, name in enumerate(names, 1)),
+            "done",
+        ]
+        assert sum(w for w in mine if isinstance(w, int)) == 8
+    assert totals == {None, 8}  # the runs' events say 8 (1 run a part, 8 parts), the parts' none
+    assert len(heard) == told  # finished seeds are read, not run: nothing to hear
     assert summary["seeds"] == [1, 2] and not summary["failed"]
     rows = summary["per_seed"]
     for key in ("experiences_two", "red-touched_pre_first10_s", "blue-alone_fresh_reached"):
