@@ -191,9 +191,11 @@ def run_tasks(
         if scheduler:
             client = Client(scheduler)
         else:
-            cluster = LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-            )
+            cluster = LocalCluster(  # no dashboard; the scheduler's other HTTP routes (health, metrics)
+                # on a free loopback port, not 8787, which a second sweep would find taken
+                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+            )  # fmt: skip
             own.append(cluster)
             client = Client(cluster)
         own.insert(0, client)
