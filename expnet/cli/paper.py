@@ -500,7 +500,7 @@ def study_two_objects(
     state = parts.state()
     if state:
         console.print(f"resuming: {', '.join(state['parts'])} done, from {parts.path}")
-    err, total = Console(stderr=True), len(two_objects.part_names(p))
+    err, total = Console(stderr=True), len(two_objects.part_names(p, peers))
 
     def saved(state: dict[str, Any]) -> None:
         parts.save(state)

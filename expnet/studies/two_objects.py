@@ -240,10 +240,12 @@ class PartFile:
         self.path.unlink(missing_ok=True)
 
 
-def part_names(params: Params) -> list[str]:
-    """The study's eight parts, in the order it runs them (``run_two_objects``, ``checkpoint``)."""
+def part_names(params: Params, peers: PeerArm | None = None) -> list[str]:
+    """The study's eight parts, in the order it runs them (``run_two_objects``, ``checkpoint``);
+    with ``peers``, the goal-conditioned DQN's ninth."""
     sides = ("pregrounded", "fresh")
-    return ["learning", "one_object", *(f"{t.name}-{side}" for t in transfer_tasks(params) for side in sides)]
+    transfer = [f"{t.name}-{side}" for t in transfer_tasks(params) for side in sides]
+    return ["learning", "one_object", *transfer, *([] if peers is None else ["gcdqn"])]
 
 
 def steps(budget: Budget, peers: PeerArm | None = None) -> int:

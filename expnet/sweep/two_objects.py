@@ -74,7 +74,7 @@ def run_two_objects_seed(
             old = None
     parts = two_objects.PartFile(folder, seed, p, b)
     total = two_objects.steps(b, arm)
-    names = [*two_objects.part_names(p), *([] if arm is None else ["gcdqn"])]
+    names = two_objects.part_names(p, arm)
 
     def advance(n: int) -> None:
         tell(advance=n, total=total)

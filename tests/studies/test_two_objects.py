@@ -269,6 +269,13 @@ def test_the_dqn_is_added_to_a_finished_seed_without_running_the_en_again(tmp_pa
         check_two_objects(broken, "two_objects")
 
 
+def test_the_parts_are_learning_study_1_and_each_goal_twice_and_the_dqn_when_asked():
+    goals = ("red-touched", "blue-alone", "blue-middle-red-left")
+    eight = ["learning", "one_object", *(f"{g}-{side}" for g in goals for side in ("pregrounded", "fresh"))]
+    assert two_objects.part_names(P) == eight
+    assert two_objects.part_names(P, two_objects.PeerArm()) == [*eight, "gcdqn"]
+
+
 def test_a_study_stopped_between_parts_resumes_to_the_same_results(tmp_path):
     """Stopped after its third part (the checkpoint as data, through JSON), the study resumes to
     the section an uninterrupted run gives, running only the parts left; so does the command, from
