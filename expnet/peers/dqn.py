@@ -30,6 +30,7 @@ in expnet does).
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Mapping
 from typing import Any
 
@@ -95,11 +96,19 @@ class DQNLearner:
         failure_frames: float = 600.0,
     ) -> None:
         import gymnasium
+        from skrl import config, logger
         from skrl.agents.jax.dqn import DQN, DQN_CFG
         from skrl.utils import set_seed
         from skrl.utils.model_instantiators.jax import deterministic_model
 
-        set_seed(seed)
+        # skrl's default device is "cuda:0": without CUDA it warns, then falls back to the CPU
+        config.jax.device = "cpu"
+        level = logger.level
+        logger.setLevel(logging.WARNING)  # set_seed logs the seed, ours, at every learner
+        try:
+            set_seed(seed)
+        finally:
+            logger.setLevel(level)
         self.budget = max(1, int(budget_frames))
         observations = gymnasium.spaces.Box(-1.0, 2.0, (size,), np.float32)
         actions = gymnasium.spaces.Discrete(n_actions)

@@ -1,5 +1,7 @@
 """DQN learns, for real, on a corridor small enough to learn in seconds."""
 
+import logging
+
 import numpy as np
 import pytest
 
@@ -126,3 +128,12 @@ def test_a_lost_object_is_stored_at_the_discounted_price_of_f_frames():
     stored = memory.tensors["rewards"][memory.memory_index - 1].ravel()
     assert stored == pytest.approx([-99.7595], abs=1e-4)
     assert bool(memory.tensors["terminated"][memory.memory_index - 1].ravel()[0])
+
+
+def test_making_a_learner_logs_nothing(caplog):
+    """skrl logs the seed of every learner, and without CUDA it warns of its default device "cuda:0"
+    (once a process) before it falls back to the CPU: neither reaches the user."""
+    caplog.set_level(logging.DEBUG, logger="skrl")
+    DQNLearner(4, np.random.default_rng(0), 0, budget_frames=10)
+    DQNLearner(4, np.random.default_rng(1), 1, budget_frames=10)
+    assert [r.getMessage() for r in caplog.records if r.name == "skrl"] == []
