@@ -26,7 +26,8 @@ from expnet.core.params import Params
 from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.report.pairs import study3_ratio
 from expnet.studies import study3
-from expnet.studies.parts import PRE, STUDY1, parts
+from expnet.studies.engine import Call
+from expnet.studies.parts import PRE, STUDY1, Paper
 from expnet.studies.setup import Budget
 from expnet.sweep.run import parse_seeds
 from expnet.sweep.stats import exit_shares, summarise
@@ -39,12 +40,11 @@ def network_after_study2(seed: int, cache: Path) -> dict[str, Any]:
     if path.exists():
         return json.loads(path.read_text(encoding="utf-8"))
     budget, params = Budget(), Params()
-    by_name = {p.name: p for p in parts(budget)}
+    by_name = {p.name: p for p in Paper(budget).parts()}
     outputs: dict[str, Any] = {}
     for name in (STUDY1, PRE):
         part = by_name[name]
-        inputs = {n: outputs[n] for n in part.needs}
-        outputs[name] = part.run(seed, params, budget, inputs, progress=None, state=None, checkpoint=None)
+        outputs[name] = part.run(Call(seed, params, budget, {n: outputs[n] for n in part.needs}))
     net = outputs[PRE]["network"]
     path.write_text(json.dumps(net), encoding="utf-8")
     return net

@@ -30,7 +30,7 @@ def tiny_budget():
 @pytest.fixture(scope="session")
 def reference(tmp_path_factory):
     """reference(seed): one tiny reproduce per seed, shared by the studies, checkpoint and sweep tests."""
-    from expnet.studies import checkpoint
+    from expnet.studies import engine
     from expnet.studies.reproduce import reproduce
 
     cache = {}
@@ -38,18 +38,18 @@ def reference(tmp_path_factory):
     def get(seed):
         if seed not in cache:
             texts = []
-            write = checkpoint.Checkpoints.write
+            write = engine.Checkpoint.write
 
             def recording(self):
                 write(self)
                 texts.append(self.path.read_text())
 
             out = tmp_path_factory.mktemp(f"reference-{seed}")
-            checkpoint.Checkpoints.write = recording
+            engine.Checkpoint.write = recording
             try:
                 results = reproduce(out, seed=seed, quick=True, budget=tiny())
             finally:
-                checkpoint.Checkpoints.write = write
+                engine.Checkpoint.write = write
             assert json.loads((out / "results.json").read_text()) == results
             cache[seed] = Reference(out, results, texts)
         return cache[seed]

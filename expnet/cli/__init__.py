@@ -1,9 +1,8 @@
 """The ``expnet`` command line.
 
 Every command turns an ``ExpnetError`` (a bad file, argument or frame) into one line on stderr and
-exit status 2; it never shows a traceback for bad input. The commands live in ``paper`` (the
-paper's), ``peers`` (the learners beside the EN) and ``robot`` (a live robot's); ``options``
-holds what they share.
+exit status 2; it never shows a traceback for bad input. Each command is a module of its own (``reproduce``, ``sweep``, ``study``, ``show``, ``peers``, ``robot``);
+``options`` holds what they share.
 """
 
 from __future__ import annotations
@@ -12,7 +11,7 @@ import sys
 
 import typer
 
-from expnet.cli import paper, peers, robot  # noqa: F401  (registers the commands, in this order)
+from expnet.cli import peers, reproduce, robot, show, study, sweep  # noqa: F401  (registers the commands)
 from expnet.cli.app import app, console
 from expnet.core.errors import ExpnetError
 

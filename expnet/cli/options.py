@@ -92,7 +92,7 @@ class PartBars:
         self._tasks[part] = self.bars.add_task(part, total=steps)
         self._began[part] = self._clock()
 
-    def advanced(self, part: str, n: int) -> None:
+    def advanced(self, part: str, n: float) -> None:
         if part in self._tasks:
             self.bars.advance(self._tasks[part], n)
 

@@ -169,3 +169,14 @@ def trials(
     ax.set_title(title, fontsize=10)
     _legend(ax, [_hatched("///", "0.2", "of it carried (beam on)")] if carried is not None else [])
     return _save(fig, path)
+
+
+def study_figures(which: int, section: dict[str, Any], out: Path) -> None:
+    """``expnet study N``'s figures: Figure 6 (study 1), Figures 7 and 8 (study 2); none for study 3."""
+    if which == 1:
+        time_per_run(section["runs"], "Study 1: goal haptic", out / "fig6_study1.png")
+    elif which == 2:
+        time_per_run(
+            section["pregrounded"]["runs"], "Study 2, pre-grounded EN", out / "fig7_study2_pregrounded.png"
+        )
+        time_per_run(section["fresh"]["runs"], "Study 2, fresh EN", out / "fig8_study2_fresh.png")

@@ -18,14 +18,12 @@ from pathlib import Path
 from typing import Any
 
 from expnet.baselines.dyna import DynaQ
-from expnet.baselines.qlearning import QLearner, discretise, n_states
+from expnet.baselines.qlearning import QLearner, n_states
 from expnet.core.goals import Goal, goal_box
-from expnet.core.network import ExperienceNetwork
 from expnet.core.params import Params
 from expnet.io.fingerprint import code_fingerprint
-from expnet.robot.agent import Agent, Perceived
-from expnet.robot.control import Command
 from expnet.robot.wander import Wander
+from expnet.studies.policies import PolicyController, TablePolicy, perceiving
 from expnet.studies.protocol import RunRecord, arena_trial, runs_to_goal
 from expnet.studies.setup import Budget, Progress, Setup, generators
 from expnet.studies.study1 import GOAL as HAPTIC
@@ -33,35 +31,6 @@ from expnet.studies.study2 import GOAL_BOX
 from expnet.studies.study3 import GOAL as UNDETECTED
 
 SCHEMA = "expnet/baseline-v1"
-
-
-class QController:
-    """The Q-learner as a ``Controller``: its state is the discretised sensation, and it reaches the
-    goal when the *sensation* is a goal (it has no experiences)."""
-
-    def __init__(self, learner: QLearner, goal: Goal, params: Params) -> None:
-        self.learner, self.goal, self.cell = learner, goal, params.q_cell_px
-
-    def begin(self) -> None:
-        self.learner.reset()
-
-    def reached(self, seen: Perceived) -> bool:
-        return self.goal(seen.sensation)
-
-    def command(self, seen: Perceived) -> Command:
-        v, w = self.learner.step(discretise(seen.sensation, cell=self.cell))
-        return Command((v, w), "explore")
-
-    def end(self, reached: bool | None) -> None:
-        if reached is None:
-            self.learner.reset()  # cut off by the run limit: no update
-        else:
-            self.learner.end(reached=reached)
-
-
-def _agent(setup: Setup, params: Params) -> Agent:
-    """An agent for its perception only: its network is grown but never consulted."""
-    return setup.agent(ExperienceNetwork.pioneer(params), None)
 
 
 def _runs(
@@ -74,20 +43,21 @@ def _runs(
     progress: Progress | None,
 ) -> list[dict[str, Any]]:
     setup = Setup(seed, name, params)
-    agent = _agent(setup, params)
+    agent = perceiving(setup, params)
 
     def entry(run: int, record: RunRecord) -> dict[str, Any]:
         return {"run": run, "time_s": record.frames / params.frame_rate_hz, "reached": record.reached}
 
     return runs_to_goal(
-        setup, agent, QController(learner, target, params), target, budget, entry, progress=progress,
+        setup, agent, PolicyController(TablePolicy(learner, params.q_cell_px), target), target, budget, entry,
+        progress=progress,
     )  # fmt: skip
 
 
 def _trial(seed: int, name: str, learner: QLearner, params: Params, duration_s: float) -> dict[str, Any]:
     setup, wander_rng = Setup.arena(seed, name, params)
-    agent = _agent(setup, params)
-    steer = QController(learner, UNDETECTED, params)
+    agent = perceiving(setup, params)
+    steer = PolicyController(TablePolicy(learner, params.q_cell_px), UNDETECTED)
     wander = Wander(wander_rng, params, setup.robot.laser.angles, steer)
     return arena_trial(agent, wander, setup.robot.world, duration_s)
 

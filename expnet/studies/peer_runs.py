@@ -1,12 +1,11 @@
-"""``expnet peers``' run: each learner's parts in order, checkpointed after every part, and
-``peers.json`` (schema ``expnet/peers-v2``), validated field by field like ``results.json``; a
-``peers-v1`` file (0.7–0.8) is read as the v2 it amounts to (``upgrade``).
+"""``expnet peers``' run on the engine (``expnet.studies.engine``): the bounds, then each learner's
+parts in order, checkpointed after every part (``peers-checkpoint.json``), and ``peers.json``
+(schema ``expnet/peers-v2``), validated field by field like ``results.json``; a ``peers-v1`` file
+(0.7–0.8) is read as the v2 it amounts to (``upgrade``).
 
-``peers-checkpoint.json`` holds the run's header (seed, learners, parameters, budget, the bounds)
-and every finished part's section, carry, robot time and wall time. ``run_peers(..., resume=True)``
-skips those parts: a part depends only on its inputs, so a run killed between parts ends with the
-same results as an uninterrupted one (only the wall times differ); a part under way when the run
-was killed starts again.
+A part depends only on its inputs, so a run killed between parts ends with the same results as an
+uninterrupted one (only the wall times differ); a part under way when the run was killed starts
+again.
 """
 
 from __future__ import annotations
@@ -14,6 +13,8 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +27,7 @@ from expnet.io.environment import check_environment, environment
 from expnet.io.files import read_json, remove_partial_writes, write_atomic
 from expnet.io.fingerprint import code_fingerprint
 from expnet.studies.criterion import OUTCOMES, REACHED
+from expnet.studies.engine import Call, Checkpoint, CheckpointError, Output, Part
 from expnet.studies.peers import (
     ARENA,
     HELD_OUT,
@@ -44,8 +46,7 @@ from expnet.studies.peers import (
 from expnet.studies.results import check_trial
 
 SCHEMA, OLD_SCHEMA = "expnet/peers-v2", "expnet/peers-v1"
-CHECKPOINT_SCHEMA = "expnet/peers-checkpoint-v2"
-FILE, CHECKPOINT = "peers.json", "peers-checkpoint.json"
+COMMAND, FILE, CHECKPOINT = "expnet peers", "peers.json", "peers-checkpoint.json"
 HEADER = ("seed", "methods", "params", "budget", "bounds")
 # a v1 file's parts under their v2 names: the EN's held-out runs grounded as they went, the
 # goal-conditioned DQN's were greedy
@@ -73,6 +74,91 @@ def parse_methods(text: str) -> list[str]:
     return methods
 
 
+@dataclass(frozen=True)
+class Peers:
+    """``expnet peers``' study for the engine: the bounds, then each learner's parts (``peers.PARTS``)
+    in order, each part named ``"<learner>: <part>"`` and needing the bounds and the part it starts
+    from; a part's output is its section, its carry, its robot time and its wall time."""
+
+    methods: tuple[str, ...]
+
+    def parts(self) -> list[Part]:
+        listed = [Part(BOUNDS, _bounds)]
+        for method in self.methods:
+            for part in parts(method):
+                start = () if part.start is None else (part_name(method, part.start),)
+                listed.append(
+                    Part(part_name(method, part.name), partial(_part, method, part.name), (BOUNDS, *start))
+                )
+        return listed
+
+    def priority(self) -> list[str]:
+        return [p.name for p in self.parts()]
+
+
+BOUNDS = "bounds"
+
+
+def part_name(method: str, part: str) -> str:
+    return f"{method}: {part}"
+
+
+def _bounds(call: Call) -> Output:
+    def check(value: Any, where: str) -> Output:
+        for study in ("study1", "study2"):
+            F.number(F.get(value, study, where), f"{where}.{study}", 0.0)
+        return dict(value)
+
+    return call.once(lambda: bounds_for(call.seed, call.params), check)
+
+
+def _part(method: str, name: str, call: Call) -> Output:
+    part = PARTS[name]
+    bounds = call.inputs[BOUNDS]
+    carry = {n.split(": ", 1)[1]: out["carry"] for n, out in call.inputs.items() if n != BOUNDS}
+
+    def compute() -> Output:
+        began = time.perf_counter()
+        spent = [0.0]
+
+        def counted(seconds: float) -> None:
+            spent[0] += seconds
+            call.tick(seconds)
+
+        context = Context(call.seed, call.params, call.budget, bounds)
+        section, kept = run_part(method, part, context, carry, counted)
+        return {"section": section, "carry": kept, "robot_s": spent[0], "wall_s": time.perf_counter() - began}
+
+    def check(value: Any, where: str) -> Output:
+        F.keys(value, {"section", "carry", "robot_s", "wall_s"}, where)
+        F.number(value["robot_s"], f"{where}.robot_s", 0.0)
+        F.number(value["wall_s"], f"{where}.wall_s", 0.0)
+        check_part(method, name, value["section"], f"{where}.section")
+        call.tick(value["robot_s"])  # a finished part's robot time, at once
+        return dict(value)
+
+    return call.once(compute, check)
+
+
+class _Told:
+    """The engine's progress as ``run_peers``' callbacks: ``started(learner, part)`` and
+    ``advance(robot seconds)``."""
+
+    def __init__(self, started: Started | None, advance: Advance | None) -> None:
+        self._started, self._advance = started, advance
+
+    def started(self, part: str, steps: int) -> None:
+        if self._started and part != BOUNDS:
+            self._started(*part.split(": ", 1))
+
+    def advanced(self, part: str, n: float) -> None:
+        if self._advance:
+            self._advance(n)
+
+    def ended(self, part: str, line: str) -> None:
+        pass
+
+
 def run_peers(
     out: Path,
     seed: int,
@@ -80,144 +166,91 @@ def run_peers(
     params: Params,
     budget: PeerBudget,
     *,
-    resume: bool = False,
+    resume: bool | None = False,
     advance: Advance | None = None,
     started: Started | None = None,
 ) -> dict[str, Any]:
-    """Run ``methods`` on ``seed`` into ``out``: ``peers.json``, checkpointed after every part."""
+    """Run ``methods`` on ``seed`` into ``out``: ``peers.json``, checkpointed after every part.
+    ``resume``: continue the run in ``out`` (refused when its settings are not these); ``False``:
+    start one (refused over an unfinished run); ``None``: whichever fits."""
+    from expnet.studies.workers import run_parts
+
     out.mkdir(parents=True, exist_ok=True)
     path = out / CHECKPOINT
-    if resume:
-        state = load_checkpoint(path, seed, methods, params, budget)
-        remove_partial_writes(out)  # what the killed run was writing when it stopped
-        bounds = state["bounds"]
-    else:
-        if path.exists() and not _complete(path):
-            raise PeersFileError(
-                f"{out} holds an unfinished peers run ({CHECKPOINT}): continue it with --resume, "
-                "or choose another folder"
-            )
-        bounds = bounds_for(seed, params)
-        state = {
-            "schema": CHECKPOINT_SCHEMA, "version": __version__, "code": code_fingerprint(),
-            **_header(seed, methods, params, budget, bounds), "done": {m: {} for m in methods}, "complete": False,
-        }  # fmt: skip
-        write_atomic(path, json.dumps(state, allow_nan=False, separators=(",", ":")))
-    context = Context(seed, params, budget, bounds)
-    for method in methods:
-        done = state["done"][method]
-        for part in parts(method):
-            if part.name in done:
-                if advance:
-                    advance(done[part.name]["robot_s"])
-                continue
-            if started:
-                started(method, part.name)
-            carry = {name: entry["carry"] for name, entry in done.items()}
-            spent = [0.0]
-
-            def counted(seconds: float, spent: list[float] = spent) -> None:
-                spent[0] += seconds
-                if advance:
-                    advance(seconds)
-
-            began = time.perf_counter()
-            section, kept = run_part(method, part, context, carry, counted)
-            done[part.name] = {"section": section, "carry": kept, "robot_s": spent[0],
-                               "wall_s": time.perf_counter() - began}  # fmt: skip
-            write_atomic(path, json.dumps(state, allow_nan=False, separators=(",", ":")))
+    mine = _settings(seed, methods, params, budget)
+    study = Peers(tuple(methods))
+    names = {p.name for p in study.parts()}
+    try:
+        if resume is None:
+            ck = Checkpoint.open(path, COMMAND, mine, names)
+        elif resume:
+            ck = Checkpoint.load(path, COMMAND, names)
+            for key in mine:
+                if ck.settings.get(key) != mine[key]:
+                    raise PeersFileError(
+                        f"{path}: {key} is {ck.settings.get(key)!r}, but this run's is {mine[key]!r}"
+                    )
+        else:
+            ck = Checkpoint.start(path, COMMAND, mine)
+    except CheckpointError as err:
+        raise PeersFileError(str(err).replace("an unfinished run", "an unfinished peers run")) from None
+    remove_partial_writes(out)  # what a killed run was writing when it stopped
+    outputs = run_parts(study, Call(seed, params, budget), ck, progress=_Told(started, advance))
+    done = {m: {p.name: outputs[part_name(m, p.name)] for p in parts(m)} for m in methods}
     document = {
         "schema": SCHEMA,
         "version": __version__,
         "code": code_fingerprint(),
         "environment": environment(),
-        **_header(seed, methods, params, budget, bounds),
+        **_header(seed, methods, params, budget, outputs[BOUNDS]),
         "held_out": [list(b) for b in HELD_OUT],
         "learners": {
             m: {
                 "learner": describe(m, params),
-                "parts": {name: entry["section"] for name, entry in state["done"][m].items()},
-                "wall_s": {name: entry["wall_s"] for name, entry in state["done"][m].items()},
+                "parts": {name: entry["section"] for name, entry in done[m].items()},
+                "wall_s": {name: entry["wall_s"] for name, entry in done[m].items()},
             }
             for m in methods
         },
     }
     check_peers(document)
     write_atomic(out / FILE, json.dumps(document, indent=1, allow_nan=False))
-    state["complete"] = True
-    write_atomic(path, json.dumps(state, allow_nan=False, separators=(",", ":")))
+    ck.finish()
     return document
+
+
+def _settings(seed: int, methods: list[str], params: Params, budget: PeerBudget) -> dict[str, Any]:
+    return {"seed": seed, "methods": list(methods), "params": params.to_dict(), "budget": budget.to_dict()}
 
 
 def _header(seed: int, methods: list[str], params: Params, budget: PeerBudget,
             bounds: Mapping[str, float]) -> dict[str, Any]:  # fmt: skip
-    return {"seed": seed, "methods": list(methods), "params": params.to_dict(), "budget": budget.to_dict(),
-            "bounds": dict(bounds)}  # fmt: skip
-
-
-def _complete(path: Path) -> bool:
-    try:
-        return bool(json.loads(path.read_text(encoding="utf-8")).get("complete", False))
-    except (OSError, UnicodeDecodeError, ValueError, AttributeError):
-        return False
-
-
-def load_checkpoint(path: Path, seed: int, methods: list[str], params: Params,
-                    budget: PeerBudget) -> dict[str, Any]:  # fmt: skip
-    """The checkpoint to resume this run (these settings), refused in one line when it is
-    damaged, from other code or from another run."""
-    data = read_checkpoint(path)
-    mine = _header(seed, methods, params, budget, data["bounds"])
-    for key in HEADER:
-        if data[key] != mine[key]:
-            raise PeersFileError(f"{path}: {key} is {data[key]!r}, but this run's is {mine[key]!r}")
-    return data
-
-
-def read_checkpoint(path: Path) -> dict[str, Any]:
-    """A peers checkpoint, validated field by field (``settings`` reads its run's settings)."""
-    data = read_json(path, PeersFileError, missing=f"{path.parent}: no {CHECKPOINT} to resume from",
-                     unreadable=f"{path}: not a readable peers checkpoint")  # fmt: skip
-    where = str(path)
-    if F.get(data, "schema", where) != CHECKPOINT_SCHEMA:
-        raise PeersFileError(f"{where}: not an {CHECKPOINT_SCHEMA} file")
-    F.keys(data, {"schema", "version", "code", "done", "complete", *HEADER}, where)
-    if data["code"] != code_fingerprint():
-        raise PeersFileError(
-            f"{where}: written by other code (expnet {data['version']}), which cannot resume it: "
-            "start a new run in another folder"
-        )
-    F.integer(data["seed"], f"{where}: seed")
-    methods = F.list(data["methods"], f"{where}: methods")
-    try:
-        parse_methods(",".join(F.string(m, f"{where}: methods") for m in methods))
-        Params.from_dict(data["params"], where=f"{where}: params")
-        PeerBudget.from_dict(data["budget"], where=f"{where}: budget")
-    except (ExpnetError, ParamsError) as err:
-        raise PeersFileError(f"{where}: {err}") from None
-    done = F.keys(data["done"], set(methods), f"{where}: done")
-    for method in methods:
-        names = {part.name for part in parts(method)}
-        at = f"{where}: done.{method}"
-        for name, entry in F.keys(done[method], set(), at, optional=names).items():
-            F.keys(entry, {"section", "carry", "robot_s", "wall_s"}, f"{at}.{name}")
-            F.number(entry["robot_s"], f"{at}.{name}.robot_s", 0.0)
-            F.number(entry["wall_s"], f"{at}.{name}.wall_s", 0.0)
-            check_part(method, name, entry["section"], f"{at}.{name}.section")
-    for study in ("study1", "study2"):
-        F.number(F.get(data["bounds"], study, f"{where}: bounds"), f"{where}: bounds.{study}", 0.0)
-    return dict(data)
+    return {**_settings(seed, methods, params, budget), "bounds": dict(bounds)}
 
 
 def settings(out: Path) -> tuple[int, list[str], Params, PeerBudget]:
     """The seed, learners, parameters and budget of the run whose checkpoint is in ``out``."""
-    data = read_checkpoint(out / CHECKPOINT)
-    return (
-        data["seed"],
-        data["methods"],
-        Params.from_dict(data["params"]),
-        PeerBudget.from_dict(data["budget"]),
-    )
+    path = out / CHECKPOINT
+    try:
+        ck = Checkpoint.load(path, COMMAND)
+    except CheckpointError as err:
+        raise PeersFileError(str(err)) from None
+    where = f"{path}: settings"
+    data = F.keys(ck.settings, {"seed", "methods", "params", "budget"}, where)
+    try:
+        methods = parse_methods(
+            ",".join(F.string(m, f"{where}.methods") for m in F.list(data["methods"], where))
+        )
+        return (
+            F.integer(data["seed"], f"{where}.seed"),
+            methods,
+            Params.from_dict(data["params"], where=f"{where}.params"),
+            PeerBudget.from_dict(data["budget"], where=f"{where}.budget"),
+        )
+    except (ParamsError, StateError, ExpnetError) as err:
+        if isinstance(err, PeersFileError):
+            raise
+        raise PeersFileError(f"{where}: {err}") from None
 
 
 def check_part(method: str, name: str, section: Any, where: str) -> dict[str, Any]:

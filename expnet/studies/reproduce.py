@@ -14,15 +14,48 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from expnet.core.params import Params
+from expnet.core.errors import ExpnetError
+from expnet.core.params import Params, ParamsError
 from expnet.io.files import remove_partial_writes
 from expnet.io.network_file import network_from_dict, save
-from expnet.studies.checkpoint import Checkpoints
-from expnet.studies.parts import PRE, STUDY1, assemble_sections, parts
+from expnet.studies.engine import Call, Checkpoint, CheckpointError
+from expnet.studies.parts import PRE, STUDY1, Paper
 from expnet.studies.results import assemble, write_results
 from expnet.studies.setup import Budget
 from expnet.studies.study1 import GOAL as HAPTIC
 from expnet.studies.workers import Pool, Progress, Watch, map_calls, pool, run_parts
+
+COMMAND, FILE = "expnet reproduce", "checkpoint.json"
+
+
+def settings(seed: int, quick: bool, params: Params, budget: Budget) -> dict[str, Any]:
+    """A reproduce run's settings, as its checkpoint holds them."""
+    return {"seed": seed, "quick": quick, "params": params.to_dict(), "budget": budget.to_dict()}
+
+
+def load_checkpoint(out: Path) -> tuple[Checkpoint, int, bool, Params, Budget]:
+    """The checkpoint of the reproduce run in ``out`` and its seed, mode, parameters and budget;
+    refused in one line (``CheckpointError``) when it is missing, damaged or not one."""
+    path = out / FILE
+    ck = Checkpoint.load(path, COMMAND)
+    where = f"{path}: settings"
+    from expnet.core.validate import Fields
+
+    F = Fields(CheckpointError)
+    F.keys(ck.settings, {"seed", "quick", "params", "budget"}, where)
+    try:
+        params = Params.from_dict(ck.settings["params"], where=f"{where}.params")
+        budget = Budget.from_dict(ck.settings["budget"], where=f"{where}.budget")
+    except (ParamsError, ExpnetError) as err:
+        raise CheckpointError(str(err)) from None
+    names = {p.name for p in Paper(budget).parts()}
+    if unknown := sorted(set(ck.parts) - names):
+        raise CheckpointError(f"{path}: parts: unknown field {unknown[0]!r}")
+    seed, quick = (
+        F.integer(ck.settings["seed"], f"{where}.seed"),
+        F.boolean(ck.settings["quick"], f"{where}.quick"),
+    )
+    return ck, seed, quick, params, budget
 
 
 def reproduce(
@@ -52,18 +85,20 @@ def reproduce(
     """
     out.mkdir(parents=True, exist_ok=True)
     if resume:
-        ck = Checkpoints.load(out)
+        ck, seed, quick, params, budget = load_checkpoint(out)
         remove_partial_writes(out, out / "networks")  # what the killed run was writing when it stopped
     else:
         params = params or Params()
         budget = budget or (Budget.quick() if quick else Budget())
-        ck = Checkpoints.start(out, seed, quick, params, budget)
-    seed, quick, params, budget = ck.seed, ck.quick, ck.params, ck.budget
+        ck = Checkpoint.start(out / FILE, COMMAND, settings(seed, quick, params, budget))
+    assert params is not None and budget is not None
     (out / "networks").mkdir(exist_ok=True)
     start = time.perf_counter()
-    with pool(min(workers, len(parts(budget)))) as processes:
-        outputs = run_parts(seed, params, budget, ck, workers=processes, progress=progress, watch=watch)
-        sections = assemble_sections(budget, outputs)
+    paper = Paper(budget)
+    with pool(min(workers, len(paper.parts()))) as processes:
+        call = Call(seed, params, budget)
+        outputs = run_parts(paper, call, ck, workers=processes, progress=progress, watch=watch)
+        sections = paper.sections(outputs)
         snapshots = outputs[STUDY1]["snapshots"]
         for run, data in snapshots.items():
             save(network_from_dict(data), out / "networks" / f"study1_run{run:02d}.json")

@@ -8,8 +8,6 @@ from typing import Any
 from expnet.core.goals import goal_box
 from expnet.core.network import ExperienceNetwork
 from expnet.core.params import Params
-from expnet.core.state import FIELDS
-from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.robot.control import EnController
 from expnet.robot.observer import Observer
 from expnet.studies.diagnostics import diagnostics
@@ -48,49 +46,6 @@ def run_part(
         checkpoint=checkpoint, progress=progress,
     )  # fmt: skip
     return runs, net, diagnostics(agent.health, net)
-
-
-def run_study2(
-    seed: int,
-    params: Params,
-    budget: Budget,
-    pregrounded: ExperienceNetwork,
-    *,
-    box: tuple[float, float, float] = GOAL_BOX,
-    progress: Progress | None = None,
-    state: State | None = None,
-    checkpoint: SaveState | None = None,
-    observer: Observer | None = None,
-) -> tuple[dict[str, Any], ExperienceNetwork]:
-    """Study 2. ``pregrounded`` (study 1's network) is copied, not changed. Returns (the results.json
-    section, the pre-grounded network after study 2).
-
-    The checkpoint state holds each part's (``"pregrounded"``, then ``"fresh"``) run state.
-    """
-    saved = {} if state is None else FIELDS.keys(state, {"pregrounded"}, "state", optional={"fresh"})
-    parts: State = dict(saved)  # what the next checkpoint holds: both parts' states so far
-
-    def save_part(name: str) -> SaveState:
-        def save(part: State) -> None:
-            parts[name] = part
-            if checkpoint:
-                checkpoint(dict(parts))
-
-        return save
-
-    before = (pregrounded.n_experiences, pregrounded.n_links)
-    net = network_from_dict(network_to_dict(pregrounded))
-    grounded_runs, net, grounded_health = run_part(
-        seed, "study2-pregrounded", net, params, budget, box, progress,
-        saved.get("pregrounded"), save_part("pregrounded"), observer,
-    )  # fmt: skip
-    fresh_runs, _, fresh_health = run_part(
-        seed, "study2-fresh", ExperienceNetwork.pioneer(params), params, budget, box, progress,
-        saved.get("fresh"), save_part("fresh"), observer,
-    )  # fmt: skip
-    pre = {"runs": grounded_runs, "diagnostics": grounded_health}
-    fresh = {"runs": fresh_runs, "diagnostics": fresh_health}
-    return section(box, before, (net.n_experiences, net.n_links), pre, fresh), net
 
 
 def section(

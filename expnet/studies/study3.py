@@ -16,15 +16,12 @@ from typing import Any
 from expnet.core.goals import goal
 from expnet.core.network import ExperienceNetwork
 from expnet.core.params import Params
-from expnet.core.state import FIELDS, StateError
-from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.robot.control import EnController
 from expnet.robot.observer import Observer
 from expnet.robot.wander import Wander
 from expnet.studies.diagnostics import diagnostics, nearest_edge_share
 from expnet.studies.protocol import arena_trial
-from expnet.studies.results import check_trial
-from expnet.studies.setup import Budget, Progress, SaveState, Setup, State
+from expnet.studies.setup import Setup
 
 GOAL = goal(detected=False)
 
@@ -52,51 +49,6 @@ def run_trial(
     if network is not None:
         trial["diagnostics"] = diagnostics(agent.health, agent.network)
     return trial
-
-
-def run_study3(
-    seed: int,
-    params: Params,
-    budget: Budget,
-    network: ExperienceNetwork,
-    *,
-    progress: Progress | None = None,
-    state: State | None = None,
-    checkpoint: SaveState | None = None,
-    observer: Observer | None = None,
-) -> dict[str, Any]:
-    """Study 3: ``budget.trials`` pairs of trials of ``budget.duration_s`` each, EN and wander only;
-    the EN trials a chain, each from the network the one before ended with.
-
-    The checkpoint state is the trials done and the network the next EN trial starts from:
-    ``{"en": [...], "wander": [...], "network": {...}}``.
-    """
-    done: dict[str, list[dict[str, Any]]] = {"en": [], "wander": []}
-    net = network_from_dict(network_to_dict(network))  # grounded in the arena; the caller's is kept
-    if state is not None:
-        FIELDS.keys(state, {*done, "network"}, "state")
-        for side in done:
-            done[side] = [
-                check_trial(t, f"{side}[{k}]") for k, t in enumerate(FIELDS.list(state[side], side))
-            ]
-        if not 0 <= len(done["en"]) - len(done["wander"]) <= 1 or len(done["en"]) > budget.trials:
-            raise StateError(f"en, wander: {len(done['en'])} and {len(done['wander'])} trials do not fit")
-        net = network_from_dict(state["network"])
-        if progress:
-            progress(len(done["en"]) + len(done["wander"]))
-    for trial in range(budget.trials):
-        for side in ("en", "wander"):
-            if len(done[side]) > trial:
-                continue
-            steering = net if side == "en" else None
-            done[side].append(
-                run_trial(seed, trial_name(trial), params, budget.duration_s, steering, observer)
-            )
-            if checkpoint:
-                checkpoint({**{k: list(v) for k, v in done.items()}, "network": network_to_dict(net)})
-            if progress:
-                progress(1)
-    return section(budget.duration_s, done["en"], done["wander"], network)
 
 
 def trial_name(trial: int) -> str:

@@ -14,7 +14,7 @@ elements, a ``SensorSpec`` of Table 4's variances (``specs``); nothing in the co
 The experimenter places both objects in view (``Experimenter.place_objects``) at the start of every
 run, and again whenever the goal's object leaves the view. A run entry is study 1's.
 
-- **Against the peers** (``run_gcdqn``, optional): the goal-conditioned DQN with hindsight, its goals
+- **Against the peers** (``two_objects_dqn.run_gcdqn``, optional): the goal-conditioned DQN with hindsight, its goals
   target sensations and masks (``expnet.peers.masked``), learning the gripper goal in the same
   set-up for ``PeerArm.learn_hours`` of robot time, then on each new goal zero-shot (greedy) and
   fine-tuned, in the pre-grounded EN's set-ups (the same placements).
@@ -23,30 +23,30 @@ run, and again whenever the goal's object leaves the view. A run entry is study 
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, partial
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from expnet.core.errors import ExpnetError
 from expnet.core.goals import Columns, Goal, goal
 from expnet.core.network import ExperienceNetwork
 from expnet.core.params import Params
 from expnet.core.spec import Continuous, SensorSpec, pioneer_specs
-from expnet.io.files import read_json, write_atomic
+from expnet.core.state import FIELDS, StateError
 from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.robot.control import EnController
 from expnet.robot.perception import BlobDetector, Vision
 from expnet.sim.experimenter import GRIPPER_REACH
 from expnet.studies.diagnostics import diagnostics
+from expnet.studies.engine import Call, Checkpoint, Output, Part, trusted
 from expnet.studies.protocol import RunRecord, run_dict, runs_to_goal
 from expnet.studies.setup import Budget, Progress, Setup
 from expnet.studies.study1 import run_study1
+from expnet.studies.workers import Progress as PartProgress
 
 SCENE = "two_objects"
 BLUE, RED = "blue", "red"  # the hues' names: the marker's, the drum's (in World.objects' order)
@@ -208,252 +208,158 @@ def run_goal(
     return {"runs": runs, "diagnostics": diagnostics(agent.health, network)}
 
 
-CHECKPOINT = "checkpoint.json"
-
-
-class PartFile:
-    """The study's checkpoint in ``folder`` (``checkpoint.json``): the parts done, under the seed,
-    parameters and budget that made them; written atomically after each part."""
-
-    def __init__(self, folder: Path, seed: int, params: Params, budget: Budget) -> None:
-        self.folder, self.path = folder, folder / CHECKPOINT
-        self.settings = {"seed": seed, "params": params.to_dict(), "budget": budget.to_dict()}
-
-    def state(self) -> dict[str, Any] | None:
-        """The parts done, if the file holds a checkpoint of the same settings (a damaged one, or
-        another settings', is started afresh and replaced)."""
-        if not self.path.exists():
-            return None
-        try:
-            data = read_json(self.path, ExpnetError, missing="", unreadable="")
-        except ExpnetError:
-            return None
-        if not isinstance(data, dict) or any(data.get(k) != v for k, v in self.settings.items()):
-            return None
-        return {"parts": data.get("parts", {})}
-
-    def save(self, state: dict[str, Any]) -> None:
-        self.folder.mkdir(parents=True, exist_ok=True)
-        write_atomic(self.path, json.dumps({**self.settings, **state}, allow_nan=False))
-
-    def remove(self) -> None:
-        self.path.unlink(missing_ok=True)
-
-
-def part_names(params: Params, peers: PeerArm | None = None) -> list[str]:
-    """The study's eight parts, in the order it runs them (``run_two_objects``, ``checkpoint``);
-    with ``peers``, the goal-conditioned DQN's ninth."""
-    sides = ("pregrounded", "fresh")
-    transfer = [f"{t.name}-{side}" for t in transfer_tasks(params) for side in sides]
-    return ["learning", "one_object", *transfer, *([] if peers is None else ["gcdqn"])]
-
-
-def steps(budget: Budget, peers: PeerArm | None = None) -> int:
-    """How many times the study reports progress: once per run (the DQN's learning runs, as many
-    as its hours take, are not counted in advance)."""
-    return budget.runs * (2 + 2 * 3) + (0 if peers is None else 2 * 3 * peers.runs)
-
-
-def run_two_objects(
-    seed: int,
-    params: Params,
-    budget: Budget,
-    *,
-    progress: Progress | None = None,
-    peers: PeerArm | None = None,
-    state: dict[str, Any] | None = None,
-    checkpoint: Callable[[dict[str, Any]], None] | None = None,
-) -> tuple[dict[str, Any], ExperienceNetwork]:
-    """The study; returns (its results.json section, the network learned with both objects). With
-    ``peers``, the goal-conditioned DQN too (``run_gcdqn``; section ``gcdqn``).
-
-    The study is eight parts (learning, study 1, each goal's pre-grounded and fresh runs), each
-    seeded by its own name and started from data (the learned network's file dictionary), so
-    ``checkpoint(state)`` after each part and ``state`` to resume give the same results as one
-    uninterrupted run; the parts done are ``state["parts"]``, by name."""
-    eyes = vision(params)
-    done: dict[str, Any] = dict((state or {}).get("parts", {}))
-    if progress:
-        progress(sum(len(part["runs"]) for part in done.values() if "runs" in part))
-
-    def part(name: str, compute: Callable[[], dict[str, Any]]) -> dict[str, Any]:
-        if name not in done:
-            done[name] = compute()
-            if checkpoint:
-                checkpoint({"parts": done})
-        return done[name]
-
-    def setup(name: str) -> Setup:
-        return Setup(seed, f"two-objects-{name}", params, scene=SCENE, vision=eyes)
-
-    def learned() -> dict[str, Any]:
-        net = empty_network(params)
-        out = run_goal(setup(learn.name), net, learn, budget, progress)
-        return {**out, "separation": separation(net), "network": network_to_dict(net)}
-
-    def study1() -> dict[str, Any]:
-        one, one_net, _ = run_study1(seed, params, budget, progress=progress)
-        return {"runs": one["runs"], "separation": separation(one_net)}
-
-    learn = learning_task()
-    learning = dict(part("learning", learned))
-    net_data = learning.pop("network")
-    one = part("one_object", study1)
-    transfer = {}
-    for task in transfer_tasks(params):
-
-        def pre(task: Task = task) -> dict[str, Any]:
-            start = network_from_dict(net_data)
-            return run_goal(setup(f"{task.name}-pregrounded"), start, task, budget, progress)
-
-        def fresh(task: Task = task) -> dict[str, Any]:
-            return run_goal(setup(f"{task.name}-fresh"), empty_network(params), task, budget, progress)
-
-        transfer[task.name] = {
-            "goal": task.goal.description,
-            "pregrounded": part(f"{task.name}-pregrounded", pre),
-            "fresh": part(f"{task.name}-fresh", fresh),
-        }
-    net = network_from_dict(net_data)
-    section = {
-        "objects": {
-            BLUE: "marker: cylinder 0.12 m across, fits the gripper",
-            RED: "drum: cylinder 0.30 m across, too wide for the gripper",
-        },
-        "touch_y": touch_y(params),
-        "learning": {"goal": learn.goal.description, **learning},
-        "one_object": one,
-        "transfer": transfer,
-    }
-    if peers is not None:
-        section["gcdqn"] = part("gcdqn", lambda: run_gcdqn(seed, params, peers, progress=progress))
-    return section, net
-
-
-# -- the goal-conditioned DQN on the same goals --------------------------------------------------
-
-
-class MaskedPolicy:
-    """The masked-goal DQN's policy towards ``goal``: ε-greedy and learning, or greedy."""
-
-    def __init__(
-        self, learner: Any, goal: Any, actions: list[tuple[float, float]], *, learning: bool
-    ) -> None:
-        self.learner, self.goal, self.actions, self.learning = learner, goal, actions, learning
-
-    def begin(self) -> None:
-        self.learner.begin(self.goal)
-
-    def act(self, sensation: Mapping[str, Any]) -> tuple[float, float]:
-        from expnet.peers.masked import encode
-
-        obs = encode(sensation, self.learner.elements)
-        return self.actions[self.learner.act(obs) if self.learning else self.learner.greedy(obs, self.goal)]
-
-    def end(self, sensation: Mapping[str, Any] | None, outcome: str) -> None:
-        from expnet.peers.masked import encode
-
-        if self.learning:
-            self.learner.end(None if sensation is None else encode(sensation, self.learner.elements), outcome)
-
-
-def targets(params: Params) -> dict[str, Any]:
-    """Each goal as the masked-goal DQN is told it (``expnet.peers.masked.target``): the beam; the
-    drum at ``touch_y``; the beam with no drum; the marker at the image's middle with the drum in
-    view (that it is to the left is not said: the family has no "left of")."""
-    from expnet.peers.masked import target
-
-    elements = (*vision(params).elements, "haptic")
-    cx, cy, _ = MIDDLE
-    return {
-        "learn": target(elements, haptic=True),
-        "red-touched": target(elements, red_y=touch_y(params)),
-        "blue-alone": target(elements, haptic=True, red_detected=False),
-        "blue-middle-red-left": target(elements, blue_x=cx, blue_y=cy, red_detected=True),
-    }
-
-
 @dataclass(frozen=True)
 class PeerArm:
     """The goal-conditioned DQN's budget: robot hours learning the gripper goal, then each new goal
-    ``runs`` runs cut off at ``limit_s``, zero-shot (greedy, frozen) and fine-tuned (learning)."""
+    ``runs`` runs cut off at ``limit_s``, zero-shot (greedy, frozen) and fine-tuned (learning)
+    (``expnet.studies.two_objects_dqn``)."""
 
     learn_hours: float = 1.0
     runs: int = 10
     limit_s: float = 120.0
 
 
-def run_gcdqn(
-    seed: int, params: Params, arm: PeerArm = PeerArm(), *, progress: Progress | None = None
-) -> dict[str, Any]:
-    """The goal-conditioned DQN with masked-goal hindsight on the study's goals, in the EN's set-ups
-    (the same placements); returns the results.json section ``gcdqn``."""
-    from expnet.core.seeds import generators
-    from expnet.peers.masked import MaskedGoalDQN
-    from expnet.studies.peers import PolicyController
-    from expnet.studies.protocol import frames_for, run_to_goal
+GOALS = ("red-touched", "blue-alone", "blue-middle-red-left")  # transfer_tasks' names, in order
+SIDES = ("pregrounded", "fresh")
+LEARNING, ONE_OBJECT, GCDQN = "learning", "one_object", "gcdqn"
 
-    eyes, told = vision(params), targets(params)
-    elements, actions = (*eyes.elements, "haptic"), list(params.actions)
-    hz = params.frame_rate_hz
 
-    def learner(name: str, frames: int, weights: Any = None) -> MaskedGoalDQN:
-        rng = generators(seed, f"learner-gcdqn-two-objects-{name}", 1)[0]
-        settings: dict[str, Any] = {"failure_frames": params.failure_time}
-        if weights is not None:  # fine-tuning: exploit what was learned, update from the first batch
-            settings.update(initial_epsilon=0.05, learning_starts=64)
-        out = MaskedGoalDQN(
-            elements, len(actions), rng, int(rng.integers(2**31)), budget_frames=frames, **settings
-        )
-        if weights is not None:
-            out.dqn.load(weights)
-        return out
+def _setup(call: Call, name: str) -> Setup:
+    return Setup(call.seed, f"two-objects-{name}", call.params, scene=SCENE, vision=vision(call.params))
 
-    def runs(
-        task: Task,
-        name: str,
-        dqn: MaskedGoalDQN,
-        learning: bool,
-        n: int,
-        limit_frames: int,
-        total_frames: int,
-        tick: bool = True,
-    ) -> list[dict[str, Any]]:
-        """Up to ``n`` runs to ``task``, each cut off at ``limit_frames``, within ``total_frames``
-        of robot time; ``tick``: report each to ``progress``."""
-        setup = Setup(seed, f"two-objects-{name}", params, scene=SCENE, vision=eyes)
-        agent = setup.agent(empty_network(params), None)  # for its perception only
-        controller = PolicyController(
-            MaskedPolicy(dqn, told[task.name], actions, learning=learning), task.goal
-        )
-        out: list[dict[str, Any]] = []
-        place, spent = setup.placer(task.goal), 0
-        while len(out) < n and spent < total_frames:
-            record = run_to_goal(
-                agent, controller, place, min(limit_frames, total_frames - spent), watch=task.watch
+
+def _learning(call: Call) -> Output:
+    def compute() -> Output:
+        net, learn = empty_network(call.params), learning_task()
+        out = run_goal(_setup(call, learn.name), net, learn, call.budget, call.progress)
+        return {**out, "separation": separation(net), "network": network_to_dict(net)}
+
+    return call.once(compute, _check_learning)
+
+
+def _check_learning(value: Any, where: str) -> Output:
+    FIELDS.keys(value, {"runs", "diagnostics", "separation", "network"}, where)
+    network_from_dict(value["network"], where=f"{where}.network")
+    return value
+
+
+def _one_object(call: Call) -> Output:
+    def compute() -> Output:
+        one, one_net, _ = run_study1(call.seed, call.params, call.budget, progress=call.progress)
+        return {"runs": one["runs"], "separation": separation(one_net)}
+
+    return call.once(compute, trusted)
+
+
+def _transfer(goal: str, side: str, call: Call) -> Output:
+    (task,) = (t for t in transfer_tasks(call.params) if t.name == goal)
+
+    def compute() -> Output:
+        if side == "fresh":
+            start = empty_network(call.params)
+        else:
+            start = network_from_dict(call.inputs[LEARNING]["network"])
+        return run_goal(_setup(call, f"{goal}-{side}"), start, task, call.budget, call.progress)
+
+    return call.once(compute, trusted)
+
+
+def _gcdqn(arm: PeerArm, call: Call) -> Output:
+    from expnet.studies.two_objects_dqn import run_gcdqn
+
+    def check(value: Any, where: str) -> Output:
+        if trusted(value, where).get("budget") != dataclasses.asdict(arm):
+            raise StateError(
+                f"{where}.budget: {value.get('budget')}, but this run's is {dataclasses.asdict(arm)}"
             )
-            spent += record.frames
-            out.append({"time_s": record.frames / hz, "reached": record.reached, "robot_s": spent / hz})
-            if progress and tick:
-                progress(1)
-        return out
+        return value
 
-    learn = learning_task()
-    total = frames_for(arm.learn_hours * 3600.0, params)
-    dqn = learner("learn", total)
-    learned = runs(learn, learn.name, dqn, True, 10**9, frames_for(600.0, params), total, tick=False)
-    weights = dqn.dqn.weights()
-    limit = frames_for(arm.limit_s, params)
-    zero, tuned = {}, {}
-    for task in transfer_tasks(params):
-        frozen = learner(f"{task.name}-zero-shot", limit)
-        frozen.dqn.load(weights)
-        zero[task.name] = runs(task, f"{task.name}-pregrounded", frozen, False, arm.runs, limit, 10**12)
-        fine = learner(f"{task.name}-fine-tuned", arm.runs * limit, weights)
-        tuned[task.name] = runs(task, f"{task.name}-pregrounded", fine, True, arm.runs, limit, 10**12)
-    return {
-        "budget": dataclasses.asdict(arm),
-        "learning": {"runs": learned, "reached": sum(r["reached"] for r in learned)},
-        "zero_shot": zero,
-        "fine_tuned": tuned,
-    }
+    return call.once(lambda: run_gcdqn(call.seed, call.params, arm, progress=call.progress), check)
+
+
+def _line(output: Output) -> str:
+    runs = output["runs"] if "runs" in output else output["learning"]["runs"]
+    return f"{len(runs)} runs, {sum(r['time_s'] for r in runs):,.0f} s of robot time"
+
+
+@dataclass(frozen=True)
+class TwoObjects:
+    """The study's parts under ``budget``: learning, study 1, each goal pre-grounded and fresh, and
+    with ``arm`` the goal-conditioned DQN."""
+
+    budget: Budget
+    arm: PeerArm | None = None
+
+    def parts(self) -> list[Part]:
+        runs = self.budget.runs
+        listed = [
+            Part(LEARNING, _learning, (), runs, summary=_line),
+            Part(ONE_OBJECT, _one_object, (), runs, summary=_line),
+        ]
+        for name in GOALS:
+            for side in SIDES:
+                needs = (LEARNING,) if side == "pregrounded" else ()
+                listed.append(
+                    Part(f"{name}-{side}", partial(_transfer, name, side), needs, runs, summary=_line)
+                )
+        if self.arm is not None:
+            listed.append(
+                Part(GCDQN, partial(_gcdqn, self.arm), (), 2 * len(GOALS) * self.arm.runs, summary=_line)
+            )
+        return listed
+
+    def priority(self) -> list[str]:
+        return [p.name for p in self.parts()]
+
+    def steps(self) -> int:
+        """How many times the study ticks its progress: once per run (the DQN's learning runs,
+        as many as its hours take, are not counted in advance)."""
+        return sum(p.steps for p in self.parts())
+
+    def section(self, outputs: dict[str, Output], params: Params) -> tuple[dict[str, Any], ExperienceNetwork]:
+        """results.json's ``two_objects`` section, and the network learned with both objects."""
+        learning = dict(outputs[LEARNING])
+        net = network_from_dict(learning.pop("network"))
+        tasks = {t.name: t for t in transfer_tasks(params)}
+        section = {
+            "objects": {
+                BLUE: "marker: cylinder 0.12 m across, fits the gripper",
+                RED: "drum: cylinder 0.30 m across, too wide for the gripper",
+            },
+            "touch_y": touch_y(params),
+            "learning": {"goal": learning_task().goal.description, **learning},
+            "one_object": outputs[ONE_OBJECT],
+            "transfer": {
+                name: {
+                    "goal": tasks[name].goal.description,
+                    **{side: outputs[f"{name}-{side}"] for side in SIDES},
+                }
+                for name in GOALS
+            },
+        }
+        if GCDQN in outputs:
+            section[GCDQN] = outputs[GCDQN]
+        return section, net
+
+
+COMMAND, CHECKPOINT = "expnet study two-objects", "checkpoint.json"
+
+
+def run_two_objects(
+    folder: Path, seed: int, params: Params, budget: Budget, *, peers: PeerArm | None = None,
+    progress: PartProgress | None = None,
+) -> tuple[dict[str, Any], ExperienceNetwork]:  # fmt: skip
+    """The study, checkpointed after each part in ``folder/checkpoint.json`` and resumed from it
+    when it holds a run of the same seed, parameters and budget (an unfinished run of others is
+    refused, not replaced); returns (its results.json section, the network learned with both
+    objects). The checkpoint is removed when the study ends."""
+    from expnet.studies.workers import run_parts
+
+    study = TwoObjects(budget, peers)
+    folder.mkdir(parents=True, exist_ok=True)
+    settings = {"seed": seed, "params": params.to_dict(), "budget": budget.to_dict()}
+    names = {p.name for p in TwoObjects(budget, PeerArm()).parts()}
+    ck = Checkpoint.open(folder / CHECKPOINT, COMMAND, settings, names)
+    outputs = run_parts(study, Call(seed, params, budget), ck, progress=progress)
+    ck.path.unlink()
+    return study.section(outputs, params)

@@ -1,4 +1,4 @@
-"""Running reproduce's parts (``expnet.studies.parts``): one after another in this process, or side
+"""Running a study's parts (``expnet.studies.engine``): one after another in this process, or side
 by side in a pool of worker processes, each as soon as the parts it needs have finished.
 
 With a pool, the ready part that comes first in ``priority`` gets the next free worker, so the chain
@@ -20,19 +20,28 @@ import threading
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from contextlib import AbstractContextManager
+from dataclasses import replace
 from functools import partial
 from typing import Any, Protocol
 
 from expnet.core.errors import ExpnetError
-from expnet.core.params import Params
 from expnet.robot.observer import Observer
-from expnet.studies.checkpoint import STATE_ERRORS, CheckpointError, Checkpoints
-from expnet.studies.parts import Output, Part, parts, priority, summary
-from expnet.studies.setup import Budget, State
+from expnet.studies.engine import (
+    STATE_ERRORS,
+    Call,
+    Checkpoint,
+    CheckpointError,
+    Inputs,
+    Output,
+    Part,
+    Study,
+    by_name,
+)
+from expnet.studies.setup import State
 
 
 class PartError(ExpnetError, RuntimeError):
-    """A part of a reproduce run failed; the message names it."""
+    """A part of a study failed; the message names it."""
 
 
 class Progress(Protocol):
@@ -40,7 +49,7 @@ class Progress(Protocol):
 
     def started(self, part: str, steps: int) -> None: ...
 
-    def advanced(self, part: str, n: int) -> None: ...
+    def advanced(self, part: str, n: float) -> None: ...
 
     def ended(self, part: str, line: str) -> None: ...
 
@@ -70,7 +79,7 @@ class Pool:
         method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
         context = multiprocessing.get_context(method)
         if method == "forkserver":  # each worker forks from a server that has imported the studies
-            preload = ["expnet.studies.parts", "expnet.studies.workers"]
+            preload = ["expnet.studies.parts", "expnet.studies.workers", "expnet.studies.peers"]
             if importlib.util.find_spec("matplotlib") is not None:
                 preload.append("expnet.report.figures")  # and the figures' matplotlib, once
             context.set_forkserver_preload(preload)
@@ -114,22 +123,24 @@ def pool(workers: int) -> Iterator[Pool | None]:
 
 
 def run_parts(
-    seed: int,
-    params: Params,
-    budget: Budget,
-    ck: Checkpoints,
+    study: Study,
+    call: Call,
+    ck: Checkpoint,
     *,
     workers: Pool | None = None,
     progress: Progress | None = None,
     watch: Watch | None = None,
+    given: Inputs | None = None,
 ) -> dict[str, Output]:
-    """Every part's output, by name: run in ``workers``, or here, in order, when it is ``None``."""
+    """Every part's output, by name: run in ``workers``, or here, in order, when it is ``None``.
+    ``call`` holds the run's seed, parameters and budget; ``given``, outputs the parts may need
+    from outside the study (``expnet study 2``'s network, as ``"start"``)."""
     if workers is None:
-        return _run_here(seed, params, budget, ck, progress, watch)
-    return _run_pooled(workers, seed, params, budget, ck, progress, watch)
+        return _run_here(study, call, ck, progress, watch, dict(given or {}))
+    return _run_pooled(workers, study, call, ck, progress, watch, dict(given or {}))
 
 
-def _failed(part: Part, err: BaseException, ck: Checkpoints) -> ExpnetError:
+def _failed(part: Part, err: BaseException, ck: Checkpoint) -> ExpnetError:
     if isinstance(err, CheckpointError):  # it names the part already
         return err
     if isinstance(err, STATE_ERRORS):  # raised in a worker, from the part's saved state
@@ -139,57 +150,61 @@ def _failed(part: Part, err: BaseException, ck: Checkpoints) -> ExpnetError:
     return PartError(f"{part.name} failed: {type(err).__name__}: {err}")
 
 
+def _line(part: Part, output: Output) -> str:
+    return part.summary(output) if part.summary else "done"
+
+
 def _run_here(
-    seed: int, params: Params, budget: Budget, ck: Checkpoints, progress: Progress | None, watch: Watch | None
+    study: Study, call: Call, ck: Checkpoint, progress: Progress | None, watch: Watch | None, given: Inputs
 ) -> dict[str, Output]:
-    outputs: dict[str, Output] = {}
-    for study, group in itertools.groupby(parts(budget), key=lambda p: p.study):
-        observing = watch(study) if watch is not None and study is not None else contextlib.nullcontext()
+    outputs: dict[str, Output] = dict(given)
+    parts = list(by_name(study.parts(), set(given)).values())
+    for group_study, group in itertools.groupby(parts, key=lambda p: p.study):
+        observing = (
+            watch(group_study) if watch is not None and group_study is not None else contextlib.nullcontext()
+        )
         with observing as observer:
             for part in group:
                 if progress:
                     progress.started(part.name, part.steps)
                 inputs = {name: outputs[name] for name in part.needs}
                 try:
-                    outputs[part.name] = ck.stage(part.name, partial(_run_one, part, seed, params, budget, inputs,
-                                                                     progress, observer))  # fmt: skip
+                    outputs[part.name] = ck.stage(part.name, partial(_run_one, part, call, inputs, progress,
+                                                                     observer))  # fmt: skip
                 except Exception as err:
                     raise _failed(part, err, ck) from err
                 if progress:
-                    progress.ended(part.name, summary(part, outputs[part.name]))
-    return outputs
+                    progress.ended(part.name, _line(part, outputs[part.name]))
+    return {name: out for name, out in outputs.items() if name not in given}
 
 
 def _run_one(
     part: Part,
-    seed: int,
-    params: Params,
-    budget: Budget,
-    inputs: dict[str, Output],
+    call: Call,
+    inputs: Inputs,
     progress: Progress | None,
     observer: Observer | None,
     state: State | None,
     save: Callable[[State], None],
 ) -> Output:
     tick = (lambda n: progress.advanced(part.name, n)) if progress else None
-    return part.run(
-        seed, params, budget, inputs, progress=tick, state=state, checkpoint=save, observer=observer
-    )
+    return part.run(replace(call, inputs=inputs, state=state, save=save, progress=tick, observer=observer))
 
 
 def _run_pooled(
     workers: Pool,
-    seed: int,
-    params: Params,
-    budget: Budget,
-    ck: Checkpoints,
+    study: Study,
+    call: Call,
+    ck: Checkpoint,
     progress: Progress | None,
     watch: Watch | None,
+    given: Inputs,
 ) -> dict[str, Output]:
-    by_name = {p.name: p for p in parts(budget)}
-    waiting = [by_name[name] for name in priority(budget)]
+    named = by_name(study.parts(), set(given))
+    waiting = [named[name] for name in study.priority()]
+    waiting += [p for p in named.values() if p not in waiting]
     running: dict[Future[tuple[Output, State | None]], Part] = {}
-    outputs: dict[str, Output] = {}
+    outputs: dict[str, Output] = dict(given)
     failure: ExpnetError | None = None
 
     def receive() -> None:
@@ -210,9 +225,8 @@ def _run_pooled(
             if progress:
                 progress.started(ready.name, ready.steps)
             inputs = {name: outputs[name] for name in ready.needs}
-            future = workers.executor.submit(
-                _work, ready.name, seed, params, budget, inputs, ck.stages.get(ready.name), watch
-            )
+            base = replace(call, inputs=inputs, state=ck.parts.get(ready.name))
+            future = workers.executor.submit(_work, study, ready.name, base, watch)
             running[future] = ready
         finished, _ = wait(running, timeout=0.1, return_when=FIRST_COMPLETED)
         receive()
@@ -230,11 +244,11 @@ def _run_pooled(
                 ck.save(part.name, last)
             outputs[part.name] = output
             if progress:
-                progress.ended(part.name, summary(part, output))
+                progress.ended(part.name, _line(part, output))
     receive()
     if failure is not None:
         raise failure
-    return outputs
+    return {name: out for name, out in outputs.items() if name not in given}
 
 
 class _Stopped(Exception):
@@ -259,20 +273,13 @@ def _exit_with_parent(alive: Any) -> None:
     os._exit(1)
 
 
-def _work(
-    name: str,
-    seed: int,
-    params: Params,
-    budget: Budget,
-    inputs: dict[str, Output],
-    state: State | None,
-    watch: Watch | None,
-) -> tuple[Output, State | None]:
-    """Run one part in a worker: its output and the last state it checkpointed (``None``: none)."""
-    part = next(p for p in parts(budget) if p.name == name)
+def _work(study: Study, name: str, call: Call, watch: Watch | None) -> tuple[Output, State | None]:
+    """Run one part in a worker (rebuilt from its study): its output and the last state it saved
+    (``None``: none)."""
+    part = next(p for p in study.parts() if p.name == name)
     last: list[State | None] = [None]
 
-    def tick(n: int) -> None:
+    def tick(n: float) -> None:
         _QUEUE.put(("advance", name, n))
         if _STOP.is_set():
             raise _Stopped
@@ -287,9 +294,7 @@ def _work(
         watch.part(part.study, part.label) if watch is not None and part.study else contextlib.nullcontext()
     )
     with observing as observer:
-        output = part.run(
-            seed, params, budget, inputs, progress=tick, state=state, checkpoint=save, observer=observer
-        )
+        output = part.run(replace(call, save=save, progress=tick, observer=observer))
     return output, last[0]
 
 

@@ -67,16 +67,15 @@ def run_seed(
     a killed sweep continues where it stopped. An unfinished run of other settings is refused, not
     overwritten, the learners' as ``reproduce``'s.
     """
-    from expnet.studies.checkpoint import FILE, Checkpoints
-    from expnet.studies.reproduce import reproduce
+    from expnet.studies.reproduce import FILE, load_checkpoint, reproduce
 
     folder = Path(out) / f"seed-{seed:03d}"
     p = Params.from_dict(params)
     b = Budget(**budget) if budget else (Budget.quick() if quick else Budget())
     resume = False
     if (folder / FILE).exists():
-        ck = Checkpoints.load(folder)
-        resume = (ck.seed, ck.quick, ck.params, ck.budget) == (seed, quick, p, b)
+        _, *found = load_checkpoint(folder)
+        resume = tuple(found) == (seed, quick, p, b)
     results = reproduce(folder, seed=seed, quick=quick, params=p, budget=b, figures=False, resume=resume)
     q = None
     if baseline:
@@ -88,17 +87,12 @@ def run_seed(
             write_atomic(folder / BASELINE, json.dumps(q, indent=1, allow_nan=False))
     doc = None
     if peers:
-        from expnet.studies.peer_runs import CHECKPOINT, PeersFileError, load_checkpoint, run_peers
+        from expnet.studies.peer_runs import run_peers
         from expnet.studies.peers import PeerBudget
 
         where = folder / "peers"
         pb = PeerBudget(**peer_budget) if peer_budget else (PeerBudget.quick() if quick else PeerBudget())
-        try:
-            load_checkpoint(where / CHECKPOINT, seed, peers, p, pb)
-            again = True
-        except PeersFileError:  # none, or another run's: a finished one is replaced, an unfinished refused
-            again = False
-        doc = run_peers(where, seed, peers, p, pb, resume=again)
+        doc = run_peers(where, seed, peers, p, pb, resume=None)  # resumed when it is this run's
     return {"seed": seed, "results": results, "baseline": q, "peers": doc}
 
 

@@ -56,7 +56,7 @@ def run_two_objects_seed(
         read_results,
         write_results,
     )
-    from expnet.sweep.run import tell
+    from expnet.studies.two_objects_dqn import run_gcdqn
 
     p = Params.from_dict(params)
     b = Budget(**budget) if budget else (Budget.quick() if quick else Budget())
@@ -72,34 +72,47 @@ def run_two_objects_seed(
         runs = len(old["two_objects"]["learning"]["runs"]) if old else None
         if not old or (old["seed"], old["params"], runs) != (seed, p.to_dict(), b.runs):
             old = None
-    parts = two_objects.PartFile(folder, seed, p, b)
-    total = two_objects.steps(b, arm)
-    names = two_objects.part_names(p, arm)
-
-    def advance(n: int) -> None:
-        tell(advance=n, total=total)
-
-    def save(state: dict[str, Any]) -> None:
-        parts.save(state)
-        last = next(reversed(state["parts"]))
-        tell(line=f"{last} done ({len(state['parts'])} of {len(names)} parts)")
-
+    study = two_objects.TwoObjects(b, arm)
+    told = Told(study.steps(), len(study.parts()))
     if old is not None:
         have = old["two_objects"].get("gcdqn", {}).get("budget")
         if arm is None or have == dataclasses.asdict(arm):
             return {"seed": seed, "results": old}
-        advance(two_objects.steps(b))  # the EN's parts: done
-        section = {**old["two_objects"], "gcdqn": two_objects.run_gcdqn(seed, p, arm, progress=advance)}
+        told.advanced("", two_objects.TwoObjects(b).steps())  # the EN's parts: done
+        section = {
+            **old["two_objects"],
+            "gcdqn": run_gcdqn(seed, p, arm, progress=lambda n: told.advanced("", n)),
+        }
     else:
-        section, _ = two_objects.run_two_objects(
-            seed, p, b, progress=advance, peers=arm, state=parts.state(), checkpoint=save
-        )
+        section, _ = two_objects.run_two_objects(folder, seed, p, b, peers=arm, progress=told)
     results = check_results(assemble_study(seed, p, TWO_OBJECTS, section, quick=quick))
     folder.mkdir(parents=True, exist_ok=True)
     write_results(results, path)
     write_report(results, folder)
-    parts.remove()
     return {"seed": seed, "results": results}
+
+
+class Told:
+    """The engine's progress told to the sweep from a Dask task: each run (``advance``, of
+    ``total``) and each part that ends (``line``)."""
+
+    def __init__(self, total: int, parts: int) -> None:
+        self.total, self.parts, self.done = total, parts, 0
+
+    def started(self, part: str, steps: int) -> None:
+        if not self.done:
+            self.advanced(part, 0)
+
+    def advanced(self, part: str, n: float) -> None:
+        from expnet.sweep.run import tell
+
+        tell(advance=n, total=self.total)
+
+    def ended(self, part: str, line: str) -> None:
+        from expnet.sweep.run import tell
+
+        self.done += 1
+        tell(line=f"{part} done ({self.done} of {self.parts} parts)")
 
 
 def _reached(runs: list[dict[str, Any]]) -> float:

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from expnet.core.errors import ExpnetError
-from expnet.studies.checkpoint import CheckpointError, Checkpoints
-from expnet.studies.reproduce import reproduce
+from expnet.studies.engine import CheckpointError
+from expnet.studies.reproduce import load_checkpoint, reproduce
 
 RUN = """
 import sys
@@ -120,25 +120,25 @@ def test_an_unfinished_run_is_not_overwritten(reference, tmp_path):
 @pytest.mark.parametrize(
     ("damage", "message"),
     [
-        (lambda d: d.pop("budget"), "missing field 'budget'"),
-        (lambda d: d.update(seed=-1), "seed: must be an integer"),
-        (lambda d: d["budget"].update(runs=0), "budget: runs must be an integer >= 1"),
-        (lambda d: d["params"].update(turn_speed="fast"), "turn_speed"),
-        (lambda d: d["stages"].update(extra={}), "unknown field 'extra'"),
+        (lambda d: d["settings"].pop("budget"), "missing field 'budget'"),
+        (lambda d: d["settings"].update(seed=-1), "seed: must be an integer"),
+        (lambda d: d["settings"]["budget"].update(runs=0), "budget: runs must be an integer >= 1"),
+        (lambda d: d["settings"]["params"].update(turn_speed="fast"), "turn_speed"),
+        (lambda d: d["parts"].update(extra={}), "unknown field 'extra'"),
         (
-            lambda d: d["stages"]["study 1"]["live"]["robot"]["world"]["physics"].pop(),
+            lambda d: d["parts"]["study 1"]["live"]["robot"]["world"]["physics"].pop(),
             "physics: must have 93",  # MuJoCo's integration state; 93 with the wheel servos' 2 activations
         ),
-        (lambda d: d["stages"]["study 1"]["live"]["agent"].pop("command"), "missing field 'command'"),
+        (lambda d: d["parts"]["study 1"]["live"]["agent"].pop("command"), "missing field 'command'"),
         (
-            lambda d: d["stages"]["study 1"]["runs"][0].update(time_s=None),
+            lambda d: d["parts"]["study 1"]["runs"][0].update(time_s=None),
             r"runs\[0\].time_s: must be a finite",
         ),
         (
-            lambda d: d["stages"]["study 1"]["live"]["robot"]["rng"].update(bit_generator="MT19937"),
+            lambda d: d["parts"]["study 1"]["live"]["robot"]["rng"].update(bit_generator="MT19937"),
             "live.robot.rng: a 'MT19937' state cannot restore a PCG64",
         ),
-        (lambda d: d["stages"]["study 1"]["live"]["network"].update(links=7), "links: must be a list"),
+        (lambda d: d["parts"]["study 1"]["live"]["network"].update(links=7), "links: must be a list"),
     ],
 )
 def test_a_damaged_checkpoint_is_refused_naming_the_field(reference, tmp_path, damage, message):
@@ -153,18 +153,18 @@ def test_a_damaged_checkpoint_is_refused_naming_the_field(reference, tmp_path, d
 def test_a_truncated_checkpoint_is_refused(reference, tmp_path):
     (tmp_path / "checkpoint.json").write_text(reference(3).checkpoints[3][:-100])
     with pytest.raises(CheckpointError, match="not a readable checkpoint"):
-        Checkpoints.load(tmp_path)
+        load_checkpoint(tmp_path)
 
 
 def test_a_checkpoint_written_by_other_code_is_refused(reference, tmp_path, monkeypatch):
     """The checkpoint records a fingerprint of the code; under other code it cannot resume bit for bit."""
     from expnet.io import fingerprint
-    from expnet.studies import checkpoint
+    from expnet.studies import engine
 
     data = json.loads(reference(3).checkpoints[1])
     assert data["code"] == fingerprint.code_fingerprint() and len(data["code"]) == 16
     (tmp_path / "checkpoint.json").write_text(json.dumps(data))
-    monkeypatch.setattr(checkpoint, "code_fingerprint", lambda: "0123456789abcdef")  # the code changed
+    monkeypatch.setattr(engine, "code_fingerprint", lambda: "0123456789abcdef")  # the code changed
     with pytest.raises(
         CheckpointError, match=r"written by other code .* cannot resume it bit for bit"
     ) as err:

@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from expnet.core.errors import ExpnetError
-from expnet.studies.checkpoint import Checkpoints
+from expnet.studies.reproduce import load_checkpoint
 from expnet.studies.results import check_results
 from expnet.studies.setup import Budget
 from expnet.studies.study1 import run_study1
@@ -99,7 +99,7 @@ NULLABLE = {"experience", "decision", "link", "view"}
 @given(data=st.data(), value=junk, delete=st.booleans())
 def test_damaged_checkpoints_are_refused(checkpoint_after_run_1, tmp_path_factory, data, value, delete):
     doc = json.loads(checkpoint_after_run_1)
-    live = ("stages", "study 1")
+    live = ("parts", "study 1")
     candidates = [p for p in paths(doc, lists=2) if p and p != live]
     path = data.draw(st.sampled_from(candidates))
     old = damage(doc, path, value, delete)
@@ -107,9 +107,9 @@ def test_damaged_checkpoints_are_refused(checkpoint_after_run_1, tmp_path_factor
     (out / "checkpoint.json").write_text(json.dumps(doc))
 
     def restore():
-        ck = Checkpoints.load(out)
-        one_run = Budget(**{**ck.budget.to_dict(), "runs": 1})  # study 1 is then complete: restore only
-        ck.stage("study 1", lambda state, _: run_study1(ck.seed, ck.params, one_run, state=state))
+        ck, seed, _, params, budget = load_checkpoint(out)
+        one_run = Budget(**{**budget.to_dict(), "runs": 1})  # study 1 is then complete: restore only
+        ck.stage("study 1", lambda state, _: run_study1(seed, params, one_run, state=state))
 
     if not refused(restore):
         where = [k for k in path if isinstance(k, str)]

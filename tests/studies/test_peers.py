@@ -178,13 +178,17 @@ def test_a_run_killed_between_parts_resumes_to_the_same_file(everyone, tmp_path)
     with pytest.raises(Killed):
         run_peers(tmp_path, 6, methods, Params(), TINY, started=kill_at)
     state = json.loads((tmp_path / CHECKPOINT).read_text())
-    assert list(state["done"]["q"]) == ["study 1", "study 2", "study 2, fresh"]
+    assert [name for name in state["parts"] if name.startswith("q: ")] == [
+        "q: study 1",
+        "q: study 2",
+        "q: study 2, fresh",
+    ]
     with pytest.raises(PeersFileError, match="unfinished peers run"):
         run_peers(tmp_path, 6, methods, Params(), TINY)
     with pytest.raises(PeersFileError, match="seed is 6, but this run's is 7"):
         run_peers(tmp_path, 7, methods, Params(), TINY, resume=True)
     partial = tmp_path / f".{CHECKPOINT}.k3x9q2ab.tmp"  # what a SIGKILL mid-write leaves
-    partial.write_text('{"schema": "expnet/peers-checkp')
+    partial.write_text('{"schema": "expnet/checkp')
     ran = []
     resumed = run_peers(
         tmp_path, 6, methods, Params(), TINY, resume=True, started=lambda m, p: ran.append((m, p))

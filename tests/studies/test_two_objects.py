@@ -216,7 +216,7 @@ def test_the_sweep_gives_each_headline_over_seeds_and_keeps_finished_seeds(tmp_p
         stamp = (tmp_path / "seed-001" / "two-objects" / "results.json").stat().st_mtime_ns
         told = len(heard)
         again = two_objects_sweep([1, 2], tmp_path, budget=budget, client=client, on_event=on_event)
-    names = two_objects.part_names(Params())
+    names = [p.name for p in two_objects.TwoObjects(budget).parts()]
     for seed in (1, 2):
         mine = [what for s, what in heard[:told] if s == seed]
         assert mine[0] == 0  # nothing done yet, then a run and a part at a time, then the seed
@@ -270,39 +270,54 @@ def test_the_dqn_is_added_to_a_finished_seed_without_running_the_en_again(tmp_pa
 
 
 def test_the_parts_are_learning_study_1_and_each_goal_twice_and_the_dqn_when_asked():
+    from expnet.studies.setup import Budget
+
     goals = ("red-touched", "blue-alone", "blue-middle-red-left")
     eight = ["learning", "one_object", *(f"{g}-{side}" for g in goals for side in ("pregrounded", "fresh"))]
-    assert two_objects.part_names(P) == eight
-    assert two_objects.part_names(P, two_objects.PeerArm()) == [*eight, "gcdqn"]
+    budget = Budget(runs=3)
+    assert [p.name for p in two_objects.TwoObjects(budget).parts()] == eight
+    nine = two_objects.TwoObjects(budget, two_objects.PeerArm(runs=4)).parts()
+    assert [p.name for p in nine] == [*eight, "gcdqn"]
+    assert [p.needs for p in nine if p.needs] == [("learning",)] * 3  # each pre-grounded part
+    assert two_objects.TwoObjects(budget, two_objects.PeerArm(runs=4)).steps() == 8 * 3 + 2 * 3 * 4
 
 
 def test_a_study_stopped_between_parts_resumes_to_the_same_results(tmp_path):
-    """Stopped after its third part (the checkpoint as data, through JSON), the study resumes to
-    the section an uninterrupted run gives, running only the parts left; so does the command, from
-    the checkpoint file it finds in --out, which it removes when done."""
+    """Stopped after its third part, the study resumes from its checkpoint to the section an
+    uninterrupted run gives, running only the parts left; so does the command, from the checkpoint
+    it finds in --out, which it removes when done. A checkpoint of another seed is refused in one
+    line, not replaced."""
+    from expnet.studies.engine import CheckpointError
     from expnet.studies.setup import Budget
 
     budget = Budget(runs=1, run_limit_s=15.0)
-    whole, _ = two_objects.run_two_objects(5, P, budget)
-    saved = []
+    whole, _ = two_objects.run_two_objects(tmp_path / "whole", 5, P, budget)
+    assert not (tmp_path / "whole" / "checkpoint.json").exists()
 
     class Stop(Exception):
         pass
 
-    def checkpoint(state):
-        saved.append(json.loads(json.dumps(state)))
-        if len(saved) == 3:
-            raise Stop
+    class StopAfter3:
+        def __init__(self):
+            self.ended_parts = []
+
+        def started(self, part, steps):
+            pass
+
+        def advanced(self, part, n):
+            pass
+
+        def ended(self, part, line):
+            self.ended_parts.append(part)
+            if len(self.ended_parts) == 3:
+                raise Stop
 
     with pytest.raises(Stop):
-        two_objects.run_two_objects(5, P, budget, checkpoint=checkpoint)
-    assert list(saved[-1]["parts"]) == ["learning", "one_object", "red-touched-pregrounded"]
-    ticks = []
-    resumed, _ = two_objects.run_two_objects(5, P, budget, state=saved[-1], progress=ticks.append)
-    assert resumed == whole
-    assert ticks[0] == 3 and sum(ticks) == two_objects.steps(budget)  # the done parts' runs at once
-    parts = two_objects.PartFile(tmp_path, 5, P, budget)
-    parts.save(saved[-1])
+        two_objects.run_two_objects(tmp_path, 5, P, budget, progress=StopAfter3())
+    saved = json.loads((tmp_path / "checkpoint.json").read_text())
+    assert list(saved["parts"]) == ["learning", "one_object", "red-touched-pregrounded"]
+    assert saved["command"] == "expnet study two-objects" and saved["settings"]["seed"] == 5
+    text = (tmp_path / "checkpoint.json").read_text()
     args = [
         "study",
         "two-objects",
@@ -311,18 +326,27 @@ def test_a_study_stopped_between_parts_resumes_to_the_same_results(tmp_path):
         "--time-limit",
         "15",
         "--seed",
-        "5",
+        "6",
         "--out",
         str(tmp_path),
     ]
-    result = CliRunner().invoke(app, args)
+    result = CliRunner().invoke(app, args)  # another seed: refused, the checkpoint kept
+    assert result.exit_code != 0 and isinstance(result.exception, CheckpointError)
+    assert "unfinished run of other settings (seed)" in str(result.exception)
+    assert (tmp_path / "checkpoint.json").read_text() == text
+    ran = []
+    original = two_objects.run_goal
+    try:
+        two_objects.run_goal = lambda setup, *a: (ran.append(setup.name), original(setup, *a))[1]
+        args[args.index("6")] = "5"
+        result = CliRunner().invoke(app, args)
+    finally:
+        two_objects.run_goal = original
     assert result.exit_code == 0, result.output
-    assert "resuming: learning, one_object, red-touched-pregrounded done" in result.output
-    # off a terminal, a timed line as each part left is done: parts 4 to 8 here
-    lines = [line.split(" ", 1)[1] for line in result.output.splitlines() if "of 8 parts)" in line]
-    assert lines[0] == "red-touched-fresh: done (4 of 8 parts)" and len(lines) == 5
+    left = ["red-touched-fresh", "blue-alone-pregrounded", "blue-alone-fresh", "blue-middle-red-left-pregrounded",
+            "blue-middle-red-left-fresh"]  # fmt: skip
+    assert ran == [f"two-objects-{name}" for name in left]  # only the parts left are run
+    # off a terminal, a line as each part is done
+    assert sum(1 for line in result.output.splitlines() if line.startswith("done ")) == 8
     assert read_results(tmp_path / "results.json")["two_objects"] == json.loads(json.dumps(whole))
-    assert not parts.path.exists()
-    other = two_objects.PartFile(tmp_path, 6, P, budget)  # another seed's checkpoint is not taken
-    parts.save(saved[-1])
-    assert other.state() is None and parts.state() == saved[-1]
+    assert not (tmp_path / "checkpoint.json").exists()

@@ -13,7 +13,7 @@ import pytest
 
 from expnet.core.errors import ExpnetError
 from expnet.studies import parts as parts_module
-from expnet.studies.parts import parts, priority
+from expnet.studies.parts import Paper
 from expnet.studies.reproduce import reproduce
 from expnet.studies.setup import Budget
 from expnet.studies.workers import PartError
@@ -21,14 +21,15 @@ from expnet.studies.workers import PartError
 
 def test_every_part_comes_after_the_parts_it_needs_and_is_scheduled_once():
     budget = Budget(runs=3, random_trials=2, trials=4)
-    listed = parts(budget)
+    paper = Paper(budget)
+    listed = paper.parts()
     names = [p.name for p in listed]
     assert len(set(names)) == len(names) == 6 + 2 * 4
     for k, part in enumerate(listed):
         assert all(need in names[:k] for need in part.needs), part.name
-    assert sorted(priority(budget)) == sorted(names)
+    assert sorted(paper.priority()) == sorted(names)
     # the chain first: study 1, then study 2 pre-grounded, then every EN trial
-    assert priority(budget)[:6] == ["study 1", "study 2, pre-grounded"] + [
+    assert paper.priority()[:6] == ["study 1", "study 2, pre-grounded"] + [
         f"study 3, EN {k}" for k in range(1, 5)
     ]
 
@@ -45,14 +46,16 @@ def test_one_worker_and_two_write_the_same_results_byte_for_byte(tmp_path):
             capture_output=True, text=True,
         )  # fmt: skip
         assert done.returncode == 0, done.stderr
-        assert done.stderr.count("done ") == len(parts(Budget.quick())), done.stderr  # one line per part
+        assert done.stderr.count("done ") == len(Paper(Budget.quick()).parts()), (
+            done.stderr
+        )  # one line per part
         written[n] = {p.relative_to(out): p.read_bytes() for p in sorted(out.rglob("*.json"))}
     assert written[1].keys() == written[2].keys()
     for name in written[1]:
         if name != Path("checkpoint.json"):  # whose parts' states are written in another order
             assert written[1][name] == written[2][name], name
     one, two = (json.loads(written[n][Path("checkpoint.json")]) for n in (1, 2))
-    assert one["stages"] == two["stages"] and one["complete"] and two["complete"]
+    assert one["parts"] == two["parts"] and one["complete"] and two["complete"]
 
 
 def test_a_part_that_raises_ends_the_run_naming_it(tmp_path, monkeypatch):
@@ -64,22 +67,22 @@ def test_a_part_that_raises_ends_the_run_naming_it(tmp_path, monkeypatch):
     with pytest.raises(PartError, match=r"^random control failed: RuntimeError: the motors overheated$"):
         reproduce(tmp_path, seed=2, budget=budget, figures=False)
     kept = json.loads((tmp_path / "checkpoint.json").read_text())
-    assert set(kept["stages"]) == {"study 1"}  # the part before it is kept, and resumable
+    assert set(kept["parts"]) == {"study 1"}  # the part before it is kept, and resumable
 
 
 def test_a_part_that_fails_in_a_worker_is_named_and_the_others_kept(reference, tmp_path):
     """A damaged state of one part, resumed with two workers: the run ends with one line naming that
     part; the parts that finished stay in the checkpoint."""
     data = json.loads(reference(3).checkpoints[9])  # study 2's fresh part after its first run
-    assert data["stages"]["study 2, fresh"]["runs"]
-    data["stages"]["study 2, fresh"]["live"]["agent"].pop("command")
+    assert data["parts"]["study 2, fresh"]["runs"]
+    data["parts"]["study 2, fresh"]["live"]["agent"].pop("command")
     (tmp_path / "checkpoint.json").write_text(json.dumps(data))
-    with pytest.raises(ExpnetError, match=r"stages\.study 2, fresh: .*missing field 'command'") as err:
+    with pytest.raises(ExpnetError, match=r"parts\.study 2, fresh: .*missing field 'command'") as err:
         reproduce(tmp_path, resume=True, workers=2)
     assert "\n" not in str(err.value)
     kept = json.loads((tmp_path / "checkpoint.json").read_text())
     for name in ("study 1", "random control", "bounds, study 1", "bounds, study 2", "study 2, pre-grounded"):
-        assert kept["stages"][name] == data["stages"][name]
+        assert kept["parts"][name] == data["parts"][name]
 
 
 def _descendants(pid):

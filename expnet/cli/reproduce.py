@@ -1,0 +1,126 @@
+"""``expnet reproduce``: the paper's three studies and their controls, the figures and report.md."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+from rich.table import Table
+
+from expnet.cli.app import app, console
+from expnet.cli.options import (
+    TRIALS_HELP,
+    PartBars,
+    load_params,
+    out_dir,
+    record_path,
+    resumable,
+    study_budget,
+    study_watch,
+    warn_unlocked,
+)
+from expnet.core.errors import ExpnetError
+
+if TYPE_CHECKING:
+    from expnet.core.params import Params
+
+
+@app.command()
+def reproduce(
+    seed: Annotated[
+        int | None, typer.Option(help="Seed of every random generator of the run \\[default: 0].")
+    ] = None,
+    quick: Annotated[
+        bool, typer.Option("--quick", metavar="", help="Few, short runs: a smoke test of the pipeline.")
+    ] = False,
+    out: Annotated[
+        Path | None,
+        typer.Option(help="Folder for results.json, networks, figures and report.md \\[default: results]."),
+    ] = None,
+    params: Annotated[Path | None, typer.Option(help="TOML file of parameters (see expnet.Params).")] = None,
+    resume: Annotated[
+        Path | None,
+        typer.Option(
+            help="Continue the run saved in this folder's checkpoint.json (after a crash or a kill)."
+        ),
+    ] = None,
+    record: Annotated[
+        Path | None,
+        typer.Option(help="Record every frame to Rerun: FILE-study1.rrd, FILE-study2.rrd, FILE-study3.rrd."),
+    ] = None,
+    clips: Annotated[
+        bool,
+        typer.Option(
+            "--clips/--no-clips", metavar="", help="Write a short MP4 clip per study for report.md."
+        ),
+    ] = True,
+    trials: Annotated[int | None, typer.Option(min=1, help=TRIALS_HELP)] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option(
+            min=1,
+            help="Processes that run the studies' parts side by side \\[default: the cores, at most 8].",
+        ),
+    ] = None,
+) -> None:
+    """Run the paper's studies 1–3 and controls; write results.json, the figures and report.md.
+
+    The parts that do not wait for each other run side by side (--workers), with the same results
+    for any number of workers. A checkpoint is saved after every run; --resume DIR continues a run
+    that was stopped, with the seed, mode and parameters it was started with, and ends with the same
+    results.
+    """
+    from expnet.studies.reproduce import reproduce as run
+    from expnet.studies.workers import default_workers
+
+    given = {"--seed": seed, "--out": out, "--params": params, "--quick": quick or None, "--trials": trials}
+    out, seed, quick, p, budget = _settings(resume, given)
+    record = record_path(record)  # refused before anything is touched
+    warn_unlocked()
+    if resume is None:
+        from expnet.viz.watch import clear
+
+        clear(out)  # an earlier run's clips and stories are not this run's
+    watch = study_watch(out, record, clips, budget.runs)
+    n = default_workers() if workers is None else workers
+    if record is not None and n > 1:
+        console.print("--record: one worker (each study's runs go to one recording)")
+        n = 1
+    resumable(f"expnet reproduce --resume {out}")
+    with PartBars() as bars:
+        results = run(
+            out, seed=seed, quick=quick, params=p, budget=budget, progress=bars, resume=resume is not None,
+            watch=watch, workers=n,
+        )  # fmt: skip
+    _print_comparison(results, f"expnet reproduce (seed {seed}{', quick' if quick else ''})")
+    console.print(f"wrote {out / 'results.json'}, {out / 'report.md'} and the figures")
+
+
+def _print_comparison(results: dict[str, Any], title: str) -> None:
+    from expnet.report.report import comparison_rows
+
+    table = Table("quantity", "paper", "ours", title=title)
+    for row in comparison_rows(results):
+        table.add_row(*row)
+    console.print(table)
+
+
+def _settings(resume: Path | None, given: dict[str, Any]) -> tuple[Path, int, bool, Params, Any]:
+    """The run's folder, seed, mode, parameters and budget: a resumed run's from its checkpoint
+    (refusing options that would set them), a new run's from the options."""
+    from expnet.studies.reproduce import load_checkpoint
+
+    if resume is not None:
+        if named := [name for name, value in given.items() if value is not None]:
+            raise ExpnetError(
+                f"--resume takes the run's settings from its checkpoint; drop {', '.join(named)}"
+            )
+        if not resume.is_dir():
+            raise ExpnetError(f"--resume {resume}: no such folder")
+        _, seed, quick, p, budget = load_checkpoint(resume)
+        return resume, seed, quick, p, budget
+    out = out_dir(given["--out"] or Path("results"), "expnet reproduce")
+    quick = bool(given["--quick"])
+    seed = 0 if given["--seed"] is None else given["--seed"]
+    return out, seed, quick, load_params(given["--params"]), study_budget(quick, given["--trials"])

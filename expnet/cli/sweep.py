@@ -1,0 +1,214 @@
+"""``expnet sweep``: the paper's studies (or the two-object study) over many seeds on Dask, and the
+statistics over seeds."""
+
+from __future__ import annotations
+
+import dataclasses
+import shlex
+import sys
+import threading
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from expnet.cli.app import app, console
+from expnet.cli.options import (
+    TRIALS_HELP,
+    load_params,
+    log_line,
+    out_dir,
+    resumable,
+    study_budget,
+    warn_unlocked,
+)
+from expnet.core.errors import ExpnetError
+
+
+@app.command()
+def sweep(
+    seeds: Annotated[str, typer.Option(help="Seeds: a range like 0-29 or a list like 1,4,9.")] = "0-29",
+    quick: Annotated[bool, typer.Option("--quick", metavar="", help="Few, short runs per seed.")] = False,
+    out: Annotated[Path, typer.Option(help="Folder for seed-NNN/ results, sweep.json and sweep.md.")] = Path(
+        "sweep"
+    ),
+    scheduler: Annotated[
+        str | None, typer.Option(help="Address of a running Dask scheduler (default: a local cluster).")
+    ] = None,
+    workers: Annotated[int, typer.Option(min=1, help="Worker processes of the local cluster.")] = 2,
+    params: Annotated[Path | None, typer.Option(help="TOML file of parameters (see expnet.Params).")] = None,
+    baseline: Annotated[
+        bool | None,
+        typer.Option(
+            "--baseline/--no-baseline",
+            metavar="",
+            help="Also run the Q-learning baseline per seed \\[default: yes].",
+        ),
+    ] = None,
+    peers: Annotated[
+        str | None,
+        typer.Option(
+            help="Also run these learners per seed, as expnet peers does: e.g. dqn,gcdqn,dyna "
+            "(with --two-objects: gcdqn)."
+        ),
+    ] = None,
+    peer_hours: Annotated[
+        float | None,
+        typer.Option(
+            help="Robot hours every learning part of --peers may spend \\[default: 10 for study 1, "
+            "3 for the later parts; --quick: 2 min]."
+        ),
+    ] = None,
+    trials: Annotated[int | None, typer.Option(min=1, help=TRIALS_HELP)] = None,
+    two_objects: Annotated[
+        bool,
+        typer.Option(
+            "--two-objects",
+            metavar="",
+            help="Run the two-object study per seed instead of the paper's (two-objects.json, .md, .png).",
+        ),
+    ] = False,
+) -> None:
+    """Reproduce every seed on Dask; write per-seed results and the statistics over seeds."""
+    from expnet.sweep.run import parse_seeds
+
+    chosen = parse_seeds(seeds)
+    if two_objects:
+        for option, given in (
+            ("--peer-hours", peer_hours),
+            ("--trials", trials),
+            ("--baseline/--no-baseline", baseline),
+        ):
+            if given is not None:
+                raise ExpnetError(f"{option} is not an option of --two-objects")
+    elif peers is None and peer_hours is not None:
+        raise ExpnetError("--peer-hours needs --peers")
+    arm = two_object_peers(peers) if two_objects else None
+    methods, peer_budget = _peers(None if two_objects else peers, peer_hours, quick)
+    warn_unlocked()
+    out = out_dir(out, "expnet sweep")
+    p = load_params(params)
+    budget = None if trials is None else study_budget(quick, trials)
+    resumable(
+        "the same command: expnet "
+        + " ".join(shlex.quote(a) for a in sys.argv[1:])
+        + " (finished seeds are kept)"
+    )
+    with SeedBars(len(chosen)) as bars:
+        if two_objects:
+            from expnet.sweep.two_objects import two_objects_sweep
+
+            summary = two_objects_sweep(
+                chosen, out, quick=quick, params=p, scheduler=scheduler, workers=workers, progress=bars.status,
+                on_event=bars.event, peers=arm,
+            )  # fmt: skip
+        else:
+            from expnet.sweep.run import sweep as run
+
+            summary = run(
+                chosen, out, quick=quick, params=p, budget=budget, baseline=baseline is not False, peers=methods,
+                peer_budget=peer_budget, scheduler=scheduler, workers=workers, progress=bars.status,
+            )  # fmt: skip
+    if two_objects:
+        _print_two_objects(summary, out)
+    else:
+        _print_sweep(summary, out)
+
+
+def _peers(peers: str | None, peer_hours: float | None, quick: bool) -> tuple[list[str] | None, Any]:
+    """The learners of --peers and, with --peer-hours, their budget (else ``None``: the default)."""
+    if peers is None:
+        return None, None
+    from expnet.studies.peer_runs import parse_methods
+    from expnet.studies.peers import PeerBudget
+
+    if peer_hours is None:
+        return parse_methods(peers), None
+    start = PeerBudget.quick() if quick else PeerBudget()
+    return parse_methods(peers), dataclasses.replace(start, hours=peer_hours, later_hours=peer_hours)
+
+
+class SeedBars:
+    """The sweep's display: a bar for the seeds, one per running seed that tells its runs, and a
+    line per seed that ends (timed, off a terminal)."""
+
+    def __init__(self, seeds: int) -> None:
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        self.err, self.seeds = Console(stderr=True), seeds
+        self.bars = Progress(TextColumn("{task.description:<8}"), BarColumn(), MofNCompleteColumn(),
+                             TimeElapsedColumn(), console=self.err)  # fmt: skip
+        self.running: dict[int, Any] = {}  # a bar per running seed, for the tasks that tell their runs
+        self.lock = threading.Lock()  # event runs on Dask's event thread
+
+    def __enter__(self) -> SeedBars:
+        self.bars.__enter__()
+        self.task = self.bars.add_task("seeds", total=self.seeds)
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.bars.__exit__(*exc)
+
+    def event(self, seed: int, fields: dict[str, Any]) -> None:
+        with self.lock:
+            if "advance" in fields:
+                if seed not in self.running:
+                    self.running[seed] = self.bars.add_task(f"seed {seed}", total=fields["total"])
+                self.bars.advance(self.running[seed], fields["advance"])
+            if "line" in fields:
+                log_line(self.err, f"seed {seed}: {fields['line']}")
+
+    def status(self, seed: int, status: str) -> None:
+        with self.lock:  # a retry starts its bar again
+            if seed in self.running:
+                self.bars.remove_task(self.running.pop(seed))
+        if status == "done":
+            self.bars.advance(self.task)
+            log_line(self.err, f"seed {seed}: done ({int(self.bars.tasks[0].completed)} of {self.seeds})")
+        else:
+            self.bars.console.print(f"seed {seed}: {status}")
+            if status == "failed":
+                self.bars.advance(self.task)
+
+
+def _print_two_objects(summary: dict[str, Any], out: Path) -> None:
+    from expnet.sweep.two_objects import table_lines
+
+    for line in table_lines(summary):
+        console.print(line, markup=False, highlight=False)
+    console.print(f"wrote {out / 'two-objects.json'} and {out / 'two-objects.md'}")
+    if summary["failed"]:
+        raise ExpnetError(f"{len(summary['failed'])} seed(s) failed twice (see {out / 'two-objects.json'})")
+
+
+def _print_sweep(summary: dict[str, Any], out: Path) -> None:
+    h = summary["headlines"]
+    table = Table("quantity", "mean", "95% CI", title=f"expnet sweep ({len(summary['seeds'])} seeds)")
+    for key in ("study1_random_s", "study1_grounded_s", "study2_pregrounded_s", "study2_fresh_first10_s",
+                "study3_in_view_ratio", "q_study1_last5_s", "q_study2_switched_s"):  # fmt: skip
+        if key in h and h[key]["mean"] is not None:
+            table.add_row(key, f"{h[key]['mean']:.3g}", f"[{h[key]['ci_low']:.3g}, {h[key]['ci_high']:.3g}]")
+    console.print(table)
+    if summary.get("peers"):
+        from expnet.cli.peers import print_peers
+
+        print_peers(summary["peers"], f"the peers ({len(summary['seeds'])} seeds)")
+    console.print(f"wrote {out / 'sweep.json'} and {out / 'sweep.md'}")
+    if summary["failed"]:
+        seeds_failed = ", ".join(str(f["seed"]) for f in summary["failed"])
+        raise ExpnetError(
+            f"{len(summary['failed'])} seed(s) failed twice: {seeds_failed} (see {out / 'sweep.json'})"
+        )
+
+
+def two_object_peers(peers: str | None) -> Any:
+    """The two-object study's peers: ``gcdqn`` (its default arm) or none."""
+    if peers is None:
+        return None
+    if peers.strip() != "gcdqn":
+        raise ExpnetError(f"--peers {peers!r}: the two-object study runs gcdqn only")
+    from expnet.studies.two_objects import PeerArm
+
+    return PeerArm()
