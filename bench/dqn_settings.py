@@ -14,17 +14,9 @@ import time
 from typing import Any
 
 from expnet.core.params import Params
-from expnet.studies.peers import (
-    HAPTIC,
-    PARTS,
-    Context,
-    DQNPolicy,
-    PeerBudget,
-    bounds_for,
-    dqn_learner,
-    learn,
-    with_policy,
-)
+from expnet.studies.learners import dqn_learner
+from expnet.studies.peers import HAPTIC, PARTS, Context, PeerBudget, bounds_for, learn
+from expnet.studies.policies import DQNPolicy, with_policy
 
 SETTINGS: dict[str, dict[str, Any]] = {
     "skrl's defaults, 2×64, an update every 4 frames": {},

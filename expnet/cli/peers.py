@@ -54,8 +54,9 @@ def peers(
     criterion (5 reached runs averaging within 1.5× the hand-written controller's time) has held
     for 20 runs. A checkpoint is saved after every part.
     """
+    from expnet.studies.learners import METHODS, ceiling_s
     from expnet.studies.peer_runs import FILE, parse_methods, run_peers, settings
-    from expnet.studies.peers import METHODS, PeerBudget, ceiling_s
+    from expnet.studies.peers import PeerBudget
     from expnet.sweep.peers import NAMES, budget_words, summarise_peers
 
     given = {"--method": method, "--seed": seed, "--budget-hours": budget_hours, "--later-hours": later_hours,

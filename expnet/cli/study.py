@@ -153,7 +153,7 @@ def run_study(
     (_, section), *_ = paper.sections(outputs, start=start).items()
     write_results(assemble_study(seed, p, paper.only, section), out / "results.json")
     study_figures(paper.only, section, out)
-    ck.path.unlink()
+    ck.remove()
     last = {1: "study 1", 2: "study 2, pre-grounded", 3: f"study 3, EN {paper.budget.trials}"}[paper.only]
     if save_network is not None:
         save(network_from_dict(outputs[last]["network"]), save_network)

@@ -145,7 +145,8 @@ class Checkpoint:
     """One run's checkpoint file: ``start`` a new one, ``load`` one to resume, or ``open`` either;
     then each part runs through ``stage``."""
 
-    def __init__(self, path: Path, command: str, settings: Mapping[str, Any]) -> None:
+    def __init__(self, path: Path | None, command: str, settings: Mapping[str, Any]) -> None:
+        """A checkpoint at ``path``; ``None``: one kept in memory only (a run nobody resumes)."""
         self.path, self.command, self.settings = path, command, dict(settings)
         self.parts: dict[str, State] = {}
         self.complete = False
@@ -243,11 +244,18 @@ class Checkpoint:
         """The error of a part's saved state that does not fit (one of ``STATE_ERRORS``)."""
         return CheckpointError(f"{self.path}: parts.{name}: {err}")
 
+    def remove(self) -> None:
+        """Delete the file (a run whose results are written needs it no more)."""
+        if self.path is not None:
+            self.path.unlink(missing_ok=True)
+
     def finish(self) -> None:
         self.complete = True
         self.write()
 
     def write(self) -> None:
+        if self.path is None:
+            return
         document = {
             "schema": SCHEMA, "version": __version__, "code": code_fingerprint(), "command": self.command,
             "settings": self.settings, "complete": self.complete, "parts": self.parts,

@@ -28,20 +28,18 @@ from expnet.io.files import read_json, remove_partial_writes, write_atomic
 from expnet.io.fingerprint import code_fingerprint
 from expnet.studies.criterion import OUTCOMES, REACHED
 from expnet.studies.engine import Call, Checkpoint, CheckpointError, Output, Part
+from expnet.studies.learners import METHODS, learner, run_step
+from expnet.studies.learners import steps as parts
 from expnet.studies.peers import (
     ARENA,
     HELD_OUT,
     LEARN,
-    METHODS,
     PARTS,
     ZERO_SHOT,
     Advance,
     Context,
     PeerBudget,
     bounds_for,
-    describe,
-    parts,
-    run_part,
 )
 from expnet.studies.results import check_trial
 
@@ -126,7 +124,7 @@ def _part(method: str, name: str, call: Call) -> Output:
             call.tick(seconds)
 
         context = Context(call.seed, call.params, call.budget, bounds)
-        section, kept = run_part(method, part, context, carry, counted)
+        section, kept = run_step(method, part, context, carry, counted)
         return {"section": section, "carry": kept, "robot_s": spent[0], "wall_s": time.perf_counter() - began}
 
     def check(value: Any, where: str) -> Output:
@@ -206,7 +204,7 @@ def run_peers(
         "held_out": [list(b) for b in HELD_OUT],
         "learners": {
             m: {
-                "learner": describe(m, params),
+                "learner": learner(m).describe(params),
                 "parts": {name: entry["section"] for name, entry in done[m].items()},
                 "wall_s": {name: entry["wall_s"] for name, entry in done[m].items()},
             }

@@ -1,12 +1,13 @@
 """The EN and the learners people would use instead, through one protocol in robot time.
 
 Every learner meets the same robot, experimenter, placements and arena poses, Table 3's four
-actions at 10 Hz and the same goals. The protocol is one table of parts (``PARTS``); a learner is
-an adapter (``Learner``) that says which parts it runs and how it starts fresh, starts from what a
-part left (its *carry*), saves a carry and acts, learning or not. Every set-up is seeded by the
-part's name alone (``Part.setup``: ``peer-study1``, ``peer-held-out-2`` …), so every learner meets
-the same placements by construction; a learner's own generator by ``learner-<learner>-<part>``, so
-that none draws the robot's sensor noise.
+actions at 10 Hz and the same goals. The protocol is one table of steps (``STEPS``), each a part of
+the engine for each learner (``expnet.studies.peer_runs``); a learner is an adapter
+(``expnet.studies.learners``) that says which steps it runs and how it starts fresh, starts from
+what a step left (its *carry*), saves a carry and acts, learning or not. Every set-up is seeded by
+the step's name alone (``Step.setups``: ``peer-study1``, ``peer-held-out-2`` …), so every learner
+meets the same placements by construction; a learner's own generator by
+``learner-<learner>-<step>``, so that none draws the robot's sensor noise.
 
 1. **study 1**: study 1's goal (the beam) from nothing, until ``hours`` of robot time are spent or
    the criterion has held for ``hold`` consecutive runs. The criterion
@@ -37,38 +38,23 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, ClassVar, Protocol
+from typing import Any, ClassVar
 
 import numpy as np
 
-from expnet.baselines.qlearning import QLearner
 from expnet.core.errors import ExpnetError
 from expnet.core.goals import Goal, goal_box
-from expnet.core.network import ExperienceNetwork
 from expnet.core.params import Params
 from expnet.core.seeds import generators
-from expnet.io.network_file import network_from_dict, network_to_dict
-from expnet.peers.dqn import DQNLearner
 from expnet.peers.her import HAPTIC as BEAM
-from expnet.peers.her import GoalDQN, Target
+from expnet.peers.her import Target
 from expnet.robot.agent import Agent
-from expnet.robot.control import Controller, EnController
 from expnet.robot.wander import Wander
-from expnet.studies.baseline import learner_for
 from expnet.studies.bounds import bound
 from expnet.studies.criterion import CUT_OFF as RUN_CUT_OFF
 from expnet.studies.criterion import FAILED, Criterion
 from expnet.studies.criterion import REACHED as RUN_REACHED
-from expnet.studies.policies import (
-    DQNPolicy,
-    GoalPolicy,
-    Make,
-    Policy,
-    PolicyController,
-    TablePolicy,
-    perceiving,
-    with_policy,
-)
+from expnet.studies.policies import Make, Motor, Policy, PolicyController, perceiving
 from expnet.studies.protocol import arena_trial, frames_for, run_to_goal
 from expnet.studies.setup import Budget, Limits, Setup
 from expnet.studies.study1 import GOAL as HAPTIC
@@ -76,16 +62,13 @@ from expnet.studies.study2 import GOAL_BOX
 from expnet.studies.study3 import GOAL as UNDETECTED
 from expnet.studies.study3 import run_trial
 
-METHODS = ("en", "dqn", "gcdqn", "dyna", "q")
-# (x, y, half) px: far right, the middle, near left. The near-left box was (90, 190) until 0.7.1, but
+# (x, y, half) px: far right, the middle, near left. The near-left box is (90, 145), not (90, 190):
 # there the object would have to stand inside the left paddle (the rows below ~160 left of x ~105
 # are the paddle's: no placement clear of the robot puts the blob there); (90, 145) is the lowest
 # row of that column that the object can reach, the paddles clear (bench/held_out.py).
 HELD_OUT = ((270.0, 80.0, 15.0), (160.0, 130.0, 15.0), (90.0, 145.0, 15.0))
-DQN_SETTINGS = "skrl's DQN (JAX): 2×64 ReLU, batch 64, lr 1e-3, discount 0.99, an update every 4 frames"
 
 Data = dict[str, Any]
-Motor = tuple[float, float]
 Box = tuple[float, float, float]
 Advance = Callable[[float], None]  # told the robot seconds of each run or trial as it ends
 
@@ -210,7 +193,7 @@ def train_in_arena(seed: int, params: Params, budget: PeerBudget, policy: Policy
     spent, trials = 0.0, 0
     while spent < budget.later_seconds:
         duration = min(budget.duration_s, budget.later_seconds - spent)
-        policy_trial(seed, f"{STUDY3.setup}-train-{trials}", params, duration, policy)
+        policy_trial(seed, f"{STEPS['study 3'].setup}-train-{trials}", params, duration, policy)
         spent, trials = spent + duration, trials + 1
         if advance:
             advance(duration)
@@ -222,7 +205,7 @@ def arena(seed: int, params: Params, budget: PeerBudget, steer: Callable[[str], 
     """``trials`` trials steered by ``steer(name)`` beside the wander alone on the same poses."""
     mine, wander = [], []
     for k in range(budget.trials):
-        name = f"{STUDY3.setup}-{k}"
+        name = f"{STEPS['study 3'].setup}-{k}"
         mine.append(steer(name))
         wander.append(run_trial(seed, name, params, budget.duration_s, None))
         if advance:
@@ -232,70 +215,83 @@ def arena(seed: int, params: Params, budget: PeerBudget, steer: Callable[[str], 
     return {"trials": mine, "wander": wander, "ratio": seen / alone if alone else None}
 
 
-# -- the protocol: one table of parts -----------------------------------------------------------
+# -- the protocol: one table of steps ------------------------------------------------------------
 
 LEARN, ZERO_SHOT, ARENA = "learn", "zero-shot", "arena"
 FROZEN, LEARNING = "frozen", "learning"
+TARGETS: dict[str, list[tuple[Goal, Target]]] = {  # each goal as a predicate and as a learner's target
+    "study1": [(HAPTIC, BEAM)],
+    "study2": [(goal_box(*GOAL_BOX), GOAL_BOX)],
+    "held-out": [(goal_box(*box), box) for box in HELD_OUT],
+    "study3": [(UNDETECTED, BEAM)],
+}
 
 
 @dataclass(frozen=True)
-class Part:
-    """One part of the protocol: what it does (``kind``), its goal (``"study1"``, ``"study2"``,
-    ``"held-out"`` or ``"study3"``), the part whose carry it starts from (``start``; ``None``: from
-    nothing) and, for a zero-shot part, how it is read (``FROZEN`` or ``LEARNING``)."""
+class Step:
+    """One step of the protocol: what it does (``kind``), its goal (a key of ``TARGETS``), the
+    step whose carry it starts from (``start``; ``None``: from nothing), for a zero-shot step how it
+    is read (``FROZEN`` or ``LEARNING``), and the budget field of its robot hours (``hours``)."""
 
     name: str
     kind: str
     goal: str
     start: str | None = None
     reading: str | None = None
+    hours: str = "later_hours"
+
+    def __post_init__(self) -> None:
+        if self.goal not in TARGETS:
+            raise ExpnetError(f"step {self.name!r}: goal {self.goal!r} is not one of {', '.join(TARGETS)}")
 
     @property
     def slug(self) -> str:
-        """The part's name in set-up and generator names (a zero-shot part's two readings share
+        """The step's name in set-up and generator names (a zero-shot step's two readings share
         it): ``study2-fresh``."""
         base = self.name.removesuffix(f", {self.reading}") if self.reading else self.name
         return base.replace(", ", "-").replace(" ", "")
 
     @property
     def setup(self) -> str:
-        """The set-ups' name, from the part alone: ``peer-study2-fresh``."""
+        """The set-ups' name, from the step alone: ``peer-study2-fresh``."""
         return f"peer-{self.slug}"
 
     @property
     def learning(self) -> bool:
         return self.reading != FROZEN
 
-    def targets(self) -> list[tuple[Goal, Target]]:
-        """Its goals, each as a predicate and as a goal-conditioned learner's target."""
-        if self.goal == "study1":
-            return [(HAPTIC, BEAM)]
-        if self.goal == "study2":
-            return [(goal_box(*GOAL_BOX), GOAL_BOX)]
-        if self.goal == "held-out":
-            return [(goal_box(*box), box) for box in HELD_OUT]
-        return [(UNDETECTED, BEAM)]
+    def targets(self) -> list[tuple[Goal, Target, str]]:
+        """Its goals, each as a predicate, as a goal-conditioned learner's target, and with the
+        name of its set-ups (``peer-held-out-0`` … where the step has several)."""
+        goals = TARGETS[self.goal]
+        if len(goals) == 1:
+            return [(goal, target, self.setup) for goal, target in goals]
+        return [(goal, target, f"{self.setup}-{k}") for k, (goal, target) in enumerate(goals)]
+
+    def seconds(self, budget: PeerBudget) -> float:
+        """The robot time this step may learn for (study 1's ``hours``, the others' ``later_hours``)."""
+        return float(getattr(budget, self.hours)) * 3600.0
 
 
-PARTS = {
-    part.name: part
-    for part in (
-        Part("study 1", LEARN, "study1"),
-        Part("study 2", LEARN, "study2", start="study 1"),
-        Part("study 2, fresh", LEARN, "study2"),
-        Part("study 2, zero-shot, frozen", ZERO_SHOT, "study2", start="study 1", reading=FROZEN),
-        Part("study 2, zero-shot, learning", ZERO_SHOT, "study2", start="study 1", reading=LEARNING),
-        Part("held-out, frozen", ZERO_SHOT, "held-out", start="study 1", reading=FROZEN),
-        Part("held-out, learning", ZERO_SHOT, "held-out", start="study 1", reading=LEARNING),
-        Part("study 3", ARENA, "study3", start="study 2"),
+STEPS = {
+    step.name: step
+    for step in (
+        Step("study 1", LEARN, "study1", hours="hours"),
+        Step("study 2", LEARN, "study2", start="study 1"),
+        Step("study 2, fresh", LEARN, "study2"),
+        Step("study 2, zero-shot, frozen", ZERO_SHOT, "study2", start="study 1", reading=FROZEN),
+        Step("study 2, zero-shot, learning", ZERO_SHOT, "study2", start="study 1", reading=LEARNING),
+        Step("held-out, frozen", ZERO_SHOT, "held-out", start="study 1", reading=FROZEN),
+        Step("held-out, learning", ZERO_SHOT, "held-out", start="study 1", reading=LEARNING),
+        Step("study 3", ARENA, "study3", start="study 2"),
     )
 }
-STUDY3 = PARTS["study 3"]
+PARTS = STEPS  # the name peers.json's parts go by
 
 
 @dataclass(frozen=True)
 class Context:
-    """What every part of one seed's run shares."""
+    """What every step of one seed's run shares."""
 
     seed: int
     params: Params
@@ -306,260 +302,9 @@ class Context:
     def actions(self) -> list[Motor]:
         return [(float(v), float(w)) for v, w in self.params.actions]
 
-    def seconds(self, part: Part) -> float:
-        """The robot time a learning part (or study 3's training) may spend."""
-        return self.budget.seconds if part.name == "study 1" else self.budget.later_seconds
-
-    def rng(self, method: str, part: Part) -> np.random.Generator:
-        """A learner's own generator for a part: ``learner-…``, never a set-up's (``peer-…``)."""
-        return generators(self.seed, f"learner-{method}-{part.slug}", 1)[0]
-
-
-class Learner(Protocol):
-    """A learner, declared: the parts it runs and, for each, how it starts (``fresh``, or
-    ``resume`` from a carry), what it carries on (``carry``), and how it acts towards a goal,
-    learning or not (``make``). Study 3 is ``trial`` (a ``PolicyLearner`` first learns in the
-    arena with its ``policy``)."""
-
-    key: str
-    parts: tuple[str, ...]
-
-    def fresh(self, c: Context, part: Part) -> Any: ...
-
-    def resume(self, c: Context, part: Part, carry: Data) -> Any: ...
-
-    def carry(self, learner: Any) -> Data: ...
-
-    def make(self, c: Context, learner: Any, goal: Goal, target: Target, learning: bool) -> Make: ...
-
-    def trial(self, c: Context, learner: Any, name: str, learning: bool) -> Data: ...
-
-    def section(self, learner: Any) -> Data: ...
-
-
-class EN:
-    """The experience network: a carry is its network file's dictionary; frozen, it grows nothing
-    (``ExperienceNetwork.freeze``); in the arena it grounds on from trial to trial."""
-
-    key: str = "en"
-    parts: tuple[str, ...] = ("study 1", "study 2", "study 2, fresh", "study 2, zero-shot, frozen",
-             "study 2, zero-shot, learning", "held-out, frozen", "held-out, learning", "study 3")  # fmt: skip
-
-    def fresh(self, c: Context, part: Part) -> ExperienceNetwork:
-        return ExperienceNetwork.pioneer(c.params)
-
-    def resume(self, c: Context, part: Part, carry: Data) -> ExperienceNetwork:
-        return network_from_dict(carry["network"])
-
-    def carry(self, learner: ExperienceNetwork) -> Data:
-        return {"network": network_to_dict(learner)}
-
-    def make(
-        self, c: Context, learner: ExperienceNetwork, goal: Goal, target: Target, learning: bool
-    ) -> Make:
-        def make(setup: Setup) -> tuple[Agent, Controller]:
-            if not learning:
-                learner.freeze()
-            agent = setup.agent(learner, goal)
-            return agent, EnController(agent, goal)
-
-        return make
-
-    def trial(self, c: Context, learner: ExperienceNetwork, name: str, learning: bool) -> Data:
-        return run_trial(c.seed, name, c.params, c.budget.duration_s, learner)
-
-    def section(self, learner: ExperienceNetwork) -> Data:
-        return {"experiences": learner.n_experiences, "links": learner.n_links}
-
-
-def dqn_learner(c: Context, part: Part, weights: Data | None = None, *, goal_conditioned: bool = False,
-                **settings: Any) -> Any:  # fmt: skip
-    """A fresh learner for ``part``, from ``weights`` if given: then ε starts at its floor and
-    updates as soon as a batch is in memory (fine-tuning exploits what it was given)."""
-    method = "gcdqn" if goal_conditioned else "dqn"
-    rng = c.rng(method, part)
-    if weights is not None:
-        settings.setdefault("initial_epsilon", settings.get("final_epsilon", 0.05))
-        settings.setdefault("learning_starts", 64)  # skrl's batch
-    seed = int(rng.integers(2**31))
-    settings.setdefault("failure_frames", c.params.failure_time)  # the EN's F, and the tables': one Params
-    frames = frames_for(c.seconds(part), c.params)
-    if goal_conditioned:
-        learner: Any = GoalDQN(len(c.actions), rng, seed, budget_frames=frames, half=GOAL_BOX[2], **settings)
-        if weights is not None:
-            learner.dqn.load(weights)
-        return learner
-    learner = DQNLearner(len(c.actions), rng, seed, budget_frames=frames, **settings)
-    if weights is not None:
-        learner.load(weights)
-    return learner
-
-
-class PolicyLearner:
-    """A learner that acts through a ``Policy`` (DQN, the tables): towards a goal (``make``), in
-    study 3's trials and, learning, in the arena before them, it steers with ``policy``."""
-
-    def policy(self, c: Context, learner: Any, learning: bool) -> Policy:
-        raise NotImplementedError
-
-    def make(self, c: Context, learner: Any, goal: Goal, target: Target, learning: bool) -> Make:
-        return with_policy(self.policy(c, learner, learning), goal, c.params)
-
-    def trial(self, c: Context, learner: Any, name: str, learning: bool) -> Data:
-        return policy_trial(c.seed, name, c.params, c.budget.duration_s, self.policy(c, learner, learning))
-
-
-class DQN(PolicyLearner):
-    """DQN, one network per goal (study 3's trained afresh for "not detected"); a carry is its
-    weights."""
-
-    key: str = "dqn"
-    parts: tuple[str, ...] = ("study 1", "study 2", "study 2, fresh", "study 3")
-
-    def fresh(self, c: Context, part: Part) -> DQNLearner:
-        return dqn_learner(c, part)
-
-    def resume(self, c: Context, part: Part, carry: Data) -> DQNLearner:
-        if part.kind == ARENA:
-            return self.fresh(c, part)  # a network for the arena's own goal
-        return dqn_learner(c, part, carry["weights"])
-
-    def carry(self, learner: DQNLearner) -> Data:
-        return {"weights": learner.weights()}
-
-    def policy(self, c: Context, learner: DQNLearner, learning: bool) -> Policy:
-        return DQNPolicy(learner, c.actions, learning=learning)
-
-    def section(self, learner: DQNLearner) -> Data:
-        return {}
-
-
-class GoalConditionedDQN:
-    """DQN over (observation, goal) with HER: one network for every goal, so it can be given boxes
-    it never trained on (no study 3: its goal is no box)."""
-
-    key: str = "gcdqn"
-    parts: tuple[str, ...] = ("study 1", "study 2", "study 2, zero-shot, frozen", "study 2, zero-shot, learning",
-                              "held-out, frozen", "held-out, learning")  # fmt: skip
-
-    def fresh(self, c: Context, part: Part) -> GoalDQN:
-        return dqn_learner(c, part, goal_conditioned=True)
-
-    def resume(self, c: Context, part: Part, carry: Data) -> GoalDQN:
-        return dqn_learner(c, part, carry["weights"], goal_conditioned=True)
-
-    def carry(self, learner: GoalDQN) -> Data:
-        return {"weights": learner.dqn.weights()}
-
-    def make(self, c: Context, learner: GoalDQN, goal: Goal, target: Target, learning: bool) -> Make:
-        return with_policy(GoalPolicy(learner, target, c.actions, learning=learning), goal, c.params)
-
-    def trial(self, c: Context, learner: GoalDQN, name: str, learning: bool) -> Data:
-        raise ExpnetError("the goal-conditioned DQN has no study 3")
-
-    def section(self, learner: GoalDQN) -> Data:
-        return {}
-
-
-class Table(PolicyLearner):
-    """Q-learning or Dyna-Q (``key``); a carry is its table (and Dyna's model)."""
-
-    parts: tuple[str, ...] = ("study 1", "study 2", "study 2, fresh", "study 3")
-
-    def __init__(self, key: str) -> None:
-        self.key = key
-
-    def fresh(self, c: Context, part: Part) -> QLearner:
-        return learner_for(c.seed, f"learner-{self.key}-{part.slug}", c.params, self.key)
-
-    def resume(self, c: Context, part: Part, carry: Data) -> QLearner:
-        learner = self.fresh(c, part)
-        learner.set_table(carry["table"])
-        return learner
-
-    def carry(self, learner: QLearner) -> Data:
-        return {"table": learner.get_table()}
-
-    def policy(self, c: Context, learner: QLearner, learning: bool) -> Policy:
-        return TablePolicy(learner, c.params.q_cell_px, learning=learning)
-
-    def section(self, learner: QLearner) -> Data:
-        return {}
-
-
-LEARNERS: dict[str, Learner] = {
-    "en": EN(), "dqn": DQN(), "gcdqn": GoalConditionedDQN(), "dyna": Table("dyna"), "q": Table("q"),
-}  # fmt: skip
-
-
-def run_part(method: str, part: Part, c: Context, carry: Mapping[str, Any],
-             advance: Advance | None = None) -> tuple[Data, Data]:  # fmt: skip
-    """One part for one learner: (its section of ``peers.json``, its carry for later parts).
-    ``carry`` holds the carries of the parts before, by name."""
-    adapter = LEARNERS[method]
-
-    def start() -> Any:
-        return adapter.fresh(c, part) if part.start is None else adapter.resume(c, part, carry[part.start])
-
-    if part.kind == LEARN:
-        learner = start()
-        ((goal, target),) = part.targets()
-        section, _ = learn(c.seed, part.setup, adapter.make(c, learner, goal, target, True), goal, c.params,
-                           c.budget, c.bounds[part.goal], advance, c.seconds(part))  # fmt: skip
-        return {**section, **adapter.section(learner)}, adapter.carry(learner)
-    if part.kind == ZERO_SHOT:
-        boxes = []
-        for k, (goal, box) in enumerate(part.targets()):
-            name = part.setup if part.goal == "study2" else f"{part.setup}-{k}"
-            make = lambda goal=goal, box=box: adapter.make(c, start(), goal, box, part.learning)  # noqa: E731
-            boxes.append(zero_shot(c.seed, name, make, box, c.params, c.budget, advance))  # type: ignore[arg-type]
-        return ({"boxes": boxes} if part.goal == "held-out" else boxes[0]), {}
-    learner = start()
-    out: Data = {}
-    trains = isinstance(adapter, PolicyLearner)  # it learns in the arena first, then steers greedily
-    if isinstance(adapter, PolicyLearner):
-        out["training"] = train_in_arena(
-            c.seed, c.params, c.budget, adapter.policy(c, learner, True), advance
-        )
-    out.update(arena(c.seed, c.params, c.budget, lambda name: adapter.trial(c, learner, name, not trains),
-                     advance))  # fmt: skip
-    return out, {}
-
-
-def parts(method: str) -> list[Part]:
-    """A learner's parts, in an order in which each follows the parts it starts from."""
-    if method not in LEARNERS:
-        raise ExpnetError(f"peer method {method!r}: one of {', '.join(METHODS)}")
-    return [PARTS[name] for name in LEARNERS[method].parts]
-
-
-def describe(method: str, params: Params) -> str:
-    """What the learner is, with its settings, for ``peers.json``."""
-    if method == "en":
-        return "the experience network (expnet's Params)"
-    if method == "dqn":
-        return DQN_SETTINGS + "; one network per goal"
-    if method == "gcdqn":
-        return DQN_SETTINGS + "; the goal as 4 more inputs, HER (future strategy, k = 4)"
-    from expnet.studies.baseline import describe as table
-
-    return table(learner_for(0, "describe", params, method))
-
-
-def ceiling_s(method: str, budget: PeerBudget) -> float:
-    """The most robot time a learner's parts may take (the progress bar's length)."""
-    total = 0.0
-    zero = budget.zero_shot_runs * budget.zero_shot_limit_s
-    for part in parts(method):
-        if part.kind == ZERO_SHOT:
-            total += len(part.targets()) * zero
-        elif part.kind == ARENA:
-            trained = budget.later_seconds if isinstance(LEARNERS[method], PolicyLearner) else 0.0
-            total += trained + 2 * budget.trials * budget.duration_s
-        else:
-            seconds = budget.seconds if part.name == "study 1" else budget.later_seconds
-            total += seconds + budget.run_limit_s  # a run in progress ends past the budget
-    return total
+    def rng(self, method: str, step: Step) -> np.random.Generator:
+        """A learner's own generator for a step: ``learner-…``, never a set-up's (``peer-…``)."""
+        return generators(self.seed, f"learner-{method}-{step.slug}", 1)[0]
 
 
 def bounds_for(seed: int, params: Params) -> dict[str, float]:

@@ -361,5 +361,5 @@ def run_two_objects(
     names = {p.name for p in TwoObjects(budget, PeerArm()).parts()}
     ck = Checkpoint.open(folder / CHECKPOINT, COMMAND, settings, names)
     outputs = run_parts(study, Call(seed, params, budget), ck, progress=progress)
-    ck.path.unlink()
+    ck.remove()
     return study.section(outputs, params)

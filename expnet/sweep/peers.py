@@ -17,17 +17,12 @@ from matplotlib.ticker import ScalarFormatter
 
 from expnet.report.figures import _save, plt
 from expnet.studies.criterion import CUT_OFF, Criterion, outcome
+from expnet.studies.learners import LEARNERS
+from expnet.studies.peers import STEPS
 from expnet.sweep.stats import bootstrap_ci, summarise
 
-NAMES = {
-    "en": "EN",
-    "dqn": "DQN",
-    "gcdqn": "goal-conditioned DQN + HER",
-    "dyna": "Dyna-Q",
-    "q": "Q-learning",
-}
-# Okabe & Ito's colour-blind-safe palette: blue, vermillion, reddish purple, bluish green, orange
-COLOURS = {"en": "#0072B2", "dqn": "#D55E00", "gcdqn": "#CC79A7", "dyna": "#009E73", "q": "#E69F00"}
+NAMES = {key: learner.label for key, learner in LEARNERS.items()}  # the learners' own facts
+COLOURS = {key: learner.colour for key, learner in LEARNERS.items()}
 TIMES = ("study1_criterion_s", "study2_criterion_s", "study2_fresh_criterion_s")
 SHARES = ("study2_zero_shot_frozen", "study2_zero_shot_learning", "held_out_frozen", "held_out_learning")
 COLUMNS = (
@@ -47,7 +42,7 @@ def counted_runs(doc: dict[str, Any], part: dict[str, Any], name: str = "study 1
     """A learning part's runs, each knowing the part's budget (to tell a cut-off run in a file from
     before 0.8, whose runs carry no outcome)."""
     budget = doc["budget"]
-    hours = budget["hours"] if name == "study 1" else budget.get("later_hours", budget["hours"])
+    hours = budget.get(STEPS[name].hours, budget["hours"])  # a pre-0.9 budget gave every part "hours"
     return [{**r, "budget_s": hours * 3600.0} for r in part["runs"]]
 
 

@@ -83,8 +83,10 @@ def run_seed(
 
         q = read_baseline(folder / BASELINE, seed, p, b)  # a finished one, from the same settings
         if q is None:
-            q = run_baseline(seed, p, b)
+            ck = folder / "baseline-checkpoint.json"
+            q = run_baseline(seed, p, b, checkpoint=ck)  # resumed from its finished parts
             write_atomic(folder / BASELINE, json.dumps(q, indent=1, allow_nan=False))
+            ck.unlink()
     doc = None
     if peers:
         from expnet.studies.peer_runs import run_peers

@@ -11,6 +11,8 @@ pytest.importorskip("skrl")
 
 from expnet.core.params import Params
 from expnet.studies.criterion import Criterion
+from expnet.studies.learners import METHODS
+from expnet.studies.learners import steps as parts
 from expnet.studies.peer_runs import (
     CHECKPOINT,
     FILE,
@@ -20,7 +22,8 @@ from expnet.studies.peer_runs import (
     read_peers,
     run_peers,
 )
-from expnet.studies.peers import METHODS, PARTS, PeerBudget, TablePolicy, parts
+from expnet.studies.peers import PARTS, PeerBudget
+from expnet.studies.policies import TablePolicy
 
 TINY = PeerBudget(hours=30 / 3600, later_hours=30 / 3600, hold=1, run_limit_s=10.0, zero_shot_runs=1, zero_shot_limit_s=4.0,
                   trials=1, duration_s=4.0)  # fmt: skip
@@ -121,7 +124,8 @@ def test_no_learner_draws_the_robots_sensor_noise():
     """0.7's DQN and Q-learner were seeded by their part's set-up name: their ε-greedy draws were
     the camera noise of the same part."""
     from expnet.core.seeds import generators
-    from expnet.studies.peers import LEARNERS, Context
+    from expnet.studies.learners import LEARNERS
+    from expnet.studies.peers import Context
 
     c = Context(3, Params(), TINY, {"study1": 5.0, "study2": 5.0})
     noise = generators(3, "peer-study1", 3)[0].random(4).tolist()
@@ -132,9 +136,9 @@ def test_no_learner_draws_the_robots_sensor_noise():
 
 
 def test_the_goal_conditioned_dqn_says_which_her_strategy_it_uses():
-    from expnet.studies.peers import describe
+    from expnet.studies.learners import learner
 
-    assert "future strategy, k = 4" in describe("gcdqn", Params())
+    assert "future strategy, k = 4" in learner("gcdqn").describe(Params())
 
 
 def test_every_learner_runs_every_part_and_spends_its_budget_to_the_frame(everyone):
