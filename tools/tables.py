@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from expnet.io.files import write_atomic
-from expnet.report.paper import PAPER
+from expnet.report.paper import HEADLINES as PAPER_HEADLINES
 from expnet.report.report import comparison_rows
 from expnet.studies.peer_runs import read_peers
 from expnet.studies.results import read_results
@@ -119,33 +119,9 @@ def sweep_stats() -> dict[str, dict[str, float]]:
 
 # -- the tables ---------------------------------------------------------------------------------
 
-HEADLINES = (  # (headline, label, the paper's, unit)
-    ("study1_random_s", "study 1: random exploration, time to goal", PAPER["study1_random_s"], "s"),
-    ("study1_grounded_s", "study 1: grounded EN, last 5 runs", PAPER["study1_grounded_s"], "s"),
-    ("study1_speedup", "study 1: random / grounded, per seed", PAPER["study1_speedup"], "x"),
-    ("study1_over_bound", "study 1: grounded EN / bound, per seed", "≈1", "x"),
-    ("study1_following_last5", "study 1: time following, last 5 runs", '"the majority"', "%"),
-    ("study1_experiences", "study 1: final network, experiences", PAPER["study1_experiences"], "n"),
-    ("study1_links", "study 1: final network, links", PAPER["study1_links"], "n"),
-    ("study2_pregrounded_s", "study 2: pre-grounded EN, per run", "about study 1's", "s"),
-    ("study2_over_bound", "study 2: pre-grounded EN / bound, per seed", "≈1", "x"),
-    ("study2_pregrounded_following", "study 2: time following, pre-grounded", "most", "%"),
-    ("study2_fresh_first10_s", "study 2: fresh EN, first 10 runs", PAPER["study2_fresh_first10_s"], "s"),
-    ("study2_fresh_minus_pre_s", "study 2: fresh first 10 − pre-grounded, paired", "> 0", "+"),
-    (
-        "study3_in_view_ratio",
-        "study 3: time with the object in view, EN / wander, paired",
-        PAPER["study3_in_view_ratio"],
-        "x",
-    ),
-    ("study3_not_carried_ratio", "study 3: the same, time not carried, paired", "", "x"),
-    (
-        "study3_collisions_en_minus_wander",
-        "study 3: collisions, EN − wander, paired (3 pairs)",
-        "fewer with the EN",
-        "+",
-    ),
-)
+HEADLINES = tuple(
+    (h.key, h.label, h.paper.text, h.unit) for h in PAPER_HEADLINES
+)  # (key, label, paper's, unit)
 
 
 def headline_table(results: list[dict[str, Any]], stats: dict[str, dict[str, float]]) -> list[str]:

@@ -184,12 +184,21 @@ def _print_two_objects(summary: dict[str, Any], out: Path) -> None:
 
 
 def _print_sweep(summary: dict[str, Any], out: Path) -> None:
+    from expnet.report.paper import HEADLINES
+    from expnet.sweep.report import LABELS
+
     h = summary["headlines"]
-    table = Table("quantity", "mean", "95% CI", title=f"expnet sweep ({len(summary['seeds'])} seeds)")
-    for key in ("study1_random_s", "study1_grounded_s", "study2_pregrounded_s", "study2_fresh_first10_s",
-                "study3_in_view_ratio", "q_study1_last5_s", "q_study2_switched_s"):  # fmt: skip
+    table = Table(
+        "quantity", "paper", "mean", "95% CI", title=f"expnet sweep ({len(summary['seeds'])} seeds)"
+    )
+    rows = [(x.key, x.label, x.paper.text) for x in HEADLINES]
+    rows += [
+        (key, LABELS[key][0], "") for key in ("q_study1_last5_s", "q_study2_switched_s")
+    ]  # the Q-learner
+    for key, label, paper in rows:
         if key in h and h[key]["mean"] is not None:
-            table.add_row(key, f"{h[key]['mean']:.3g}", f"[{h[key]['ci_low']:.3g}, {h[key]['ci_high']:.3g}]")
+            s = h[key]
+            table.add_row(label, paper, f"{s['mean']:.3g}", f"[{s['ci_low']:.3g}, {s['ci_high']:.3g}]")
     console.print(table)
     if summary.get("peers"):
         from expnet.cli.peers import print_peers

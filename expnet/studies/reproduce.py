@@ -121,8 +121,10 @@ def draw_figures(
     """The paper's figures from the results (drawn in ``workers`` when given); returns caption →
     file name."""
     from expnet.report import figures as fig
+    from expnet.report.paper import PAPER, paper_value
 
     s1, s2, s3 = results["study1"], results["study2"], results["study3"]
+    ratio = paper_value("study3_in_view_ratio")
     runs = sorted(snapshots)
     after = ", ".join(map(str, runs[:-1])) + f" and {runs[-1]}" if len(runs) > 1 else str(runs[0])
     en, wa = s3["en"]["trials"], s3["wander"]["trials"]
@@ -140,7 +142,8 @@ def draw_figures(
         ),
         "Figure 6: study 1, time to the goal per run": (
             fig.time_per_run, (s1["runs"], "Study 1: bring the object into the gripper", out / "fig6_study1.png",
-                               [(10.0, "the paper's grounded EN, ≈10 s"), *bound("study1")])
+                               [(paper_value("study1_grounded_s"), f"the paper's grounded EN, {PAPER['study1_grounded_s']}"),
+                                *bound("study1")])
         ),
         "Figure 7: study 2, the pre-grounded EN": (
             fig.time_per_run,
@@ -156,7 +159,8 @@ def draw_figures(
             ([t["time_in_view_s"] for t in en], [t["time_in_view_s"] for t in wa], "time in view (s)",
              f"Study 3: keep the object out of view ({s3['duration_s']:.0f} s trials)", out / "fig9_time_in_view.png",
              ([t["carried_in_view_s"] for t in en], [t["carried_in_view_s"] for t in wa]), False,
-             (0.5 * sum(t["time_in_view_s"] for t in wa) / len(wa), "the paper's ≈0.5× of the wander's mean")),
+             (ratio * sum(t["time_in_view_s"] for t in wa) / len(wa),
+              f"the paper's {PAPER['study3_in_view_ratio']} of the wander's mean")),
         ),
         "Figure 10: study 3, collisions with the object": (
             fig.trials,
