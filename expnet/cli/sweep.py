@@ -62,6 +62,13 @@ def sweep(
         ),
     ] = None,
     trials: Annotated[int | None, typer.Option(min=1, help=TRIALS_HELP)] = None,
+    study: Annotated[
+        str | None,
+        typer.Option(
+            help="Run a study of your own per seed instead of the paper's: FILE.py:NAME or MODULE:NAME "
+            "(docs/tutorials/your-study.md).",
+        ),
+    ] = None,
     two_objects: Annotated[
         bool,
         typer.Option(
@@ -75,6 +82,15 @@ def sweep(
     from expnet.sweep.run import parse_seeds
 
     chosen = parse_seeds(seeds)
+    if study is not None:
+        options = {"--peers": peers, "--peer-hours": peer_hours, "--trials": trials, "--baseline": baseline,
+                 "--two-objects": two_objects or None}  # fmt: skip
+        if named := [name for name, value in options.items() if value is not None]:
+            raise ExpnetError(f"{named[0]} is not an option of --study")
+        _sweep_study(
+            chosen, out_dir(out, "expnet sweep"), study, quick, load_params(params), scheduler, workers
+        )
+        return
     if two_objects:
         for option, given in (
             ("--peer-hours", peer_hours),
@@ -115,6 +131,23 @@ def sweep(
         _print_two_objects(summary, out)
     else:
         _print_sweep(summary, out)
+
+
+def _sweep_study(
+    seeds: list[int], out: Path, ref: str, quick: bool, p: Any, scheduler: str | None, workers: int
+) -> None:
+    from expnet.sweep.studies import load_study, study_sweep, table_lines
+
+    load_study(ref)  # a bad reference is refused before a cluster starts
+    warn_unlocked()
+    with SeedBars(len(seeds)) as bars:
+        summary = study_sweep(seeds, out, ref, quick=quick, params=p, scheduler=scheduler, workers=workers,
+                              progress=bars.status)  # fmt: skip
+    for line in table_lines(summary):
+        console.print(line, markup=False, highlight=False)
+    console.print(f"wrote {out / 'study.json'} and {out / 'study.md'}")
+    if summary["failed"]:
+        raise ExpnetError(f"{len(summary['failed'])} seed(s) failed twice (see {out / 'study.json'})")
 
 
 def _peers(peers: str | None, peer_hours: float | None, quick: bool) -> tuple[list[str] | None, Any]:

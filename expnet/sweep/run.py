@@ -24,11 +24,10 @@ import numpy as np
 from expnet import __version__
 from expnet.core.errors import ExpnetError
 from expnet.core.params import Params
-from expnet.core.validate import json_number
 from expnet.io.environment import environment
 from expnet.io.files import write_atomic
 from expnet.studies.setup import Budget
-from expnet.sweep.stats import baseline_headlines, headlines, per_run_bands, summarise_rows
+from expnet.sweep.stats import baseline_headlines, headlines, json_clean, per_run_bands, summarise_rows
 
 SCHEMA = "expnet/sweep-v1"
 BASELINE = "baseline.json"
@@ -245,17 +244,6 @@ def _one_line(err: BaseException | None) -> str:
     return " ".join(text.split())[:300]
 
 
-def _clean(value: Any) -> Any:
-    """NaN (an undefined statistic) as null, for strict JSON."""
-    if isinstance(value, float):
-        return json_number(value)
-    if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_clean(v) for v in value]
-    return value
-
-
 def aggregate(per_seed: list[dict[str, Any]], quick: bool, params: Params) -> dict[str, Any]:
     """The statistics over seeds: every headline's n, mean, median and 95% bootstrap interval, and
     per-run bands of the time-per-run curves (Figures 6–8 over seeds)."""
@@ -284,7 +272,7 @@ def aggregate(per_seed: list[dict[str, Any]], quick: bool, params: Params) -> di
         from expnet.sweep.peers import summarise_peers
 
         peers = summarise_peers(docs)
-    return _clean(
+    return json_clean(
         {
             "schema": SCHEMA,
             "version": __version__,

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from expnet.core.validate import json_number
 from expnet.report.pairs import PAPER_TRIALS, study3_ratio
 
 
@@ -179,3 +180,14 @@ def per_run_bands(
         *(bootstrap_ci(arr[:, k], rng, resamples=resamples) for k in range(arr.shape[1])), strict=True
     )
     return {"mean": arr.mean(axis=0).tolist(), "ci_low": list(lows), "ci_high": list(highs)}
+
+
+def json_clean(value: Any) -> Any:
+    """NaN (an undefined statistic) as null, everywhere in ``value``, for strict JSON."""
+    if isinstance(value, float):
+        return json_number(value)
+    if isinstance(value, dict):
+        return {k: json_clean(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [json_clean(v) for v in value]
+    return value

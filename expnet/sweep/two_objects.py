@@ -391,7 +391,8 @@ def two_objects_sweep(
     """The two-object study on every seed on Dask (as ``sweep`` runs its seeds), with ``peers`` (a
     ``PeerArm``) the goal-conditioned DQN too; writes and returns the summary. ``on_event(seed,
     fields)`` hears each seed's runs and parts as they end (``run_two_objects_seed``)."""
-    from expnet.sweep.run import _clean, run_tasks
+    from expnet.sweep.run import run_tasks
+    from expnet.sweep.stats import json_clean
 
     if not seeds:
         raise ExpnetError("no seeds to run")
@@ -411,7 +412,7 @@ def two_objects_sweep(
         on_event=on_event,
         client=client,
     )
-    summary = _clean(summarise_two_objects([done[s] for s in sorted(done)], quick, params))
+    summary = json_clean(summarise_two_objects([done[s] for s in sorted(done)], quick, params))
     summary["failed"] = [{"seed": s, "error": failed[s]} for s in sorted(failed)]
     if done:
         write_two_objects_report(summary, out)
