@@ -19,6 +19,7 @@ nav:
       - Your own robot: tutorials/robot.md
       - ROS 2: tutorials/ros2.md
       - Many seeds: tutorials/sweeps.md
+      - Your own study: tutorials/your-study.md
   - The paper, reproduced: paper.md
   - "Beyond the paper: two objects": two-objects.md
   - Performance and scale: performance.md
