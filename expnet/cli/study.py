@@ -106,14 +106,15 @@ def study(
         raise ExpnetError(
             f"--goal is study 2's; study {which}'s goal is fixed ({'haptic' if which == 1 else 'undetected'})"
         )
+    from expnet.core.goals import parse_box
+    from expnet.studies.parts import Paper
+
+    box = parse_box(goal or "box:50,80,15")  # a bad box is refused first
     if which in (2, 3) and network is None:
         raise ExpnetError(
             f"study {which} starts from a grounded network: give --network FILE (e.g. from study 1)"
         )
-    from expnet.core.goals import parse_box
-    from expnet.studies.parts import Paper
-
-    paper = Paper(budget, only=which, box=parse_box(goal or "box:50,80,15"))
+    paper = Paper(budget, only=which, box=box, start=network is not None)
     watch = observers(record_path(record), video_path(video), speed or 1.0, f"study{which}")
     run_study(paper, seed, p, network, out_dir(out, "expnet study"), save_network, watch)
 

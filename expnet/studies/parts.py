@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
+from expnet.core.errors import ExpnetError
 from expnet.core.network import ExperienceNetwork
 from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.studies import study2, study3
@@ -56,8 +57,9 @@ def _bound(study: str, call: Call) -> Output:
 
 
 def _study2(label: str, box: Box, call: Call) -> Output:
-    if STUDY1 in call.inputs:  # the pre-grounded part starts from study 1's network
-        net = network_from_dict(call.inputs[STUDY1]["network"])
+    if call.inputs:  # the pre-grounded part: from study 1's network (or the one given as "start")
+        (start,) = call.inputs.values()
+        net = network_from_dict(start["network"])
     else:
         net = ExperienceNetwork.pioneer(call.params)
     before = [net.n_experiences, net.n_links]
@@ -117,16 +119,19 @@ def _trial_line(output: Output) -> str:
 
 @dataclass(frozen=True)
 class Paper:
-    """The paper's studies (``only``: one of them, 1–3), under ``budget``, study 2 to ``box``."""
+    """The paper's studies (``only``: one of them, 1–3), under ``budget``, study 2 to ``box``;
+    ``start``: study ``only`` starts from a network given as the input ``"start"`` (needed by
+    studies 2 and 3, optional for study 1)."""
 
     budget: Budget
     only: int | None = None
     box: Box = study2.GOAL_BOX
+    start: bool = False
 
     def parts(self) -> list[Part]:
         """The parts, in the order one process runs them."""
         b, line = self.budget, _runs_line
-        first = () if self.only is None else ("start",)  # expnet study N: the given network
+        first = ("start",) if self.start else ()  # expnet study N --network FILE
         one = [
             Part(STUDY1, _study1, first if self.only == 1 else (), b.runs, "study1", "study1", line),
             Part(RANDOM, _random, (), b.random_trials, None, "random", line),
@@ -136,6 +141,8 @@ class Paper:
             Part(BOUNDS2, partial(_bound, "study2"), (), b.runs, None, "study2-pregrounded", line),
         ]
         pre = partial(_study2, "study2-pregrounded", self.box)
+        if self.only == 2 and not self.start:
+            raise ExpnetError("study 2 starts from a grounded network: give it as the input 'start'")
         two = [
             Part(
                 PRE, pre, first if self.only == 2 else (STUDY1,), b.runs, "study2", "study2-pregrounded", line
@@ -147,6 +154,8 @@ class Paper:
         three = []
         for k in range(b.trials):
             chain = (first if self.only == 3 else (PRE,)) if k == 0 else (en_part(k - 1),)
+            if not chain:
+                raise ExpnetError("study 3 starts from a grounded network: give it as the input 'start'")
             for side, name, needs in (("en", en_part(k), chain), ("wander", wander_part(k), ())):
                 label = study3.run_label(side, study3.trial_name(k))
                 three.append(Part(name, partial(_trial, side, k), needs, 1, "study3", label, _trial_line))

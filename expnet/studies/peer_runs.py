@@ -139,14 +139,14 @@ def _part(method: str, name: str, call: Call) -> Output:
 
 
 class _Told:
-    """The engine's progress as ``run_peers``' callbacks: ``started(learner, part)`` and
-    ``advance(robot seconds)``."""
+    """The engine's progress as ``run_peers``' callbacks: ``started(learner, part)`` for the parts
+    not ``done`` already, and ``advance(robot seconds)``."""
 
-    def __init__(self, started: Started | None, advance: Advance | None) -> None:
-        self._started, self._advance = started, advance
+    def __init__(self, started: Started | None, advance: Advance | None, done: set[str]) -> None:
+        self._started, self._advance, self._done = started, advance, done
 
     def started(self, part: str, steps: int) -> None:
-        if self._started and part != BOUNDS:
+        if self._started and part != BOUNDS and part not in self._done:  # a finished part is only re-read
             self._started(*part.split(": ", 1))
 
     def advanced(self, part: str, n: float) -> None:
@@ -193,7 +193,9 @@ def run_peers(
     except CheckpointError as err:
         raise PeersFileError(str(err).replace("an unfinished run", "an unfinished peers run")) from None
     remove_partial_writes(out)  # what a killed run was writing when it stopped
-    outputs = run_parts(study, Call(seed, params, budget), ck, progress=_Told(started, advance))
+    outputs = run_parts(
+        study, Call(seed, params, budget), ck, progress=_Told(started, advance, set(ck.parts))
+    )
     done = {m: {p.name: outputs[part_name(m, p.name)] for p in parts(m)} for m in methods}
     document = {
         "schema": SCHEMA,

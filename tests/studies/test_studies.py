@@ -125,3 +125,28 @@ def test_a_chained_trial_grounds_no_link_across_the_placement_between_trials():
     assert a == b
     assert network_to_dict(in_memory) == network_to_dict(through_file)
     assert 0 not in in_memory.arrays()["source"].tolist()  # nothing leads from the corner experience
+
+
+def test_expnet_study_n_runs_reproduces_parts_of_study_n(reference, tmp_path):
+    """``expnet study 1``, then ``study 2`` from its network, then ``study 3`` from study 2's, give
+    the sections of a reproduce run of the same seed and budget: they run the same parts."""
+    from typer.testing import CliRunner
+
+    from expnet.cli import app
+
+    ref = reference(3).results
+    budget = ["--runs", "2", "--trials", "1", "--time-limit", "40", "--seed", "3"]
+    runner = CliRunner()
+    steps = [
+        ("1", [], "n1.json"),
+        ("2", ["--network", str(tmp_path / "n1.json")], "n2.json"),
+        ("3", ["--network", str(tmp_path / "n2.json"), "--duration", "8"], None),
+    ]
+    for number, start, saved in steps:
+        out = tmp_path / f"s{number}"
+        args = ["study", number, *budget, *start, "--out", str(out)]
+        result = runner.invoke(app, args + (["--save-network", str(tmp_path / saved)] if saved else []))
+        assert result.exit_code == 0, result.output
+        section = json.loads((out / "results.json").read_text())[f"study{number}"]
+        assert section == ref[f"study{number}"], f"study {number}"
+        assert not (out / "checkpoint.json").exists()

@@ -132,10 +132,10 @@ def test_a_seeds_peers_resume_and_an_unfinished_run_of_other_settings_is_refused
     assert again["peers"]["learners"]["q"] == first["peers"]["learners"]["q"]  # re-read: the wall times too
     other = dict(tiny, hold=2)
     replaced = run_seed(*args, ["q"], other)  # the finished run of other settings gives way
-    assert json.loads((where / CHECKPOINT).read_text())["budget"]["hold"] == 2
+    assert json.loads((where / CHECKPOINT).read_text())["settings"]["budget"]["hold"] == 2
     state = json.loads((where / CHECKPOINT).read_text())
     state["complete"] = False
-    del state["done"]["q"]["study 3"]
+    del state["parts"]["q: study 3"]
     (where / CHECKPOINT).write_text(json.dumps(state))
     with pytest.raises(PeersFileError, match="unfinished peers run"):
         run_seed(*args, ["q"], tiny)
