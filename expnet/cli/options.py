@@ -5,8 +5,9 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
+import typer
 from rich.console import Console
 
 from expnet.cli.app import console
@@ -41,6 +42,12 @@ def progress_bars(stages: list[tuple[str, int]]) -> tuple[Any, Callable[[str, in
 
 
 TRIALS_HELP = "Study 3's pairs of trials (EN and wander alone) \\[default: 3, the paper's; --quick: 1]."
+# the options several commands share, each defaulting to None so that "given" means given
+Seed = Annotated[int | None, typer.Option(help="Seed of every random generator of the run \\[default: 0].")]
+ParamsFile = Annotated[
+    Path | None, typer.Option("--params", help="TOML file of parameters (see expnet.Params).")
+]
+Trials = Annotated[int | None, typer.Option(min=1, help=TRIALS_HELP)]
 
 
 def study_budget(quick: bool, trials: int | None) -> Any:

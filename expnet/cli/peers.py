@@ -12,7 +12,7 @@ from rich.console import Console
 from rich.table import Table
 
 from expnet.cli.app import app, console
-from expnet.cli.options import load_params, log_line, out_dir, resumable, warn_unlocked
+from expnet.cli.options import ParamsFile, Seed, load_params, log_line, out_dir, resumable, warn_unlocked
 from expnet.core.errors import ExpnetError
 
 METHODS_HELP = "Learners, comma-separated: en, dqn, gcdqn (goal-conditioned DQN + HER), dyna, q."
@@ -21,7 +21,7 @@ METHODS_HELP = "Learners, comma-separated: en, dqn, gcdqn (goal-conditioned DQN 
 @app.command()
 def peers(
     method: Annotated[str | None, typer.Option(help=METHODS_HELP + " \\[default: all five].")] = None,
-    seed: Annotated[int | None, typer.Option(help="Seed of every random generator \\[default: 0].")] = None,
+    seed: Seed = None,
     budget_hours: Annotated[
         float | None, typer.Option(help="Robot hours study 1 may spend \\[default: 10].")
     ] = None,
@@ -33,7 +33,7 @@ def peers(
         ),
     ] = None,
     out: Annotated[Path, typer.Option(help="Folder for peers.json and its checkpoint.")] = Path("peers"),
-    params: Annotated[Path | None, typer.Option(help="TOML file of parameters (see expnet.Params).")] = None,
+    params: ParamsFile = None,
     resume: Annotated[
         bool,
         typer.Option(

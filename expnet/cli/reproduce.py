@@ -10,8 +10,10 @@ from rich.table import Table
 
 from expnet.cli.app import app, console
 from expnet.cli.options import (
-    TRIALS_HELP,
+    ParamsFile,
     PartBars,
+    Seed,
+    Trials,
     load_params,
     out_dir,
     record_path,
@@ -28,9 +30,7 @@ if TYPE_CHECKING:
 
 @app.command()
 def reproduce(
-    seed: Annotated[
-        int | None, typer.Option(help="Seed of every random generator of the run \\[default: 0].")
-    ] = None,
+    seed: Seed = None,
     quick: Annotated[
         bool, typer.Option("--quick", metavar="", help="Few, short runs: a smoke test of the pipeline.")
     ] = False,
@@ -38,7 +38,7 @@ def reproduce(
         Path | None,
         typer.Option(help="Folder for results.json, networks, figures and report.md \\[default: results]."),
     ] = None,
-    params: Annotated[Path | None, typer.Option(help="TOML file of parameters (see expnet.Params).")] = None,
+    params: ParamsFile = None,
     resume: Annotated[
         Path | None,
         typer.Option(
@@ -55,7 +55,7 @@ def reproduce(
             "--clips/--no-clips", metavar="", help="Write a short MP4 clip per study for report.md."
         ),
     ] = True,
-    trials: Annotated[int | None, typer.Option(min=1, help=TRIALS_HELP)] = None,
+    trials: Trials = None,
     workers: Annotated[
         int | None,
         typer.Option(

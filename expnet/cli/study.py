@@ -10,7 +10,9 @@ import typer
 
 from expnet.cli.app import app, console
 from expnet.cli.options import (
+    ParamsFile,
     PartBars,
+    Seed,
     load_params,
     observers,
     out_dir,
@@ -50,7 +52,7 @@ def study(
         float | None,
         typer.Option(min=1.0, help="Seconds of robot time before a run gives up \\[default: 600]."),
     ] = None,
-    seed: Annotated[int | None, typer.Option(help="Seed \\[default: 0].")] = None,
+    seed: Seed = None,
     out: Annotated[Path, typer.Option(help="Folder for the study's results.json and figures.")] = Path(
         "results"
     ),
@@ -60,7 +62,7 @@ def study(
             help="Study 2's goal, as in run and show: box:X,Y,HALF in pixels \\[default: box:50,80,15]."
         ),
     ] = None,
-    params: Annotated[Path | None, typer.Option(help="TOML file of parameters.")] = None,
+    params: ParamsFile = None,
     record: Annotated[
         Path | None,
         typer.Option(help="Record the study's runs (in study 3 the wander's too) to this Rerun .rrd file."),

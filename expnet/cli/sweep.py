@@ -16,7 +16,8 @@ from rich.table import Table
 
 from expnet.cli.app import app, console
 from expnet.cli.options import (
-    TRIALS_HELP,
+    ParamsFile,
+    Trials,
     load_params,
     log_line,
     out_dir,
@@ -38,7 +39,7 @@ def sweep(
         str | None, typer.Option(help="Address of a running Dask scheduler (default: a local cluster).")
     ] = None,
     workers: Annotated[int, typer.Option(min=1, help="Worker processes of the local cluster.")] = 2,
-    params: Annotated[Path | None, typer.Option(help="TOML file of parameters (see expnet.Params).")] = None,
+    params: ParamsFile = None,
     baseline: Annotated[
         bool | None,
         typer.Option(
@@ -61,7 +62,7 @@ def sweep(
             "3 for the later parts; --quick: 2 min]."
         ),
     ] = None,
-    trials: Annotated[int | None, typer.Option(min=1, help=TRIALS_HELP)] = None,
+    trials: Trials = None,
     study: Annotated[
         str | None,
         typer.Option(
