@@ -23,7 +23,7 @@ IMAGE_W, IMAGE_H = 320, 240
 EXPLORE, FOLLOW = "#9ecae1", "#08519c"
 
 
-def _save(fig: plt.Figure, path: str | Path) -> Path:
+def save_figure(fig: plt.Figure, path: str | Path) -> Path:
     path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp.png")
     fig.savefig(tmp, dpi=110, bbox_inches="tight")
@@ -91,7 +91,7 @@ def figure5(
         f"Experiences at their (x, y) in the image; {what}gold: goal, green: beam cut; red: links to 'undetected'",
         fontsize=9 if labels else 12,
     )
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def time_per_run(
@@ -120,7 +120,7 @@ def time_per_run(
     ax.set_title(title, fontsize=10)
     extra = [_hatched("//", "crimson", "did not reach the goal (cut off)")] if failed else []
     _legend(ax, extra)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _hatched(hatch: str, colour: str, label: str) -> Any:
@@ -168,7 +168,7 @@ def trials(
         ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_title(title, fontsize=10)
     _legend(ax, [_hatched("///", "0.2", "of it carried (beam on)")] if carried is not None else [])
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def study_figures(which: int, section: dict[str, Any], out: Path) -> None:

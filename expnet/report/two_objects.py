@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from expnet.io.files import write_atomic
-from expnet.report.figures import _save, plt
+from expnet.report.figures import plt, save_figure
 
 PRE, FRESH, ONE = "#0072B2", "#E69F00", "#009E73"  # Okabe–Ito
 
@@ -32,7 +32,7 @@ def goal_figure(part: dict[str, Any], title: str, path: str | Path) -> Path:
     ax.set_ylabel("time to goal (s)")
     ax.set_title(title, fontsize=10)
     ax.legend(frameon=False, fontsize=8, title="hollow: cut off", title_fontsize=8)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def growth_figure(section: dict[str, Any], path: str | Path) -> Path:
@@ -50,7 +50,7 @@ def growth_figure(section: dict[str, Any], path: str | Path) -> Path:
             ax.set_ylabel(key)
     axes[0].legend(frameon=False, fontsize=8)
     fig.suptitle("The network's growth while learning the gripper goal", fontsize=10)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _reached(runs: list[dict[str, Any]]) -> str:

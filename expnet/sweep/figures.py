@@ -8,7 +8,7 @@ from typing import Any
 
 from matplotlib.ticker import MaxNLocator
 
-from expnet.report.figures import _save, plt
+from expnet.report.figures import plt, save_figure
 
 STYLE = {
     "en_study1": ("EN", "#08519c"),
@@ -40,7 +40,7 @@ def study_bands(
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.legend(fontsize=8, frameon=False)
     ax.grid(alpha=0.3)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 GROUPS = [
@@ -77,4 +77,4 @@ def headline_intervals(summary: dict[str, Any], path: Path) -> Path:
         ax.grid(axis="y", alpha=0.3)
     fig.suptitle(f"Means over {len(summary['seeds'])} seeds with 95% bootstrap intervals", fontsize=10)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)

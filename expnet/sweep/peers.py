@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from matplotlib.ticker import ScalarFormatter
 
-from expnet.report.figures import _save, plt
+from expnet.report.figures import plt, save_figure
 from expnet.studies.criterion import CUT_OFF, Criterion, outcome
 from expnet.studies.learners import LEARNERS
 from expnet.studies.peers import STEPS
@@ -191,4 +191,4 @@ def learning_curves(docs: list[dict[str, Any]], path: Path, bins: int = 16) -> P
     fig.suptitle(f"Time per run against robot time, {len(docs)} seed{'' if len(docs) == 1 else 's'}, {budget_words(docs[0]['budget'])} "
                  "(mean and 95% bootstrap band per bin)", fontsize=10)  # fmt: skip
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -329,7 +329,7 @@ def seed_lines(summary: dict[str, Any]) -> list[str]:
 def figure(summary: dict[str, Any], path: str | Path) -> Path:
     """Each goal's mean time of the first 10 runs, pre-grounded against fresh, with 95% intervals;
     and the network's size with one object against two."""
-    from expnet.report.figures import _save, plt
+    from expnet.report.figures import plt, save_figure
     from expnet.report.two_objects import FRESH, ONE, PRE
 
     h = summary["headlines"]
@@ -357,7 +357,7 @@ def figure(summary: dict[str, Any], path: str | Path) -> Path:
     fig.suptitle(
         f"Two objects, one network: {len(summary['seeds'])} seeds, 95% intervals", fontsize=10, y=1.04
     )
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def write_two_objects_report(summary: dict[str, Any], out: Path) -> None:
