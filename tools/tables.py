@@ -310,6 +310,8 @@ def main() -> int:
         else:
             write_atomic(page, new)
             print(f"rewrote {page.relative_to(ROOT)}")
+    if not changed:
+        print("every generated table matches its committed data")
     return 1 if args.check and changed else 0
 
 

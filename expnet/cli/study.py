@@ -82,7 +82,9 @@ def study(
     """Run one study on its own (studies 2 and 3 from a saved network).
 
     The study runs the parts of expnet reproduce that make it; a checkpoint in --out after every
-    run lets the same command continue a study that was stopped.
+    run lets the same command continue a study that was stopped. two-objects at its full budget
+    (20 runs a part) takes about an hour and a half of one core, with --peers gcdqn (one robot
+    hour of DQN learning more); --runs 2 --time-limit 40 is a smoke test of a few minutes.
     """
     from expnet.studies.setup import Budget
 
