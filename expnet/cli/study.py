@@ -84,7 +84,7 @@ def study(
     The study runs the parts of expnet reproduce that make it; a checkpoint in --out after every
     run lets the same command continue a study that was stopped. two-objects at its full budget
     (20 runs a part) takes about an hour and a half of one core, with --peers gcdqn (one robot
-    hour of DQN learning more); --runs 2 --time-limit 40 is a smoke test of a few minutes.
+    hour of DQN learning more); --runs 2 --time-limit 40 makes a smoke test of it.
     """
     from expnet.studies.setup import Budget
 
