@@ -23,6 +23,7 @@ import expnet
 from expnet.core.params import Params
 from expnet.io.network_file import network_from_dict
 from expnet.studies import two_objects
+from expnet.studies.engine import Call
 from expnet.studies.setup import Budget, Setup
 from expnet.studies.study1 import run_study1
 
@@ -46,7 +47,7 @@ def main() -> None:
         two = two_objects.empty_network(p)
         setup = Setup(seed, "two-objects-learn", p, scene=two_objects.SCENE, vision=two_objects.vision(p))
         two_objects.run_goal(setup, two, task, budget, None)
-    _, one, _ = run_study1(seed, p, budget)
+    _, one, _ = run_study1(Call(seed, p, budget))
     print(f"grew the networks in {time.perf_counter() - t0:.0f} s (seed {seed}, {args.runs} runs)")
     cases = [("one object", one, expnet.goal(haptic=True), "haptic")]
     cases += [("two objects", two, task.goal, "haptic")]

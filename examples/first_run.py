@@ -8,7 +8,7 @@ from expnet.studies.study1 import run_study1
 
 
 def first_runs(call: Call) -> dict:
-    section, net, _ = run_study1(call.seed, call.params, call.budget, state=call.state, checkpoint=call.save)
+    section, net, _ = run_study1(call)
     return {"first_s": section["runs"][0]["time_s"], "experiences": net.n_experiences}
 
 

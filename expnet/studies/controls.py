@@ -5,27 +5,20 @@ from __future__ import annotations
 from typing import Any
 
 from expnet.core.network import ExperienceNetwork
-from expnet.core.params import Params
 from expnet.robot.control import EnController
-from expnet.robot.observer import Observer
+from expnet.studies.engine import Call
 from expnet.studies.protocol import RunRecord, runs_to_goal
 from expnet.studies.results import check_random_trial
-from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, network_of
+from expnet.studies.setup import Setup, network_of
 from expnet.studies.study1 import GOAL
 
 
-def run_random_control(
-    seed: int,
-    params: Params,
-    budget: Budget,
-    *,
-    progress: Progress | None = None,
-    state: State | None = None,
-    checkpoint: SaveState | None = None,
-    observer: Observer | None = None,
-) -> dict[str, Any]:
+def run_random_control(call: Call) -> dict[str, Any]:
     """Random exploration only: a uniformly drawn Table 3 action at every change of experience and
-    every timeout, never following; ``budget.random_trials`` runs to the haptic goal."""
+    every timeout, never following; ``budget.random_trials`` runs to the haptic goal (resumed from
+    ``call.state``, saved through ``call.save`` after every run)."""
+    seed, params, budget, state, checkpoint = call.seed, call.params, call.budget, call.state, call.save
+    progress, observer = call.progress, call.observer
     setup = Setup(seed, "random", params, observer=observer)
     net = network_of(state, ExperienceNetwork.pioneer(params))  # only to know when to re-draw
     agent = setup.agent(net, None, exploration="uniform")

@@ -30,24 +30,15 @@ STUDY1, RANDOM, PRE, FRESH = "study 1", "random control", "study 2, pre-grounded
 BOUNDS1, BOUNDS2 = "bounds, study 1", "bounds, study 2"
 
 
-def _kw(call: Call) -> dict[str, Any]:
-    return {
-        "progress": call.progress,
-        "state": call.state,
-        "checkpoint": call.save,
-        "observer": call.observer,
-    }
-
-
 def _study1(call: Call) -> Output:
     given = call.inputs.get("start")  # expnet study 1 --network FILE
     start = None if given is None else network_from_dict(given["network"])
-    section, net, snapshots = run_study1(call.seed, call.params, call.budget, network=start, **_kw(call))
+    section, net, snapshots = run_study1(call, start)
     return {"section": section, "network": network_to_dict(net), "snapshots": snapshots}
 
 
 def _random(call: Call) -> Output:
-    return run_random_control(call.seed, call.params, call.budget, **_kw(call))
+    return run_random_control(call)
 
 
 def _bound(study: str, call: Call) -> Output:
@@ -63,9 +54,7 @@ def _study2(label: str, box: Box, call: Call) -> Output:
     else:
         net = ExperienceNetwork.pioneer(call.params)
     before = [net.n_experiences, net.n_links]
-    kw = _kw(call)
-    runs, net, health = study2.run_part(call.seed, label, net, call.params, call.budget, box, kw["progress"],
-                                        kw["state"], kw["checkpoint"], kw["observer"])  # fmt: skip
+    runs, net, health = study2.run_part(call, label, net, box)
     return {"runs": runs, "diagnostics": health, "network": network_to_dict(net), "before": before}
 
 

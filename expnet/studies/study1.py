@@ -10,37 +10,30 @@ from typing import Any
 
 from expnet.core.goals import goal
 from expnet.core.network import ExperienceNetwork
-from expnet.core.params import Params
 from expnet.core.state import FIELDS, StateError
 from expnet.io.network_file import network_from_dict, network_to_dict
 from expnet.robot.control import EnController
-from expnet.robot.observer import Observer
 from expnet.studies.diagnostics import diagnostics
+from expnet.studies.engine import Call
 from expnet.studies.protocol import RunRecord, run_dict, runs_to_goal
 from expnet.studies.results import check_run
-from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, network_of
+from expnet.studies.setup import Setup, network_of
 
 GOAL = goal(haptic=True)
 SNAPSHOT_RUNS = (1, 5, 20)
 
 
 def run_study1(
-    seed: int,
-    params: Params,
-    budget: Budget,
-    *,
-    network: ExperienceNetwork | None = None,
-    progress: Progress | None = None,
-    state: State | None = None,
-    checkpoint: SaveState | None = None,
-    observer: Observer | None = None,
+    call: Call, network: ExperienceNetwork | None = None
 ) -> tuple[dict[str, Any], ExperienceNetwork, dict[int, dict[str, Any]]]:
-    """Study 1. Returns (its results.json section without the random control, the network,
-    network snapshots by run number).
+    """Study 1 under ``call``'s seed, parameters and budget, from ``network`` (default: an empty
+    one). Returns (its results.json section without the random control, the network, network
+    snapshots by run number).
 
-    ``state`` resumes from a checkpoint; ``checkpoint(state)`` is called after every run.
+    ``call.state`` resumes from a checkpoint; ``call.save(state)`` is called after every run.
     """
-    setup = Setup(seed, "study1", params, observer=observer)
+    seed, params, budget, state = call.seed, call.params, call.budget, call.state
+    setup = Setup(seed, "study1", params, observer=call.observer)
     net = network_of(state, network if network is not None else ExperienceNetwork.pioneer(params))
     agent = setup.agent(net, GOAL)
     snapshots: dict[int, dict[str, Any]] = {}
@@ -66,7 +59,7 @@ def run_study1(
 
     runs = runs_to_goal(
         setup, agent, EnController(agent, GOAL), GOAL, budget, entry, check=check_run, state=state,
-        checkpoint=checkpoint, progress=progress,
+        checkpoint=call.save, progress=call.progress,
         extra=lambda: {"snapshots": [[r, d] for r, d in snapshots.items()]},
     )  # fmt: skip
     last = runs[-5:]

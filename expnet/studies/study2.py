@@ -7,32 +7,24 @@ from typing import Any
 
 from expnet.core.goals import goal_box
 from expnet.core.network import ExperienceNetwork
-from expnet.core.params import Params
 from expnet.robot.control import EnController
-from expnet.robot.observer import Observer
 from expnet.studies.diagnostics import diagnostics
+from expnet.studies.engine import Call
 from expnet.studies.protocol import RunRecord, run_dict, runs_to_goal
 from expnet.studies.results import check_run
-from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, network_of
+from expnet.studies.setup import Setup, network_of
 
 GOAL_BOX = (50.0, 80.0, 15.0)
 
 
 def run_part(
-    seed: int,
-    name: str,
-    net: ExperienceNetwork,
-    params: Params,
-    budget: Budget,
-    box: tuple[float, float, float],
-    progress: Progress | None,
-    state: State | None,
-    checkpoint: SaveState | None,
-    observer: Observer | None,
+    call: Call, name: str, net: ExperienceNetwork, box: tuple[float, float, float]
 ) -> tuple[list[dict[str, Any]], ExperienceNetwork, dict[str, Any]]:
     """One part of study 2 (``name``: ``"study2-pregrounded"`` or ``"study2-fresh"``): its runs to
-    ``box`` with ``net``, resumed from ``state``; returns (the runs, the network after them, its
-    diagnostics)."""
+    ``box`` with ``net``, resumed from ``call.state`` and saved through ``call.save`` after every
+    run; returns (the runs, the network after them, its diagnostics)."""
+    seed, params, budget, state = call.seed, call.params, call.budget, call.state
+    observer, progress, checkpoint = call.observer, call.progress, call.save
     target = goal_box(*box)
     setup = Setup(seed, name, params, observer=observer)
     net = network_of(state, net)

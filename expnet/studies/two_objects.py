@@ -25,7 +25,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache, partial
 from pathlib import Path
 from typing import Any
@@ -245,7 +245,7 @@ def _check_learning(value: Any, where: str) -> Output:
 
 def _one_object(call: Call) -> Output:
     def compute() -> Output:
-        one, one_net, _ = run_study1(call.seed, call.params, call.budget, progress=call.progress)
+        one, one_net, _ = run_study1(replace(call, state=None, save=None))  # saved whole, by once
         return {"runs": one["runs"], "separation": separation(one_net)}
 
     return call.once(compute, trusted)

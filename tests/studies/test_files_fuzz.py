@@ -8,6 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from expnet.core.errors import ExpnetError
+from expnet.studies.engine import Call
 from expnet.studies.reproduce import load_checkpoint
 from expnet.studies.results import check_results
 from expnet.studies.setup import Budget
@@ -81,6 +82,8 @@ def test_damaged_results_are_refused(results, data, value, delete):
         optional = path == ("bounds",) or path == ("environment",)  # since 0.5 and 0.8
         optional |= path[:2] == ("environment", "packages") and len(path) == 3  # not every one is installed
         assert not delete or optional, f"deleting {path} was accepted"
+        if delete:  # an optional field left out: no value was written to compare
+            return
         nullable = path[-1] == "nearest_edge_share"  # null where no edge experience has an action
         assert same_kind(old, value) or (old is None) == (value is None) or (nullable and value is None), (
             f"{path}: {old!r} → {value!r}"
@@ -109,7 +112,7 @@ def test_damaged_checkpoints_are_refused(checkpoint_after_run_1, tmp_path_factor
     def restore():
         ck, seed, _, params, budget = load_checkpoint(out)
         one_run = Budget(**{**budget.to_dict(), "runs": 1})  # study 1 is then complete: restore only
-        ck.stage("study 1", lambda state, _: run_study1(seed, params, one_run, state=state))
+        ck.stage("study 1", lambda state, _: run_study1(Call(seed, params, one_run, state=state)))
 
     if not refused(restore):
         where = [k for k in path if isinstance(k, str)]

@@ -5,6 +5,7 @@ import json
 import pytest
 
 from expnet import ExperienceNetwork, Params, load
+from expnet.studies.engine import Call
 from expnet.studies.protocol import count_onsets
 from expnet.studies.results import ResultsFileError, read_results
 from expnet.studies.setup import Budget
@@ -82,9 +83,9 @@ def test_networks_figures_and_report_are_written(tiny):
 
 
 def test_same_seed_same_study():
-    a, *_ = run_study1(5, Params(), TINY)
-    b, *_ = run_study1(5, Params(), TINY)
-    c, *_ = run_study1(6, Params(), TINY)
+    a, *_ = run_study1(Call(5, Params(), TINY))
+    b, *_ = run_study1(Call(5, Params(), TINY))
+    c, *_ = run_study1(Call(6, Params(), TINY))
     assert a == b and a != c
 
 

@@ -19,6 +19,7 @@ from expnet.live import run_live
 from expnet.robot.agent import Agent
 from expnet.robot.perception import BlobDetector
 from expnet.sim.staged import StagedPioneer
+from expnet.studies.engine import Call
 from expnet.studies.setup import Budget
 from expnet.studies.study1 import run_study1
 from expnet.viz.record import RerunRecording
@@ -90,9 +91,9 @@ def test_a_clip_has_one_frame_per_robot_frame_of_the_composite_size(tmp_path):
 
 def test_recording_changes_no_result(tmp_path):
     budget = Budget(runs=2, random_trials=1, trials=1, duration_s=5.0, run_limit_s=15.0)
-    plain, _, _ = run_study1(3, Params(), budget)
+    plain, _, _ = run_study1(Call(3, Params(), budget))
     with watching([RerunRecording(tmp_path / "s1.rrd", "s1"), VideoClip(tmp_path / "s1.mp4")]) as observer:
-        watched, _, _ = run_study1(3, Params(), budget, observer=observer)
+        watched, _, _ = run_study1(Call(3, Params(), budget, observer=observer))
     assert json.dumps(plain, sort_keys=True) == json.dumps(watched, sort_keys=True)
     assert rows(tmp_path / "s1.rrd")["/camera/image"] == round(sum(r["time_s"] for r in plain["runs"]) * 10)
 
@@ -101,7 +102,7 @@ def test_stories_count_each_runs_frames_and_modes(tmp_path):
     budget = Budget(runs=2, random_trials=1, trials=1, duration_s=5.0, run_limit_s=15.0)
     recording = RerunRecording(tmp_path / "s1.rrd", "s1")
     with watching([recording]) as observer:
-        section, _, _ = run_study1(3, Params(), budget, observer=observer)
+        section, _, _ = run_study1(Call(3, Params(), budget, observer=observer))
     stories = recording.stories
     assert [s["name"] for s in stories] == ["study1 run 1", "study1 run 2"]
     for story, run in zip(stories, section["runs"], strict=True):
