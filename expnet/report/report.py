@@ -163,6 +163,43 @@ def trial_lines(results: dict[str, Any]) -> list[str]:
             + ", ".join(f"{kept} of {made}" for made, kept in a["exits"].values())
             + " |"
         )
+    return lines + attribution_lines(s3)
+
+
+def attribution_lines(s3: dict[str, Any]) -> list[str]:
+    """report.md's table of who drove while the object was in view and at each collision, and what
+    touched, over each side's trials (``protocol.attribution``); none for files from before 0.14."""
+    sides = {
+        side: [t["attribution"] for t in s3[side]["trials"] if "attribution" in t]
+        for side in ("en", "wander")
+    }
+    if not all(sides.values()):
+        return []
+    drivers = list(sides["en"][0]["in_view_s"])
+
+    def total(side: str, key: str, driver: str | None = None) -> float:
+        return sum(a[key][driver] if driver else a[key] for a in sides[side])
+
+    lines = [
+        "",
+        "### Study 3: who drove, and what touched",
+        "",
+        "Over each side's trials: the time with the object in view and the collisions (onsets of front",
+        "contact) by who drove the frame (the EN following or exploring, the wall avoidance, the hold",
+        "after a wall turn that keeps the EN off, the wander); collisions head-on (the contact's normal",
+        "within 45° of the heading) or side ones; time in view with the object against the front.",
+        "",
+        "| | " + " | ".join(drivers) + " | head-on / side collisions | in view touching the front |",
+        "|---|" + "---:|" * (len(drivers) + 2),
+    ]
+    for side, name in (("en", "EN"), ("wander", "wander alone")):
+        seen = " | ".join(
+            f"{total(side, 'in_view_s', d):.0f} s, {total(side, 'collisions', d):.0f}" for d in drivers
+        )
+        lines.append(
+            f"| {name}: in view, collisions | {seen} | {total(side, 'head_on_collisions'):.0f} / "
+            f"{total(side, 'side_collisions'):.0f} | {total(side, 'contact_in_view_s'):.0f} s |"
+        )
     return lines
 
 

@@ -24,7 +24,8 @@ class Command:
 
     Attributes:
         motor: (v mm/s, w deg/s).
-        mode: ``"explore"`` or ``"follow"`` (the EN's §3.2.3), ``"wander"`` or ``"avoid"`` (study 3).
+        mode: ``"explore"`` or ``"follow"`` (the EN's §3.2.3), ``"wander"`` or ``"avoid"`` (study 3),
+            or ``"hold"``: the wander driving while it holds the steering off after a wall turn.
     """
 
     motor: tuple[float, float]

@@ -116,14 +116,15 @@ class Wander:
                 self.steer.end(True)
         self._was_seen = detected
         factor, away = avoid_walls(scan, self.angles, p, self._sectors)
+        held = False
         if self.hold > 0:
             self.hold -= 1
-            steered = None  # drive away from the wall first
+            held, steered = steered is not None, None  # drive away from the wall first
         if steered is not None:
             (v, w), mode = steered.motor, steered.mode
             self._influence(w)
         else:
-            (v, w), mode = self._wander(), "wander"
+            (v, w), mode = self._wander(), "hold" if held else "wander"
         if self.avoiding:
             if float(scan[self._ahead].min()) >= p.avoid_clear_m:
                 self.avoiding = 0  # facing open floor again

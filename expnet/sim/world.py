@@ -26,6 +26,7 @@ AXLE_HEIGHT = 0.095  # m
 MARKER = "marker"  # every scene's object; the two-object scene adds "drum"
 
 FRONT = 0.18  # m ahead of the axle: the chassis' front face is at 0.2075, the gripper beyond it
+HEAD_ON_COS = math.cos(math.radians(45.0))  # a head-on contact's normal is within 45° of the heading
 ACCELERATION = 1.0  # m/s² at the wheel rim: the set-points reach 100 mm/s within one frame
 
 GROUP_WALLS, GROUP_OBJECT = 1, 2  # MJCF geom groups the laser and the break-beam see (the robot is 0)
@@ -251,6 +252,26 @@ class World:
                 return True
             x, y, yaw = self.robot_pose()  # only once a contact needs it
             if (d.contact.pos[i, :2] - (x, y)) @ np.array([math.cos(yaw), math.sin(yaw)]) >= FRONT:
+                return True
+        return False
+
+    def marker_contact_is_head_on(self) -> bool:
+        """Whether a front contact of the marker (``marker_contacts_robot(front_only=True)``) is
+        head-on: its contact normal within 45° of the robot's heading, the object met face to face
+        (the chassis' front, the paddles' tips or the gap between them), not grazed by a paddle's
+        outer face as the robot turns past it. The paper counts "front on" collisions (§4.3)."""
+        d, geom = self.data, self.objects[MARKER].geom
+        x, y, yaw = self.robot_pose()
+        heading = np.array([math.cos(yaw), math.sin(yaw)])
+        for i in range(d.ncon):
+            g1, g2 = d.contact.geom1[i], d.contact.geom2[i]
+            if not (geom in (g1, g2) and (g1 in self._robot_geoms or g2 in self._robot_geoms)):
+                continue
+            if (d.contact.pos[i, :2] - (x, y)) @ heading < FRONT:
+                continue
+            normal = d.contact.frame[i, :2]  # the contact frame's first axis is its normal
+            length = float(np.hypot(*normal))
+            if length > 0 and abs(float(normal @ heading)) / length >= HEAD_ON_COS:
                 return True
         return False
 

@@ -199,23 +199,58 @@ def exits(seen: list[bool], steered: list[str | None], params: Params) -> dict[s
     return made
 
 
+DRIVERS = ("follow", "explore", "avoid", "hold", "wander")  # who drove a frame: Command.mode
+
+
 def trial_dict(
-    seen: list[bool], steered: list[str | None], contacts: list[bool], beam: list[bool], params: Params
-) -> dict[str, Any]:
+    seen: list[bool], steered: list[str | None], contacts: list[bool], beam: list[bool], params: Params,
+    drivers: list[str] | None = None, head_on: list[bool] | None = None,
+) -> dict[str, Any]:  # fmt: skip
     """A trial entry of results.json from per-frame records: the object in view; the kind of action
     the steering controller drove with (``action_kind``; ``None`` when the wander or the wall
     avoidance drove); a front-on contact; the break-beam. Time in view is split into carried (during
-    a carry) and not; the steering's exits are counted by kind of action (``exits``)."""
+    a carry) and not; the steering's exits are counted by kind of action (``exits``).
+
+    With ``drivers`` (each frame's ``Command.mode``) and ``head_on`` (each front contact's kind,
+    ``World.marker_contact_is_head_on``), the attribution too (``attribution``)."""
     gap, hz = frames_for(params.collision_merge_s, params), params.frame_rate_hz
     held = carries(beam, params)
     carried = sum(sum(seen[a:b]) for a, b in held)
-    return {
+    entry = {
         "time_in_view_s": sum(seen) / hz,
         "carried_in_view_s": carried / hz,
         "carries": len(held),
         "steered_in_view_s": sum(s is not None and v for s, v in zip(steered, seen, strict=True)) / hz,
         "collisions": count_onsets(contacts, gap),
         "exits": exits(seen, steered, params),
+    }
+    if drivers is not None and head_on is not None:
+        entry["attribution"] = attribution(seen, contacts, head_on, drivers, gap, hz)
+    return entry
+
+
+def attribution(
+    seen: list[bool], contacts: list[bool], head_on: list[bool], drivers: list[str], gap: int, hz: float
+) -> dict[str, Any]:
+    """Who drove while the object was in view and at each collision (``DRIVERS``: the steering
+    following or exploring, the wall avoidance, the hold after it, the wander), and what touched:
+    time in view with the object against the robot's front (carried by contact, beam or not), and
+    the collisions (front contacts, as counted) split into head-on and side ones, a collision
+    head-on when any of its frames' contacts is."""
+    frames = dict.fromkeys(DRIVERS, 0)
+    by_driver = dict.fromkeys(DRIVERS, 0)
+    for v, d in zip(seen, drivers, strict=True):
+        frames[d] += v
+    collisions = spans(contacts, gap)
+    for a, _ in collisions:
+        by_driver[drivers[a]] += 1
+    head = sum(any(head_on[a:b]) for a, b in collisions)
+    return {
+        "in_view_s": {d: n / hz for d, n in frames.items()},
+        "collisions": by_driver,
+        "head_on_collisions": head,
+        "side_collisions": len(collisions) - head,
+        "contact_in_view_s": sum(c and v for c, v in zip(contacts, seen, strict=True)) / hz,
     }
 
 
@@ -245,6 +280,8 @@ def _arena_trial(
     in_view: list[bool] = []
     steered: list[str | None] = []
     contacts: list[bool] = []
+    head_on: list[bool] = []
+    drivers: list[str] = []
     beam: list[bool] = []
     for _ in range(frames_for(duration_s, params)):
         seen = agent.perceive()
@@ -255,6 +292,9 @@ def _arena_trial(
         in_view.append(detected)
         steered.append(action_kind(command.motor) if command.mode in STEERING else None)
         beam.append(bool(seen.sensation["haptic"]))
+        drivers.append(command.mode)
         agent.drive(*command.motor)
-        contacts.append(world.marker_contacts_robot(front_only=True))
-    return trial_dict(in_view, steered, contacts, beam, params)
+        touching = world.marker_contacts_robot(front_only=True)
+        contacts.append(touching)
+        head_on.append(touching and world.marker_contact_is_head_on())
+    return trial_dict(in_view, steered, contacts, beam, params, drivers, head_on)

@@ -160,8 +160,11 @@ def check_trial(entry: Any, where: str, steered: bool | None = None) -> dict[str
     (``steered``) has its diagnostics, a wander-only one none (``None``: either)."""
     extra = {"diagnostics"}
     F.keys(
-        entry, TRIAL_KEYS | (extra if steered else set()), where, optional=extra if steered is None else set()
-    )
+        entry, TRIAL_KEYS | (extra if steered else set()), where,
+        optional=(extra if steered is None else set()) | {"attribution"},  # since 0.14
+    )  # fmt: skip
+    if "attribution" in entry:
+        check_attribution(entry["attribution"], entry, f"{where}.attribution")
     if "diagnostics" in entry:
         check_diagnostics(entry["diagnostics"], f"{where}.diagnostics")
     in_view = F.number(entry["time_in_view_s"], f"{where}.time_in_view_s", 0.0)
@@ -179,6 +182,34 @@ def check_trial(entry: Any, where: str, steered: bool | None = None) -> dict[str
             raise ResultsFileError(f"{where}.exits.{kind}: more lasting exits than exits")
     F.integer(entry["collisions"], f"{where}.collisions", 0)
     return entry
+
+
+DRIVERS = ("follow", "explore", "avoid", "hold", "wander")  # protocol.DRIVERS
+
+
+def check_attribution(value: Any, trial: dict[str, Any], where: str) -> dict[str, Any]:
+    """A trial's attribution (``protocol.attribution``): it must add up to the trial's own counts."""
+    F.keys(
+        value,
+        {"in_view_s", "collisions", "head_on_collisions", "side_collisions", "contact_in_view_s"},
+        where,
+    )
+    seen = F.keys(value["in_view_s"], set(DRIVERS), f"{where}.in_view_s")
+    by = F.keys(value["collisions"], set(DRIVERS), f"{where}.collisions")
+    total = sum(F.number(seen[d], f"{where}.in_view_s.{d}", 0.0) for d in DRIVERS)
+    if abs(total - trial["time_in_view_s"]) > 1e-6 * max(1.0, total):
+        raise ResultsFileError(f"{where}.in_view_s: adds up to {total}, not the time in view")
+    counts = [F.integer(by[d], f"{where}.collisions.{d}", 0) for d in DRIVERS]
+    head = F.integer(value["head_on_collisions"], f"{where}.head_on_collisions", 0)
+    side = F.integer(value["side_collisions"], f"{where}.side_collisions", 0)
+    if sum(counts) != trial["collisions"] or head + side != trial["collisions"]:
+        raise ResultsFileError(f"{where}: its collisions do not add up to the trial's {trial['collisions']}")
+    if (
+        F.number(value["contact_in_view_s"], f"{where}.contact_in_view_s", 0.0)
+        > trial["time_in_view_s"] + 1e-6
+    ):
+        raise ResultsFileError(f"{where}.contact_in_view_s: longer than the time in view")
+    return dict(value)
 
 
 def _items(value: Any, where: str, check: Any) -> list[dict[str, Any]]:

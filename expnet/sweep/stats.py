@@ -56,7 +56,28 @@ def headlines(results: dict[str, Any]) -> dict[str, float]:
         "study3_en_collisions": float(sum(t["collisions"] for t in en)),
         "study3_wander_collisions": float(sum(t["collisions"] for t in wander)),
         **exit_shares(en),
+        **attributed(en, "en"),
+        **attributed(wander, "wander"),
         **paired(results),
+    }
+
+
+def attributed(trials: list[dict[str, Any]], side: str) -> dict[str, float]:
+    """A side's attribution over its trials (``protocol.attribution``): per trial, the time in view
+    while the wall avoidance and the hold drove, and touching the front; and in all, the head-on
+    and side collisions (NaN for files from before 0.14)."""
+    found = [t["attribution"] for t in trials if "attribution" in t]
+    n = len(found) or math.nan
+    return {
+        f"study3_{side}_in_view_avoid_s": sum(a["in_view_s"]["avoid"] for a in found) / n,
+        f"study3_{side}_in_view_hold_s": sum(a["in_view_s"]["hold"] for a in found) / n,
+        f"study3_{side}_contact_in_view_s": sum(a["contact_in_view_s"] for a in found) / n,
+        f"study3_{side}_head_on_collisions": float(sum(a["head_on_collisions"] for a in found))
+        if found
+        else math.nan,
+        f"study3_{side}_side_collisions": float(sum(a["side_collisions"] for a in found))
+        if found
+        else math.nan,
     }
 
 

@@ -151,3 +151,60 @@ def test_expnet_study_n_runs_reproduces_parts_of_study_n(reference, tmp_path):
         section = json.loads((out / "results.json").read_text())[f"study{number}"]
         assert section == ref[f"study{number}"], f"study {number}"
         assert not (out / "checkpoint.json").exists()
+
+
+def test_a_trials_attribution_splits_its_time_and_collisions_by_who_drove():
+    """Ten frames at 10 Hz: in view on frames 0–5; a front contact on frames 2–3 (the EN following,
+    head-on) and 7–8 (the hold, a side contact). Merged within 10 frames they are one collision,
+    head-on, its onset the EN's; within 2 frames, two: one the EN's, head-on, one the hold's, a
+    side contact."""
+    from expnet.studies.protocol import attribution
+
+    seen = [True] * 6 + [False] * 4
+    contacts = [False, False, True, True, False, False, False, True, True, False]
+    head_on = [False, False, True, False, False, False, False, False, False, False]
+    drivers = ["follow"] * 4 + ["avoid"] * 2 + ["hold"] * 2 + ["wander"] * 2
+    merged = attribution(seen, contacts, head_on, drivers, 10, 10.0)
+    assert merged["in_view_s"] == {"follow": 0.4, "explore": 0.0, "avoid": 0.2, "hold": 0.0, "wander": 0.0}
+    assert merged["collisions"] == {"follow": 1, "explore": 0, "avoid": 0, "hold": 0, "wander": 0}
+    assert (merged["head_on_collisions"], merged["side_collisions"]) == (1, 0)
+    assert merged["contact_in_view_s"] == 0.2  # frames 2 and 3
+    apart = attribution(seen, contacts, head_on, drivers, 2, 10.0)  # a 2-frame gap: two collisions
+    assert apart["collisions"] == {"follow": 1, "explore": 0, "avoid": 0, "hold": 1, "wander": 0}
+    assert (apart["head_on_collisions"], apart["side_collisions"]) == (1, 1)
+
+
+def test_the_hold_after_a_wall_turn_is_its_own_driver():
+    """While the wander holds the steering off after a wall turn, its commands say so ("hold") when
+    the steering would have driven (the object in view); with nothing to hold off they are the
+    wander's."""
+    import numpy as np
+
+    from expnet.robot.agent import Perceived
+    from expnet.robot.control import Command
+    from expnet.robot.protocol import Frame
+    from expnet.robot.wander import Wander
+
+    class Steer:
+        def begin(self):
+            pass
+
+        def reached(self, seen):
+            return False
+
+        def command(self, seen):
+            return Command((100.0, 0.0), "follow")
+
+        def end(self, reached):
+            pass
+
+    params = Params()
+    angles = np.linspace(-1.5, 1.5, 31)
+    open_floor = Frame(None, False, np.full(31, 5.0), (0.0, 0.0), 0.0)
+    wander = Wander(np.random.default_rng(0), params, angles, Steer())
+    wander.hold = 2
+    seen = Perceived(open_floor, {"detected": True, "x": 100.0, "y": 100.0, "haptic": False}, 0)
+    unseen = Perceived(open_floor, {"detected": False, "x": 0.0, "y": 0.0, "haptic": False}, 0)
+    assert [wander.command(seen).mode for _ in range(3)] == ["hold", "hold", "follow"]
+    wander.hold = 1
+    assert wander.command(unseen).mode == "wander"
