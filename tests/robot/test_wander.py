@@ -83,6 +83,6 @@ def test_the_steering_controller_drives_while_the_object_is_seen_and_avoidance_o
     assert w.command(seen(wall_scan(1.2))).motor[1] == 25.0  # turns until clear to 1.5 m at ±15°
     c = w.command(seen(wall_scan(2.0), detected=True))
     assert c.mode == "follow" and w.avoiding == 0 and w.hold == P.avoid_hold_frames  # clear at last
-    for _ in range(P.avoid_hold_frames):  # then the wander drives on before the steering may steer
-        assert w.command(seen(wall_scan(4.0), detected=True)).mode == "wander"
+    for _ in range(P.avoid_hold_frames):  # then the wander drives on (the hold) before the steering may steer
+        assert w.command(seen(wall_scan(4.0), detected=True)).mode == "hold"
     assert w.command(seen(wall_scan(4.0), detected=True)).mode == "follow"
