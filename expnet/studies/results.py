@@ -95,13 +95,11 @@ def check_run(entry: Any, where: str) -> dict[str, Any]:
     F.boolean(entry["reached"], f"{where}.reached")
     F.integer(entry["experiences"], f"{where}.experiences", 0)
     F.integer(entry["links"], f"{where}.links", 0)
-    _agrees(
-        entry["explore_s"] + entry["follow_s"], entry["time_s"], f"{where}.time_s", "explore_s + follow_s"
-    )
+    agrees(entry["explore_s"] + entry["follow_s"], entry["time_s"], f"{where}.time_s", "explore_s + follow_s")
     return entry
 
 
-def _agrees(computed: float, stored: Any, where: str, what: str) -> None:
+def agrees(computed: float, stored: Any, where: str, what: str) -> None:
     """A derived number must be what the rest of the file says it is."""
     if abs(computed - stored) > 1e-6 * max(1.0, abs(computed)):
         raise ResultsFileError(f"{where}: is {stored!r}, but {what} gives {computed!r}")
@@ -149,7 +147,7 @@ def check_diagnostics(value: Any, where: str, edge: bool = False) -> dict[str, A
         if F.number(value[key], f"{where}.{key}", 0.0) > 1.0 + 1e-9:
             raise ResultsFileError(f"{where}.{key}: a share must lie in [0, 1], got {value[key]!r}")
     if changes:
-        _agrees(returns / changes, value["returns_share"], f"{where}.returns_share", "returns / changes")
+        agrees(returns / changes, value["returns_share"], f"{where}.returns_share", "returns / changes")
     elif value["returns_share"] is not None:
         raise ResultsFileError(f"{where}.returns_share: must be null with no experience changes")
     return value
@@ -225,11 +223,11 @@ def check_study1(value: Any, at: str) -> list[dict[str, Any]]:
     check_diagnostics(s1["diagnostics"], f"{at}.diagnostics")
     runs = check_runs(s1["runs"], f"{at}.runs")
     grounded = F.number(s1["grounded_time_s"], f"{at}.grounded_time_s", 0.0)
-    _agrees(_mean([r["time_s"] for r in runs[-5:]]), grounded, f"{at}.grounded_time_s", "the last 5 runs")
+    agrees(_mean([r["time_s"] for r in runs[-5:]]), grounded, f"{at}.grounded_time_s", "the last 5 runs")
     random = F.keys(s1["random"], {"trials", "mean_time_s"}, f"{at}.random")
     trials = _items(random["trials"], f"{at}.random.trials", check_random_trial)
     mean = F.number(random["mean_time_s"], f"{at}.random.mean_time_s", 0.0)
-    _agrees(_mean([t["time_s"] for t in trials]), mean, f"{at}.random.mean_time_s", "the trials")
+    agrees(_mean([t["time_s"] for t in trials]), mean, f"{at}.random.mean_time_s", "the trials")
     return runs
 
 
@@ -253,7 +251,7 @@ def check_bound(value: Any, at: str) -> dict[str, Any]:
         F.number(r["time_s"], f"{where}.time_s", 0.0)
         F.boolean(r["reached"], f"{where}.reached")
     mean = F.number(part["mean_time_s"], f"{at}.mean_time_s", 0.0)
-    _agrees(_mean([r["time_s"] for r in runs]), mean, f"{at}.mean_time_s", "the runs")
+    agrees(_mean([r["time_s"] for r in runs]), mean, f"{at}.mean_time_s", "the runs")
     return dict(value)
 
 
@@ -268,7 +266,7 @@ def check_study2(value: Any, at: str) -> tuple[list[dict[str, Any]], dict[str, A
     for key in sorted(keys - {"runs", "diagnostics"}):
         F.integer(pre[key], f"{at}.pregrounded.{key}")
     for key in ("experiences", "links"):
-        _agrees(runs[-1][key], pre[f"{key}_after"], f"{at}.pregrounded.{key}_after", "its last run")
+        agrees(runs[-1][key], pre[f"{key}_after"], f"{at}.pregrounded.{key}_after", "its last run")
     fresh_part = F.keys(s2["fresh"], {"runs", "diagnostics"}, f"{at}.fresh")
     fresh = check_runs(fresh_part["runs"], f"{at}.fresh.runs")
     check_diagnostics(fresh_part["diagnostics"], f"{at}.fresh.diagnostics")
@@ -327,7 +325,7 @@ def check_results(data: Any, where: str = "results") -> dict[str, Any]:
     at = f"{where}: study2"
     runs2, pre = check_study2(data["study2"], at)
     for key in ("experiences", "links"):  # study 2 starts from study 1's last network
-        _agrees(runs1[-1][key], pre[f"{key}_before"], f"{at}.pregrounded.{key}_before", "study 1's last run")
+        agrees(runs1[-1][key], pre[f"{key}_before"], f"{at}.pregrounded.{key}_before", "study 1's last run")
     if len(runs1) != len(runs2):
         raise ResultsFileError(
             f"{at}: {len(runs2)} pre-grounded and fresh runs, but study 1 has {len(runs1)}"
@@ -345,97 +343,11 @@ def check_study(data: Any, where: str = "results") -> dict[str, Any]:
         study = F.integer(study, f"{where}: study", 1, 4)
     key = section_key(study)
     _header(data, where, {"study", key})
+    from expnet.studies.two_objects_results import check_two_objects  # the study's own section
+
     check = {1: check_study1, 2: check_study2, 3: check_study3, TWO_OBJECTS: check_two_objects}[study]
     check(data[key], f"{where}: {key}")
     return data
-
-
-def check_separation(value: Any, at: str) -> dict[str, Any]:
-    """A network's size and Eq. 1's separation (``two_objects.separation``)."""
-    F.keys(value, {"experiences", "links", "close_pairs", "flag_sets"}, at)
-    n = F.integer(value["experiences"], f"{at}.experiences", 0)
-    F.integer(value["links"], f"{at}.links", 0)
-    F.integer(value["close_pairs"], f"{at}.close_pairs", 0, n * (n - 1) // 2 + 1)
-    counts = [
-        F.integer(c, f"{at}.flag_sets.{k}", 1)
-        for k, c in F.mapping(value["flag_sets"], f"{at}.flag_sets").items()
-    ]
-    if sum(counts) != n:
-        raise ResultsFileError(f"{at}.flag_sets: {sum(counts)} experiences, but experiences is {n}")
-    return dict(value)
-
-
-def _grows(runs: list[dict[str, Any]], separation: dict[str, Any], at: str) -> None:
-    """A network's separation is of the network after its last run."""
-    for key in ("experiences", "links"):
-        _agrees(runs[-1][key], separation[key], f"{at}.separation.{key}", "the last run")
-
-
-def check_two_objects(value: Any, at: str) -> dict[str, Any]:
-    """The two-object study's section (``expnet.studies.two_objects``)."""
-    F.keys(value, {"objects", "touch_y", "learning", "one_object", "transfer"}, at, optional={"gcdqn"})
-    F.number(value["touch_y"], f"{at}.touch_y", 0.0)
-    learning = F.keys(value["learning"], {"goal", "runs", "diagnostics", "separation"}, f"{at}.learning")
-    F.string(learning["goal"], f"{at}.learning.goal")
-    runs = check_runs(learning["runs"], f"{at}.learning.runs")
-    check_diagnostics(learning["diagnostics"], f"{at}.learning.diagnostics")
-    _grows(runs, check_separation(learning["separation"], f"{at}.learning.separation"), f"{at}.learning")
-    one = F.keys(value["one_object"], {"runs", "separation"}, f"{at}.one_object")
-    one_runs = check_runs(one["runs"], f"{at}.one_object.runs")
-    _grows(one_runs, check_separation(one["separation"], f"{at}.one_object.separation"), f"{at}.one_object")
-    transfer = F.mapping(value["transfer"], f"{at}.transfer")
-    if not transfer:
-        raise ResultsFileError(f"{at}.transfer: no goals")
-    for name, part in transfer.items():
-        where = f"{at}.transfer.{name}"
-        F.keys(part, {"goal", "pregrounded", "fresh"}, where)
-        F.string(part["goal"], f"{where}.goal")
-        for side in ("pregrounded", "fresh"):
-            F.keys(part[side], {"runs", "diagnostics"}, f"{where}.{side}")
-            side_runs = check_runs(part[side]["runs"], f"{where}.{side}.runs")
-            check_diagnostics(part[side]["diagnostics"], f"{where}.{side}.diagnostics")
-            if len(side_runs) != len(runs):
-                raise ResultsFileError(
-                    f"{where}.{side}.runs: {len(side_runs)} runs, but learning has {len(runs)}"
-                )
-    if "gcdqn" in value:
-        check_gcdqn(value["gcdqn"], set(transfer), f"{at}.gcdqn")
-    return dict(value)
-
-
-def _peer_runs(value: Any, where: str, limit: float | None = None) -> list[dict[str, Any]]:
-    """A peer's runs: time, reached, and the robot time spent when each ended (their running sum)."""
-    runs = F.list(value, where)
-    spent = 0.0
-    for k, r in enumerate(runs):
-        at = f"{where}[{k}]"
-        F.keys(r, {"time_s", "reached", "robot_s"}, at)
-        t = F.number(r["time_s"], f"{at}.time_s", 0.0)
-        F.boolean(r["reached"], f"{at}.reached")
-        spent += t
-        _agrees(spent, F.number(r["robot_s"], f"{at}.robot_s", 0.0), f"{at}.robot_s", "the runs' times")
-        if limit is not None and t > limit + 1e-6:
-            raise ResultsFileError(f"{at}.time_s: {t} s, beyond the limit of {limit} s")
-    return runs
-
-
-def check_gcdqn(value: Any, goals: set[str], at: str) -> dict[str, Any]:
-    """The goal-conditioned DQN's part of the two-object study (``two_objects.run_gcdqn``)."""
-    F.keys(value, {"budget", "learning", "zero_shot", "fine_tuned"}, at)
-    budget = F.keys(value["budget"], {"learn_hours", "runs", "limit_s"}, f"{at}.budget")
-    F.number(budget["learn_hours"], f"{at}.budget.learn_hours", 0.0)
-    n = F.integer(budget["runs"], f"{at}.budget.runs", 1)
-    limit = F.number(budget["limit_s"], f"{at}.budget.limit_s", 0.0)
-    learning = F.keys(value["learning"], {"runs", "reached"}, f"{at}.learning")
-    runs = _peer_runs(learning["runs"], f"{at}.learning.runs")
-    _agrees(sum(r["reached"] for r in runs), learning["reached"], f"{at}.learning.reached", "the runs")
-    for kind in ("zero_shot", "fine_tuned"):
-        F.keys(value[kind], goals, f"{at}.{kind}")
-        for name in sorted(goals):
-            where = f"{at}.{kind}.{name}"
-            if len(_peer_runs(value[kind][name], where, limit)) != n:
-                raise ResultsFileError(f"{where}: must have {n} runs (the budget's)")
-    return dict(value)
 
 
 UNCOMPARED = ("version", "environment")  # what may differ between two runs of the same numbers

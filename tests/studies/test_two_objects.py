@@ -13,7 +13,8 @@ from expnet.core.params import Params
 from expnet.robot.agent import Agent
 from expnet.sim.pioneer import SimPioneer
 from expnet.studies import two_objects
-from expnet.studies.results import ResultsFileError, check_two_objects, read_results
+from expnet.studies.results import ResultsFileError, read_results
+from expnet.studies.two_objects_results import check_two_objects
 
 P = Params()
 
