@@ -84,13 +84,15 @@ def reaches(n: int, links: Sequence[Link], goal: Sequence[bool]) -> list[bool]:
 
 def plan(
     n: int, links: Sequence[Link], goal: Sequence[bool], variances: Sequence[float], failure: float,
-    unseen: float = 0.0, tolerance: float = 1e-9,
-) -> tuple[list[float], list[float], list[int]]:  # fmt: skip
+    unseen: float = 0.0, tolerance: float = 1e-9, policy: Sequence[int] | None = None,
+) -> tuple[list[float], list[float], list[int], dict[int, float]]:  # fmt: skip
     """Eq. 5, 7 and 8 by value iteration: T_i = min_a Σ_l P_l(a) (t_l + T_dst(l)), an outcome
     with no path to a goal costing F (``failure``) in place of T_dst; a*_i the argmin (the
     lowest link id on ties); P(goal | i) = Σ_l P_l(a*_i) P(goal | dst(l)) over the outcomes seen,
     from each outcome on, and for the first step times (1 − the unseen share of a*_i). Goals: T = 0,
-    P = 1; no path: T = ∞, P = 0. Returns (T, P, a* as a link id or −1)."""
+    P = 1; no path: T = ∞, P = 0. Returns (T, P, a* as a link id or −1, and Q(a) of every action
+    link). ``policy``: P under these actions instead (another plan's a*, which may break a tie
+    between equally quick actions otherwise)."""
     reach = reaches(n, links, goal)
     plannable = [reach[i] and not goal[i] for i in range(n)]
     actions = {i: [k for k, link in enumerate(links) if link[0] == i] for i in range(n) if plannable[i]}
@@ -112,6 +114,8 @@ def plan(
         if done:
             break
     best = [min(actions[i], key=lambda k: (q(k, T), k)) if plannable[i] else -1 for i in range(n)]
+    if policy is not None:
+        best = [int(k) if plannable[i] else -1 for i, k in enumerate(policy)]
     P = [1.0 if goal[i] else 0.0 for i in range(n)]
     while True:
         new = [
@@ -130,4 +134,4 @@ def plan(
         if plannable[i] else P[i]
         for i in range(n)
     ]  # fmt: skip
-    return T, first, best
+    return T, first, best, {k: q(k, T) for ks in actions.values() for k in ks}

@@ -3,6 +3,7 @@ to it on random networks (grid recognition; the dense, sparse, compiled and valu
 the incremental re-plan)."""
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -17,7 +18,7 @@ from expnet.core.planning import goal_experiences, plan
 
 ACTIONS = ((100.0, 0.0), (-100.0, 0.0), (0.0, 5.0), (0.0, -5.0))
 SLOW = settings(  # the patched solver settings are the same for every example
-    max_examples=25,
+    max_examples=int(os.environ.get("EXPNET_REFERENCE_EXAMPLES", "25")),  # more to search harder
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
 )
@@ -58,7 +59,7 @@ def test_eq5_and_eq8_on_a_chain_with_a_dead_end():
     # 0 → 1 → 2 (goal) forward, 4 + 2 frames; 0 → 3 turning, 3 a dead end (F = 600)
     links = [(0, 1, (100.0, 0.0), 4.0, 1), (1, 2, (100.0, 0.0), 2.0, 1), (0, 3, (0.0, 5.0), 1.0, 1)]
     goal_ = [False, False, True, False]
-    T, P, best = reference.plan(4, links, goal_, (750.0, 1.5), 600.0)
+    T, P, best, _ = reference.plan(4, links, goal_, (750.0, 1.5), 600.0)
     sim = math.exp(-(100.0**2) / 750.0 - 25.0 / 1.5)
     # the forward action at 0 reaches 1 with 1/(1 + sim), else the dead end: 1 frame + F
     p = 1 / (1 + sim)
@@ -82,7 +83,7 @@ def walk(seed: int, frames: int, params: Params) -> ExperienceNetwork:
     return net
 
 
-def reference_plan(net: ExperienceNetwork, target):
+def reference_plan(net: ExperienceNetwork, target, policy=None):
     a, p = net.arrays(), net.params
     links = [
         (int(s), int(t), tuple(m), float(tm), int(c))
@@ -92,14 +93,23 @@ def reference_plan(net: ExperienceNetwork, target):
     ]
     is_goal = goal_experiences(net, target).tolist()
     return reference.plan(net.n_experiences, links, is_goal, tuple(net.motor.variances), p.failure_time,
-                          p.unseen_outcomes)  # fmt: skip
+                          p.unseen_outcomes, policy=policy)  # fmt: skip
 
 
 def assert_same_plan(found, net, target):
-    T, P, best = reference_plan(net, target)
+    """T is Eq. 5's; each a* is an argmin of Eq. 5's Q (Eq. 7: the plans may break a tie between
+    equally quick actions differently); P is Eq. 8's under the plan's own a*."""
+    T, _, best, Q = reference_plan(net, target)
     np.testing.assert_allclose(found.time, T, rtol=1e-6, atol=1e-6)
+    for i, k in enumerate(found.best_link.tolist()):
+        if best[i] < 0:
+            assert k == -1
+        else:
+            assert Q[k] <= Q[best[i]] + 1e-6 * max(1.0, abs(Q[best[i]])), (
+                f"experience {i}: link {k} is no argmin"
+            )
+    _, P, _, _ = reference_plan(net, target, policy=found.best_link.tolist())
     np.testing.assert_allclose(found.probability, P, rtol=1e-6, atol=1e-9)
-    assert [int(b) for b in found.best_link] == best or np.allclose(found.time, T, rtol=1e-6)
 
 
 @SLOW
