@@ -161,8 +161,6 @@ def check_trial(entry: Any, where: str, steered: bool | None = None) -> dict[str
         entry, TRIAL_KEYS | (extra if steered else set()), where,
         optional=(extra if steered is None else set()) | {"attribution"},  # since 0.14
     )  # fmt: skip
-    if "attribution" in entry:
-        check_attribution(entry["attribution"], entry, f"{where}.attribution")
     if "diagnostics" in entry:
         check_diagnostics(entry["diagnostics"], f"{where}.diagnostics")
     in_view = F.number(entry["time_in_view_s"], f"{where}.time_in_view_s", 0.0)
@@ -179,6 +177,8 @@ def check_trial(entry: Any, where: str, steered: bool | None = None) -> dict[str
         if kept > made:
             raise ResultsFileError(f"{where}.exits.{kind}: more lasting exits than exits")
     F.integer(entry["collisions"], f"{where}.collisions", 0)
+    if "attribution" in entry:  # after the counts it must add up to are checked
+        check_attribution(entry["attribution"], entry, f"{where}.attribution")
     return entry
 
 
