@@ -50,6 +50,17 @@ ParamsFile = Annotated[
 Trials = Annotated[int | None, typer.Option(min=1, help=TRIALS_HELP)]
 
 
+def given(options: dict[str, Any]) -> list[str]:
+    """The names of the ``options`` that were given (not ``None``: every option defaults to it)."""
+    return [name for name, value in options.items() if value is not None]
+
+
+def refuse(options: dict[str, Any], why: str) -> None:
+    """One line naming the first of ``options`` that was given: ``"--x {why}"``."""
+    if named := given(options):
+        raise ExpnetError(f"{named[0]} {why}")
+
+
 def study_budget(quick: bool, trials: int | None) -> Any:
     """The studies' budget: full or quick, with ``trials`` pairs of study-3 trials when given."""
     import dataclasses

@@ -12,40 +12,55 @@ from rich.console import Console
 from rich.table import Table
 
 from expnet.cli.app import app, console
-from expnet.cli.options import ParamsFile, Seed, load_params, log_line, out_dir, resumable, warn_unlocked
+from expnet.cli.options import (
+    ParamsFile,
+    Seed,
+    given,
+    load_params,
+    log_line,
+    out_dir,
+    resumable,
+    warn_unlocked,
+)
 from expnet.core.errors import ExpnetError
 
 METHODS_HELP = "Learners, comma-separated: en, dqn, gcdqn (goal-conditioned DQN + HER), dyna, q."
 
 
+_BudgetHours = Annotated[float | None, typer.Option(help="Robot hours study 1 may spend \\[default: 10].")]
+_LaterHours = Annotated[
+    float | None,
+    typer.Option(
+        help="Robot hours each later learning part (study 2's, study 3's training) may "
+        "spend \\[default: 3, or --budget-hours if less]."
+    ),
+]
+_Resume = Annotated[
+    bool,
+    typer.Option(
+        "--resume", metavar="", help="Continue the run in --out with the settings of its checkpoint."
+    ),
+]
+_Quick = Annotated[
+    bool,
+    typer.Option("--quick", metavar="", help="Two robot minutes a part, small evaluations: a smoke test."),
+]
+
+
+_Method = Annotated[str | None, typer.Option(help=METHODS_HELP + " \\[default: all five].")]
+_Out = Annotated[Path, typer.Option(help="Folder for peers.json and its checkpoint.")]
+
+
 @app.command()
 def peers(
-    method: Annotated[str | None, typer.Option(help=METHODS_HELP + " \\[default: all five].")] = None,
+    method: _Method = None,
     seed: Seed = None,
-    budget_hours: Annotated[
-        float | None, typer.Option(help="Robot hours study 1 may spend \\[default: 10].")
-    ] = None,
-    later_hours: Annotated[
-        float | None,
-        typer.Option(
-            help="Robot hours each later learning part (study 2's, study 3's training) may "
-            "spend \\[default: 3, or --budget-hours if less]."
-        ),
-    ] = None,
-    out: Annotated[Path, typer.Option(help="Folder for peers.json and its checkpoint.")] = Path("peers"),
+    budget_hours: _BudgetHours = None,
+    later_hours: _LaterHours = None,
+    out: _Out = Path("peers"),
     params: ParamsFile = None,
-    resume: Annotated[
-        bool,
-        typer.Option(
-            "--resume", metavar="", help="Continue the run in --out with the settings of its checkpoint."
-        ),
-    ] = False,
-    quick: Annotated[
-        bool,
-        typer.Option(
-            "--quick", metavar="", help="Two robot minutes a part, small evaluations: a smoke test."
-        ),
-    ] = False,
+    resume: _Resume = False,
+    quick: _Quick = False,
 ) -> None:
     """Run each learner through studies 1–3 in robot time; write peers.json.
 
@@ -56,30 +71,22 @@ def peers(
     """
     from expnet.studies.learners import METHODS, ceiling_s
     from expnet.studies.peer_runs import FILE, parse_methods, run_peers, settings
-    from expnet.studies.peers import PeerBudget
     from expnet.sweep.peers import NAMES, budget_words, summarise_peers
 
-    given = {"--method": method, "--seed": seed, "--budget-hours": budget_hours, "--later-hours": later_hours,
+    options = {"--method": method, "--seed": seed, "--budget-hours": budget_hours, "--later-hours": later_hours,
              "--params": params, "--quick": quick or None}  # fmt: skip
     if resume:
-        if named := [name for name, value in given.items() if value is not None]:
+        if named := given(options):
             raise ExpnetError(
                 f"--resume takes the run's settings from its checkpoint; drop {', '.join(named)}"
             )
         seed, methods, p, budget = settings(out)
     else:
-        if quick and (named := [n for n, v in given.items() if n.endswith("-hours") and v is not None]):
+        if quick and (named := [n for n, v in options.items() if n.endswith("-hours") and v is not None]):
             raise ExpnetError(f"--quick sets its own budget; drop {', '.join(named)}")
         methods = parse_methods(method or ",".join(METHODS))
         seed = 0 if seed is None else seed
-        budget = PeerBudget.quick() if quick else PeerBudget()
-        if budget_hours is not None:  # the later parts never get more than study 1, unless asked
-            budget = dataclasses.replace(
-                budget, hours=budget_hours, later_hours=min(budget.later_hours, budget_hours)
-            )
-        if later_hours is not None:
-            budget = dataclasses.replace(budget, later_hours=later_hours)
-        p = load_params(params)
+        budget, p = _budget(quick, budget_hours, later_hours), load_params(params)
     if {"dqn", "gcdqn"} & set(methods):
         import importlib.util
 
@@ -104,6 +111,20 @@ def peers(
         bars.update(task, description="done", completed=ceiling_h)
     print_peers(summarise_peers([doc]), f"expnet peers (seed {seed}, {budget_words(budget.to_dict())})")
     console.print(f"wrote {out / FILE}")
+
+
+def _budget(quick: bool, budget_hours: float | None, later_hours: float | None) -> Any:
+    """The peers' budget of the options: quick or full, with the hours given."""
+    from expnet.studies.peers import PeerBudget
+
+    budget = PeerBudget.quick() if quick else PeerBudget()
+    if budget_hours is not None:  # the later parts never get more than study 1, unless asked
+        budget = dataclasses.replace(
+            budget, hours=budget_hours, later_hours=min(budget.later_hours, budget_hours)
+        )
+    if later_hours is not None:
+        budget = dataclasses.replace(budget, later_hours=later_hours)
+    return budget
 
 
 def print_peers(stats: dict[str, Any], title: str) -> None:

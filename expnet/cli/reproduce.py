@@ -14,6 +14,7 @@ from expnet.cli.options import (
     PartBars,
     Seed,
     Trials,
+    given,
     load_params,
     out_dir,
     record_path,
@@ -28,41 +29,45 @@ if TYPE_CHECKING:
     from expnet.core.params import Params
 
 
+_Quick = Annotated[
+    bool, typer.Option("--quick", metavar="", help="Few, short runs: a smoke test of the pipeline.")
+]
+_Out = Annotated[
+    Path | None,
+    typer.Option(help="Folder for results.json, networks, figures and report.md \\[default: results]."),
+]
+_Resume = Annotated[
+    Path | None,
+    typer.Option(help="Continue the run saved in this folder's checkpoint.json (after a crash or a kill)."),
+]
+_Record = Annotated[
+    Path | None,
+    typer.Option(help="Record every frame to Rerun: FILE-study1.rrd, FILE-study2.rrd, FILE-study3.rrd."),
+]
+_Clips = Annotated[
+    bool,
+    typer.Option("--clips/--no-clips", metavar="", help="Write a short MP4 clip per study for report.md."),
+]
+_Workers = Annotated[
+    int | None,
+    typer.Option(
+        min=1,
+        help="Processes that run the studies' parts side by side \\[default: the cores, at most 8].",
+    ),
+]
+
+
 @app.command()
 def reproduce(
     seed: Seed = None,
-    quick: Annotated[
-        bool, typer.Option("--quick", metavar="", help="Few, short runs: a smoke test of the pipeline.")
-    ] = False,
-    out: Annotated[
-        Path | None,
-        typer.Option(help="Folder for results.json, networks, figures and report.md \\[default: results]."),
-    ] = None,
+    quick: _Quick = False,
+    out: _Out = None,
     params: ParamsFile = None,
-    resume: Annotated[
-        Path | None,
-        typer.Option(
-            help="Continue the run saved in this folder's checkpoint.json (after a crash or a kill)."
-        ),
-    ] = None,
-    record: Annotated[
-        Path | None,
-        typer.Option(help="Record every frame to Rerun: FILE-study1.rrd, FILE-study2.rrd, FILE-study3.rrd."),
-    ] = None,
-    clips: Annotated[
-        bool,
-        typer.Option(
-            "--clips/--no-clips", metavar="", help="Write a short MP4 clip per study for report.md."
-        ),
-    ] = True,
+    resume: _Resume = None,
+    record: _Record = None,
+    clips: _Clips = True,
     trials: Trials = None,
-    workers: Annotated[
-        int | None,
-        typer.Option(
-            min=1,
-            help="Processes that run the studies' parts side by side \\[default: the cores, at most 8].",
-        ),
-    ] = None,
+    workers: _Workers = None,
 ) -> None:
     """Run the paper's studies 1–3 and controls; write results.json, the figures and report.md.
 
@@ -74,8 +79,8 @@ def reproduce(
     from expnet.studies.reproduce import reproduce as run
     from expnet.studies.workers import default_workers
 
-    given = {"--seed": seed, "--out": out, "--params": params, "--quick": quick or None, "--trials": trials}
-    out, seed, quick, p, budget = _settings(resume, given)
+    options = {"--seed": seed, "--out": out, "--params": params, "--quick": quick or None, "--trials": trials}
+    out, seed, quick, p, budget = _settings(resume, options)
     record = record_path(record)  # refused before anything is touched
     warn_unlocked()
     if resume is None:
@@ -106,13 +111,13 @@ def _print_comparison(results: dict[str, Any], title: str) -> None:
     console.print(table)
 
 
-def _settings(resume: Path | None, given: dict[str, Any]) -> tuple[Path, int, bool, Params, Any]:
+def _settings(resume: Path | None, options: dict[str, Any]) -> tuple[Path, int, bool, Params, Any]:
     """The run's folder, seed, mode, parameters and budget: a resumed run's from its checkpoint
     (refusing options that would set them), a new run's from the options."""
     from expnet.studies.reproduce import load_checkpoint
 
     if resume is not None:
-        if named := [name for name, value in given.items() if value is not None]:
+        if named := given(options):
             raise ExpnetError(
                 f"--resume takes the run's settings from its checkpoint; drop {', '.join(named)}"
             )
@@ -120,7 +125,7 @@ def _settings(resume: Path | None, given: dict[str, Any]) -> tuple[Path, int, bo
             raise ExpnetError(f"--resume {resume}: no such folder")
         _, seed, quick, p, budget = load_checkpoint(resume)
         return resume, seed, quick, p, budget
-    out = out_dir(given["--out"] or Path("results"), "expnet reproduce")
-    quick = bool(given["--quick"])
-    seed = 0 if given["--seed"] is None else given["--seed"]
-    return out, seed, quick, load_params(given["--params"]), study_budget(quick, given["--trials"])
+    out = out_dir(options["--out"] or Path("results"), "expnet reproduce")
+    quick = bool(options["--quick"])
+    seed = 0 if options["--seed"] is None else options["--seed"]
+    return out, seed, quick, load_params(options["--params"]), study_budget(quick, options["--trials"])

@@ -47,35 +47,52 @@ def _staged(scene: str, seed: int, p: Params) -> Any:
     return StagedPioneer(scene, generators(seed, "live", 4)[:3], p)
 
 
+_Robot = Annotated[str, typer.Option(help="'sim' (in this process) or 'ros2' (topics over Zenoh).")]
+_SaveNetwork = Annotated[Path | None, typer.Option(help="Save the network here every 30 s and at the end.")]
+_RobotConfig = Annotated[
+    Path | None, typer.Option(help="TOML robot config: topics, keys, Zenoh (docs/ros2.md).")
+]
+_Endpoint = Annotated[
+    str | None, typer.Option(help="Zenoh endpoint to connect to (default tcp/127.0.0.1:7447).")
+]
+_ReadyTimeout = Annotated[
+    float, typer.Option(min=0.1, help="--robot ros2: seconds to wait for the robot's topics.")
+]
+
+
+_Goal = Annotated[str, typer.Option(help="'haptic', 'undetected', or 'box:X,Y,HALF'.")]
+_Network = Annotated[Path | None, typer.Option(help="Start from this saved network.")]
+_Duration = Annotated[float, typer.Option(min=0.1, help="Seconds of robot time at most.")]
+_Reaches = Annotated[int, typer.Option(min=1, help="Stop after reaching the goal this many times.")]
+_Keys = Annotated[str | None, typer.Option(help=KEYS_HELP)]
+_MaxSpeed = Annotated[str | None, typer.Option(help="Cap every command: V,W in mm/s and deg/s.")]
+_Scene = Annotated[str, typer.Option(help="--robot sim: 'open_floor' or 'arena'.")]
+_Seed = Annotated[int, typer.Option(help="Seed (the behaviour's; with --robot sim, the world's too).")]
+_Params = Annotated[Path | None, typer.Option(help="TOML file of parameters.")]
+_Record = Annotated[Path | None, typer.Option(help="Record every frame to this Rerun .rrd file.")]
+_Video = Annotated[Path | None, typer.Option(help="Write the run as an MP4 video.")]
+_Speed = Annotated[float, typer.Option(min=0.1, help="--video: playback speed (× robot time).")]
+
+
 @app.command()
 def run(
-    robot: Annotated[
-        str, typer.Option(help="'sim' (in this process) or 'ros2' (topics over Zenoh).")
-    ] = "sim",
-    goal: Annotated[str, typer.Option(help="'haptic', 'undetected', or 'box:X,Y,HALF'.")] = "haptic",
-    network: Annotated[Path | None, typer.Option(help="Start from this saved network.")] = None,
-    save_network: Annotated[
-        Path | None, typer.Option(help="Save the network here every 30 s and at the end.")
-    ] = None,
-    duration: Annotated[float, typer.Option(min=0.1, help="Seconds of robot time at most.")] = 300.0,
-    reaches: Annotated[int, typer.Option(min=1, help="Stop after reaching the goal this many times.")] = 1,
-    robot_config: Annotated[
-        Path | None, typer.Option(help="TOML robot config: topics, keys, Zenoh (docs/ros2.md).")
-    ] = None,
-    endpoint: Annotated[
-        str | None, typer.Option(help="Zenoh endpoint to connect to (default tcp/127.0.0.1:7447).")
-    ] = None,
-    keys: Annotated[str | None, typer.Option(help=KEYS_HELP)] = None,
-    max_speed: Annotated[str | None, typer.Option(help="Cap every command: V,W in mm/s and deg/s.")] = None,
-    scene: Annotated[str, typer.Option(help="--robot sim: 'open_floor' or 'arena'.")] = "open_floor",
-    seed: Annotated[int, typer.Option(help="Seed (the behaviour's; with --robot sim, the world's too).")] = 0,
-    params: Annotated[Path | None, typer.Option(help="TOML file of parameters.")] = None,
-    ready_timeout: Annotated[
-        float, typer.Option(min=0.1, help="--robot ros2: seconds to wait for the robot's topics.")
-    ] = 10.0,
-    record: Annotated[Path | None, typer.Option(help="Record every frame to this Rerun .rrd file.")] = None,
-    video: Annotated[Path | None, typer.Option(help="Write the run as an MP4 video.")] = None,
-    speed: Annotated[float, typer.Option(min=0.1, help="--video: playback speed (× robot time).")] = 1.0,
+    robot: _Robot = "sim",
+    goal: _Goal = "haptic",
+    network: _Network = None,
+    save_network: _SaveNetwork = None,
+    duration: _Duration = 300.0,
+    reaches: _Reaches = 1,
+    robot_config: _RobotConfig = None,
+    endpoint: _Endpoint = None,
+    keys: _Keys = None,
+    max_speed: _MaxSpeed = None,
+    scene: _Scene = "open_floor",
+    seed: _Seed = 0,
+    params: _Params = None,
+    ready_timeout: _ReadyTimeout = 10.0,
+    record: _Record = None,
+    video: _Video = None,
+    speed: _Speed = 1.0,
 ) -> None:
     """Run the EN live on a robot towards a goal, grounding as it goes."""
     from expnet.core.behaviour import Behaviour
@@ -96,17 +113,9 @@ def run(
         raise ExpnetError(f"--save-network {save_network}: folder {save_network.parent} does not exist")
     p = load_params(params)
     net = load(network, p) if network is not None else ExperienceNetwork.pioneer(p)
-    if robot == "sim":
-        body: Any = _staged(scene, seed, p)
-    else:
-        from expnet.ros2.robot import Ros2Robot
-
-        body = Ros2Robot(_robot_config(robot_config, endpoint, keys), max_speed=cap)
+    body = _body(robot, scene, seed, p, _robot_config(robot_config, endpoint, keys) if robot == "ros2" else None,
+                 cap, ready_timeout)  # fmt: skip
     try:
-        if robot == "ros2":
-            body.wait_ready(ready_timeout)
-        elif cap is not None:
-            body = _Capped(body, cap)
         behaviour = Behaviour(net, target, generators(seed, "live", 4)[3], p)
         agent = Agent(body, net, behaviour, BlobDetector.from_params(p))
         show = _status_line() if sys.stderr.isatty() else None
@@ -121,6 +130,14 @@ def run(
             )  # fmt: skip
     finally:
         body.close()
+    _said(outcome, goal, net, p, save_network)
+    if robot == "ros2":
+        console.print(f"dropped frames {agent.dropped_frames}, sequence gaps {body.sequence_gaps}, "
+                      f"damaged attachments {body.bad_attachments}")  # fmt: skip
+
+
+def _said(outcome: Any, goal: str, net: Any, p: Params, save_network: Path | None) -> None:
+    """What a live run did, in one line after its status line."""
     if sys.stderr.isatty():
         print(file=sys.stderr)
     seconds = outcome.frames / p.frame_rate_hz
@@ -129,11 +146,31 @@ def run(
         f"network: {net.n_experiences} experiences, {net.n_links} links"
         + (f", saved to {save_network}" if save_network is not None else "")
     )
-    if robot == "ros2":
-        console.print(
-            f"dropped frames {agent.dropped_frames}, sequence gaps {body.sequence_gaps}, "
-            f"damaged attachments {body.bad_attachments}"
-        )
+
+
+def _body(
+    robot: str,
+    scene: str,
+    seed: int,
+    p: Params,
+    config: Any,
+    cap: tuple[float, float] | None,
+    ready_timeout: float,
+) -> Any:
+    """The robot to run on: the staged simulator (its commands capped at ``cap``), or a ROS 2 robot
+    of ``config``, ready (closed again if it never is)."""
+    if robot == "sim":
+        body = _staged(scene, seed, p)
+        return body if cap is None else _Capped(body, cap)
+    from expnet.ros2.robot import Ros2Robot
+
+    ros = Ros2Robot(config, max_speed=cap)
+    try:
+        ros.wait_ready(ready_timeout)
+    except BaseException:
+        ros.close()
+        raise
+    return ros
 
 
 class _Capped:

@@ -17,6 +17,7 @@ from expnet.cli.options import (
     observers,
     out_dir,
     record_path,
+    refuse,
     resumable,
     video_path,
     warn_unlocked,
@@ -28,56 +29,67 @@ if TYPE_CHECKING:
     from expnet.core.params import Params
 
 
+_Network = Annotated[
+    Path | None, typer.Option(help="Start from this saved network (needed by studies 2 and 3).")
+]
+_Runs = Annotated[
+    int | None,
+    typer.Option(min=1, help="Runs to the goal (studies 1 and 2; each part of two-objects) \\[default: 20]."),
+]
+_Trials = Annotated[
+    int | None,
+    typer.Option(min=1, help="Trials per condition (study 1's random control, study 3) \\[default: 3]."),
+]
+_Duration = Annotated[float | None, typer.Option(min=1.0, help="Seconds per study-3 trial \\[default: 300].")]
+_TimeLimit = Annotated[
+    float | None,
+    typer.Option(min=1.0, help="Seconds of robot time before a run gives up \\[default: 600]."),
+]
+_Goal = Annotated[
+    str | None,
+    typer.Option(
+        help="Study 2's goal, as in run and show: box:X,Y,HALF in pixels \\[default: box:50,80,15]."
+    ),
+]
+_Record = Annotated[
+    Path | None,
+    typer.Option(help="Record the study's runs (in study 3 the wander's too) to this Rerun .rrd file."),
+]
+_Video = Annotated[
+    Path | None,
+    typer.Option(help="Write the study's runs (in study 3 the wander's too) as an MP4 video."),
+]
+_Speed = Annotated[
+    float | None, typer.Option(min=0.1, help="--video: playback speed (× robot time) \\[default: 1].")
+]
+_Peers = Annotated[
+    str | None,
+    typer.Option(help="two-objects: also run the goal-conditioned DQN on its goals (gcdqn)."),
+]
+
+
+_Number = Annotated[str, typer.Argument(help="Which study: 1, 2 or 3, or two-objects (beyond the paper).")]
+_SaveNetwork = Annotated[Path | None, typer.Option(help="Save the network after the study here.")]
+_Out = Annotated[Path, typer.Option(help="Folder for the study's results.json and figures.")]
+
+
 @app.command()
 def study(
-    number: Annotated[str, typer.Argument(help="Which study: 1, 2 or 3, or two-objects (beyond the paper).")],
-    network: Annotated[
-        Path | None, typer.Option(help="Start from this saved network (needed by studies 2 and 3).")
-    ] = None,
-    save_network: Annotated[Path | None, typer.Option(help="Save the network after the study here.")] = None,
-    runs: Annotated[
-        int | None,
-        typer.Option(
-            min=1, help="Runs to the goal (studies 1 and 2; each part of two-objects) \\[default: 20]."
-        ),
-    ] = None,
-    trials: Annotated[
-        int | None,
-        typer.Option(min=1, help="Trials per condition (study 1's random control, study 3) \\[default: 3]."),
-    ] = None,
-    duration: Annotated[
-        float | None, typer.Option(min=1.0, help="Seconds per study-3 trial \\[default: 300].")
-    ] = None,
-    time_limit: Annotated[
-        float | None,
-        typer.Option(min=1.0, help="Seconds of robot time before a run gives up \\[default: 600]."),
-    ] = None,
+    number: _Number,
+    network: _Network = None,
+    save_network: _SaveNetwork = None,
+    runs: _Runs = None,
+    trials: _Trials = None,
+    duration: _Duration = None,
+    time_limit: _TimeLimit = None,
     seed: Seed = None,
-    out: Annotated[Path, typer.Option(help="Folder for the study's results.json and figures.")] = Path(
-        "results"
-    ),
-    goal: Annotated[
-        str | None,
-        typer.Option(
-            help="Study 2's goal, as in run and show: box:X,Y,HALF in pixels \\[default: box:50,80,15]."
-        ),
-    ] = None,
+    out: _Out = Path("results"),
+    goal: _Goal = None,
     params: ParamsFile = None,
-    record: Annotated[
-        Path | None,
-        typer.Option(help="Record the study's runs (in study 3 the wander's too) to this Rerun .rrd file."),
-    ] = None,
-    video: Annotated[
-        Path | None,
-        typer.Option(help="Write the study's runs (in study 3 the wander's too) as an MP4 video."),
-    ] = None,
-    speed: Annotated[
-        float | None, typer.Option(min=0.1, help="--video: playback speed (× robot time) \\[default: 1].")
-    ] = None,
-    peers: Annotated[
-        str | None,
-        typer.Option(help="two-objects: also run the goal-conditioned DQN on its goals (gcdqn)."),
-    ] = None,
+    record: _Record = None,
+    video: _Video = None,
+    speed: _Speed = None,
+    peers: _Peers = None,
 ) -> None:
     """Run one study on its own (studies 2 and 3 from a saved network).
 
@@ -95,10 +107,8 @@ def study(
         duration_s=duration or full.duration_s, run_limit_s=time_limit or full.run_limit_s,
     )  # fmt: skip
     if number == "two-objects":
-        given = {"--network": network, "--goal": goal, "--trials": trials, "--duration": duration,
-                 "--record": record, "--video": video, "--speed": speed}  # fmt: skip
-        if named := [name for name, value in given.items() if value is not None]:
-            raise ExpnetError(f"{named[0]} is not an option of the two-object study")
+        refuse({"--network": network, "--goal": goal, "--trials": trials, "--duration": duration,
+                "--record": record, "--video": video, "--speed": speed}, "is not an option of the two-object study")  # fmt: skip
         study_two_objects(seed, p, budget, out, save_network, two_object_peers(peers))
         return
     if peers is not None:

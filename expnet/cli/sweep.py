@@ -21,85 +21,90 @@ from expnet.cli.options import (
     load_params,
     log_line,
     out_dir,
+    refuse,
     resumable,
     study_budget,
     warn_unlocked,
 )
 from expnet.core.errors import ExpnetError
 
+_Scheduler = Annotated[
+    str | None, typer.Option(help="Address of a running Dask scheduler (default: a local cluster).")
+]
+_Baseline = Annotated[
+    bool | None,
+    typer.Option(
+        "--baseline/--no-baseline",
+        metavar="",
+        help="Also run the Q-learning baseline per seed \\[default: yes].",
+    ),
+]
+_Peers = Annotated[
+    str | None,
+    typer.Option(
+        help="Also run these learners per seed, as expnet peers does: e.g. dqn,gcdqn,dyna "
+        "(with --two-objects: gcdqn)."
+    ),
+]
+_PeerHours = Annotated[
+    float | None,
+    typer.Option(
+        help="Robot hours every learning part of --peers may spend \\[default: 10 for study 1, "
+        "3 for the later parts; --quick: 2 min]."
+    ),
+]
+_Study = Annotated[
+    str | None,
+    typer.Option(
+        help="Run a study of your own per seed instead of the paper's: FILE.py:NAME or MODULE:NAME "
+        "(docs/tutorials/your-study.md).",
+    ),
+]
+_TwoObjects = Annotated[
+    bool,
+    typer.Option(
+        "--two-objects",
+        metavar="",
+        help="Run the two-object study per seed instead of the paper's (two-objects.json, .md, .png).",
+    ),
+]
+
+
+_Seeds = Annotated[str, typer.Option(help="Seeds: a range like 0-29 or a list like 1,4,9.")]
+_Quick = Annotated[bool, typer.Option("--quick", metavar="", help="Few, short runs per seed.")]
+_Out = Annotated[Path, typer.Option(help="Folder for seed-NNN/ results, sweep.json and sweep.md.")]
+_Workers = Annotated[int, typer.Option(min=1, help="Worker processes of the local cluster.")]
+
 
 @app.command()
 def sweep(
-    seeds: Annotated[str, typer.Option(help="Seeds: a range like 0-29 or a list like 1,4,9.")] = "0-29",
-    quick: Annotated[bool, typer.Option("--quick", metavar="", help="Few, short runs per seed.")] = False,
-    out: Annotated[Path, typer.Option(help="Folder for seed-NNN/ results, sweep.json and sweep.md.")] = Path(
-        "sweep"
-    ),
-    scheduler: Annotated[
-        str | None, typer.Option(help="Address of a running Dask scheduler (default: a local cluster).")
-    ] = None,
-    workers: Annotated[int, typer.Option(min=1, help="Worker processes of the local cluster.")] = 2,
+    seeds: _Seeds = "0-29",
+    quick: _Quick = False,
+    out: _Out = Path("sweep"),
+    scheduler: _Scheduler = None,
+    workers: _Workers = 2,
     params: ParamsFile = None,
-    baseline: Annotated[
-        bool | None,
-        typer.Option(
-            "--baseline/--no-baseline",
-            metavar="",
-            help="Also run the Q-learning baseline per seed \\[default: yes].",
-        ),
-    ] = None,
-    peers: Annotated[
-        str | None,
-        typer.Option(
-            help="Also run these learners per seed, as expnet peers does: e.g. dqn,gcdqn,dyna "
-            "(with --two-objects: gcdqn)."
-        ),
-    ] = None,
-    peer_hours: Annotated[
-        float | None,
-        typer.Option(
-            help="Robot hours every learning part of --peers may spend \\[default: 10 for study 1, "
-            "3 for the later parts; --quick: 2 min]."
-        ),
-    ] = None,
+    baseline: _Baseline = None,
+    peers: _Peers = None,
+    peer_hours: _PeerHours = None,
     trials: Trials = None,
-    study: Annotated[
-        str | None,
-        typer.Option(
-            help="Run a study of your own per seed instead of the paper's: FILE.py:NAME or MODULE:NAME "
-            "(docs/tutorials/your-study.md).",
-        ),
-    ] = None,
-    two_objects: Annotated[
-        bool,
-        typer.Option(
-            "--two-objects",
-            metavar="",
-            help="Run the two-object study per seed instead of the paper's (two-objects.json, .md, .png).",
-        ),
-    ] = False,
+    study: _Study = None,
+    two_objects: _TwoObjects = False,
 ) -> None:
     """Reproduce every seed on Dask; write per-seed results and the statistics over seeds."""
     from expnet.sweep.run import parse_seeds
 
     chosen = parse_seeds(seeds)
     if study is not None:
-        options = {"--peers": peers, "--peer-hours": peer_hours, "--trials": trials, "--baseline": baseline,
-                 "--two-objects": two_objects or None}  # fmt: skip
-        if named := [name for name, value in options.items() if value is not None]:
-            raise ExpnetError(f"{named[0]} is not an option of --study")
+        refuse({"--peers": peers, "--peer-hours": peer_hours, "--trials": trials, "--baseline": baseline,
+                "--two-objects": two_objects or None}, "is not an option of --study")  # fmt: skip
         _sweep_study(
             chosen, out_dir(out, "expnet sweep"), study, quick, load_params(params), scheduler, workers
         )
         return
     if two_objects:
-        for option, given in (
-            ("--peer-hours", peer_hours),
-            ("--trials", trials),
-            ("--baseline/--no-baseline", baseline),
-        ):
-            if given is not None:
-                raise ExpnetError(f"{option} is not an option of --two-objects")
+        refuse({"--peer-hours": peer_hours, "--trials": trials, "--baseline/--no-baseline": baseline},
+               "is not an option of --two-objects")  # fmt: skip
     elif peers is None and peer_hours is not None:
         raise ExpnetError("--peer-hours needs --peers")
     arm = two_object_peers(peers) if two_objects else None
@@ -109,9 +114,7 @@ def sweep(
     p = load_params(params)
     budget = None if trials is None else study_budget(quick, trials)
     resumable(
-        "the same command: expnet "
-        + " ".join(shlex.quote(a) for a in sys.argv[1:])
-        + " (finished seeds are kept)"
+        f"the same command: expnet {' '.join(shlex.quote(a) for a in sys.argv[1:])} (finished seeds are kept)"
     )
     with SeedBars(len(chosen)) as bars:
         if two_objects:
