@@ -19,9 +19,6 @@ class FirstRun:
     def parts(self) -> list[Part]:
         return [Part("first runs", first_runs, steps=self.budget.runs)]
 
-    def priority(self) -> list[str]:
-        return ["first runs"]
-
     def headlines(self, outputs: dict) -> dict[str, float]:
         return {
             "first run (s)": outputs["first runs"]["first_s"],

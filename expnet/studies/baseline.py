@@ -151,9 +151,6 @@ class Baseline:
             Part(STUDY3, partial(_arena, k), (SWITCHED,), b.trials),
         ]
 
-    def priority(self) -> list[str]:
-        return [p.name for p in self.parts()]
-
 
 def run_baseline(
     seed: int, params: Params, budget: Budget, *, progress: Progress | None = None, kind: str = "q",

@@ -24,7 +24,7 @@ from __future__ import annotations
 import json
 from collections.abc import Callable, Mapping
 from collections.abc import Set as AbstractSet
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -119,13 +119,11 @@ class Part:
 
 
 class Study(Protocol):
-    """A study for the engine: its parts (``parts()``, in an order one process can run them) and
-    the order in which ready parts get a free worker (``priority()``). It is pickled to workers,
-    which rebuild its parts from it."""
+    """A study for the engine: its parts (``parts()``, in an order one process can run them). It
+    may say in which order ready parts get a free worker (``priority()``, part names; by default
+    the parts' own order). It is pickled to workers, which rebuild its parts from it."""
 
     def parts(self) -> list[Part]: ...
-
-    def priority(self) -> list[str]: ...
 
 
 def by_name(parts: list[Part], given: AbstractSet[str] = frozenset()) -> dict[str, Part]:
@@ -268,8 +266,3 @@ def _finished(path: Path) -> bool:
         return bool(json.loads(path.read_text(encoding="utf-8")).get("complete", False))
     except (OSError, UnicodeDecodeError, ValueError, AttributeError):
         return False
-
-
-def with_state(call: Call, state: State | None, save: SaveState | None) -> Call:
-    """``call`` with a part's own saved state and save function."""
-    return replace(call, state=state, save=save)

@@ -90,9 +90,6 @@ class Peers:
                 )
         return listed
 
-    def priority(self) -> list[str]:
-        return [p.name for p in self.parts()]
-
 
 BOUNDS = "bounds"
 

@@ -30,10 +30,9 @@ from expnet.robot.observer import Observer
 from expnet.robot.perception import Blob, BlobDetector, Vision
 from expnet.sim.experimenter import Experimenter, arena_start
 from expnet.sim.pioneer import SimPioneer
+from expnet.studies.engine import SaveState, State  # a part's checkpoint state, one definition
 
-State = dict[str, Any]
 Progress = Callable[[int], None]
-SaveState = Callable[[State], None]  # called with the state to checkpoint after every run
 
 
 class Limits:

@@ -308,9 +308,6 @@ class TwoObjects:
             )
         return listed
 
-    def priority(self) -> list[str]:
-        return [p.name for p in self.parts()]
-
     def steps(self) -> int:
         """How many times the study ticks its progress: once per run (the DQN's learning runs,
         as many as its hours take, are not counted in advance)."""

@@ -201,7 +201,8 @@ def _run_pooled(
     given: Inputs,
 ) -> dict[str, Output]:
     named = by_name(study.parts(), set(given))
-    waiting = [named[name] for name in study.priority()]
+    first = study.priority() if hasattr(study, "priority") else []  # the chain first, when it says
+    waiting = [named[name] for name in first]
     waiting += [p for p in named.values() if p not in waiting]
     running: dict[Future[tuple[Output, State | None]], Part] = {}
     outputs: dict[str, Output] = dict(given)

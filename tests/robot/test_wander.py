@@ -86,3 +86,39 @@ def test_the_steering_controller_drives_while_the_object_is_seen_and_avoidance_o
     for _ in range(P.avoid_hold_frames):  # then the wander drives on (the hold) before the steering may steer
         assert w.command(seen(wall_scan(4.0), detected=True)).mode == "hold"
     assert w.command(seen(wall_scan(4.0), detected=True)).mode == "follow"
+
+
+def test_the_hold_after_a_wall_turn_is_its_own_driver():
+    """While the wander holds the steering off after a wall turn, its commands say so ("hold") when
+    the steering would have driven (the object in view); with nothing to hold off they are the
+    wander's."""
+    import numpy as np
+
+    from expnet.robot.agent import Perceived
+    from expnet.robot.control import Command
+    from expnet.robot.protocol import Frame
+    from expnet.robot.wander import Wander
+
+    class Steer:
+        def begin(self):
+            pass
+
+        def reached(self, seen):
+            return False
+
+        def command(self, seen):
+            return Command((100.0, 0.0), "follow")
+
+        def end(self, reached):
+            pass
+
+    params = Params()
+    angles = np.linspace(-1.5, 1.5, 31)
+    open_floor = Frame(None, False, np.full(31, 5.0), (0.0, 0.0), 0.0)
+    wander = Wander(np.random.default_rng(0), params, angles, Steer())
+    wander.hold = 2
+    seen = Perceived(open_floor, {"detected": True, "x": 100.0, "y": 100.0, "haptic": False}, 0)
+    unseen = Perceived(open_floor, {"detected": False, "x": 0.0, "y": 0.0, "haptic": False}, 0)
+    assert [wander.command(seen).mode for _ in range(3)] == ["hold", "hold", "follow"]
+    wander.hold = 1
+    assert wander.command(unseen).mode == "wander"

@@ -172,39 +172,3 @@ def test_a_trials_attribution_splits_its_time_and_collisions_by_who_drove():
     apart = attribution(seen, contacts, head_on, drivers, 2, 10.0)  # a 2-frame gap: two collisions
     assert apart["collisions"] == {"follow": 1, "explore": 0, "avoid": 0, "hold": 1, "wander": 0}
     assert (apart["head_on_collisions"], apart["side_collisions"]) == (1, 1)
-
-
-def test_the_hold_after_a_wall_turn_is_its_own_driver():
-    """While the wander holds the steering off after a wall turn, its commands say so ("hold") when
-    the steering would have driven (the object in view); with nothing to hold off they are the
-    wander's."""
-    import numpy as np
-
-    from expnet.robot.agent import Perceived
-    from expnet.robot.control import Command
-    from expnet.robot.protocol import Frame
-    from expnet.robot.wander import Wander
-
-    class Steer:
-        def begin(self):
-            pass
-
-        def reached(self, seen):
-            return False
-
-        def command(self, seen):
-            return Command((100.0, 0.0), "follow")
-
-        def end(self, reached):
-            pass
-
-    params = Params()
-    angles = np.linspace(-1.5, 1.5, 31)
-    open_floor = Frame(None, False, np.full(31, 5.0), (0.0, 0.0), 0.0)
-    wander = Wander(np.random.default_rng(0), params, angles, Steer())
-    wander.hold = 2
-    seen = Perceived(open_floor, {"detected": True, "x": 100.0, "y": 100.0, "haptic": False}, 0)
-    unseen = Perceived(open_floor, {"detected": False, "x": 0.0, "y": 0.0, "haptic": False}, 0)
-    assert [wander.command(seen).mode for _ in range(3)] == ["hold", "hold", "follow"]
-    wander.hold = 1
-    assert wander.command(unseen).mode == "wander"
