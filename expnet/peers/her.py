@@ -29,6 +29,8 @@ HAPTIC = None  # the goal "the beam is broken"
 Target = Box | None
 GOAL_SIZE = 4
 
+K = 4  # HER's copies a step (Andrychowicz et al. 2017's future strategy, k = 4)
+
 
 def in_box(achieved: tuple[float, float] | None, box: Box) -> bool:
     """Whether a blob at ``achieved`` lies in the goal box."""
@@ -97,7 +99,7 @@ class GoalDQN(HindsightDQN):
         *,
         budget_frames: int,
         half: float = 15.0,
-        k: int = 4,
+        k: int = K,
         **kw: Any,
     ) -> None:
         dqn = DQNLearner(n_actions, rng, seed, budget_frames=budget_frames, size=SIZE + GOAL_SIZE, **kw)

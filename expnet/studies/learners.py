@@ -17,8 +17,9 @@ from expnet.core.goals import Goal
 from expnet.core.network import ExperienceNetwork
 from expnet.core.params import Params
 from expnet.io.network_file import network_from_dict, network_to_dict
-from expnet.peers.dqn import DQNLearner
+from expnet.peers.dqn import DQNLearner, DQNSettings, fine_tuning
 from expnet.peers.her import GoalDQN, Target
+from expnet.peers.her import K as HER_K
 from expnet.robot.agent import Agent
 from expnet.robot.control import Controller, EnController
 from expnet.studies.baseline import describe as describe_table
@@ -45,7 +46,6 @@ from expnet.studies.setup import Setup
 from expnet.studies.study2 import GOAL_BOX
 from expnet.studies.study3 import run_trial
 
-DQN_SETTINGS = "skrl's DQN (JAX): 2×64 ReLU, batch 64, lr 1e-3, discount 0.99, an update every 4 frames"
 EVERY_STEP = tuple(STEPS)
 
 
@@ -61,6 +61,8 @@ class Learner(Protocol):
     trains_in_arena: bool
 
     def describe(self, params: Params) -> str: ...
+
+    def settings(self) -> Data: ...
 
     def fresh(self, c: Context, step: Step) -> Any: ...
 
@@ -87,6 +89,9 @@ class EN:
 
     def describe(self, params: Params) -> str:
         return "the experience network (expnet's Params)"
+
+    def settings(self) -> Data:
+        return {}  # the run's Params, recorded in full beside
 
     def fresh(self, c: Context, step: Step) -> ExperienceNetwork:
         return ExperienceNetwork.pioneer(c.params)
@@ -124,8 +129,7 @@ def dqn_learner(c: Context, step: Step, weights: Data | None = None, *, goal_con
     updates as soon as a batch is in memory (fine-tuning exploits what it was given)."""
     rng = c.rng("gcdqn" if goal_conditioned else "dqn", step)
     if weights is not None:
-        settings.setdefault("initial_epsilon", settings.get("final_epsilon", 0.05))
-        settings.setdefault("learning_starts", 64)  # skrl's batch
+        settings["settings"] = fine_tuning(settings.get("settings") or DQNSettings())
     seed = int(rng.integers(2**31))
     settings.setdefault("failure_frames", c.params.failure_time)  # the EN's F, and the tables': one Params
     frames = frames_for(step.seconds(c.budget), c.params)
@@ -168,7 +172,10 @@ class DQN(PolicyLearner):
     steps: tuple[str, ...] = ("study 1", "study 2", "study 2, fresh", "study 3")
 
     def describe(self, params: Params) -> str:
-        return DQN_SETTINGS + "; one network per goal"
+        return DQNSettings().describe() + "; one network per goal"
+
+    def settings(self) -> Data:
+        return DQNSettings().as_data()
 
     def fresh(self, c: Context, step: Step) -> DQNLearner:
         return dqn_learner(c, step)
@@ -193,7 +200,10 @@ class GoalConditionedDQN(PolicyLearner):
     steps = tuple(name for name in EVERY_STEP if name not in ("study 2, fresh", "study 3"))
 
     def describe(self, params: Params) -> str:
-        return DQN_SETTINGS + "; the goal as 4 more inputs, HER (future strategy, k = 4)"
+        return DQNSettings().describe() + f"; the goal as 4 more inputs, HER (future strategy, k = {HER_K})"
+
+    def settings(self) -> Data:
+        return {**DQNSettings().as_data(), "hindsight": "future", "k": HER_K}
 
     def fresh(self, c: Context, step: Step) -> GoalDQN:
         return dqn_learner(c, step, goal_conditioned=True)
@@ -221,6 +231,9 @@ class Table(PolicyLearner):
 
     def describe(self, params: Params) -> str:
         return describe_table(learner_for(0, "describe", params, self.key))
+
+    def settings(self) -> Data:
+        return {}  # the run's Params, recorded in full beside
 
     def fresh(self, c: Context, step: Step) -> Any:
         return learner_for(c.seed, f"learner-{self.key}-{step.slug}", c.params, self.key)

@@ -204,6 +204,7 @@ def run_peers(
         "learners": {
             m: {
                 "learner": learner(m).describe(params),
+                "settings": learner(m).settings(),
                 "parts": {name: entry["section"] for name, entry in done[m].items()},
                 "wall_s": {name: entry["wall_s"] for name, entry in done[m].items()},
             }
@@ -350,8 +351,10 @@ def check_peers(data: Any, where: str = "peers") -> dict[str, Any]:
         if method not in METHODS:
             raise PeersFileError(f"{where}: methods: {method!r} is not a learner")
         at = f"{where}: learners.{method}"
-        F.keys(learners[method], {"learner", "parts"}, at, optional={"wall_s"})
+        F.keys(learners[method], {"learner", "parts"}, at, optional={"wall_s", "settings"})
         F.string(learners[method]["learner"], f"{at}.learner")
+        if "settings" in learners[method]:  # every hyperparameter, as data (not in 0.14's and before)
+            F.mapping(learners[method]["settings"], f"{at}.settings")
         names = {part.name for part in parts(method)}
         if old:
             names &= {RENAMED.get((method, n), n) for n in V1_PARTS}

@@ -41,12 +41,13 @@ def _learner(seed: int, params: Params, name: str, frames: int, weights: Any = N
     """A masked-goal DQN for ``name``'s runs, seeded by it; from ``weights`` (fine-tuning: it
     exploits what was learned and updates from the first batch) when given."""
     from expnet.core.seeds import generators
+    from expnet.peers.dqn import DQNSettings, fine_tuning
     from expnet.peers.masked import MaskedGoalDQN
 
     rng = generators(seed, f"learner-gcdqn-two-objects-{name}", 1)[0]
     settings: dict[str, Any] = {"failure_frames": params.failure_time}
     if weights is not None:
-        settings.update(initial_epsilon=0.05, learning_starts=64)
+        settings["settings"] = fine_tuning(DQNSettings())
     elements = (*vision(params).elements, "haptic")
     out = MaskedGoalDQN(
         elements, len(params.actions), rng, int(rng.integers(2**31)), budget_frames=frames, **settings

@@ -7,7 +7,19 @@ import pytest
 
 pytest.importorskip("skrl")
 
-from expnet.peers.dqn import CUT_OFF, LOST, REACHED, DQNLearner, failure_reward, observation
+from dataclasses import replace
+
+from expnet.peers.dqn import (
+    CUT_OFF,
+    LOST,
+    REACHED,
+    SKRL_DEFAULTS,
+    DQNLearner,
+    DQNSettings,
+    failure_reward,
+    fine_tuning,
+    observation,
+)
 
 GOAL = 6
 
@@ -77,9 +89,9 @@ def test_weights_carry_a_network_exactly():
     """A learner started from another's weights chooses as it does, for every observation tried."""
     a = DQNLearner(4, np.random.default_rng(0), 3, budget_frames=500, learning_starts=50)
     episodes(a.act, a.end, 300)
-    b = DQNLearner(4, np.random.default_rng(1), 9, budget_frames=500, initial_epsilon=0.05)
+    b = DQNLearner(4, np.random.default_rng(1), 9, budget_frames=500, settings=fine_tuning(DQNSettings()))
     b.load(a.weights())
-    assert b.epsilon() == 0.05
+    assert b.epsilon() == 0.1  # the Zoo's floor, from the first frame
     probes = np.random.default_rng(2).uniform(0, 1, size=(50, 4)).astype(np.float32)
     assert [a.greedy(o) for o in probes] == [b.greedy(o) for o in probes]
 
@@ -137,3 +149,62 @@ def test_making_a_learner_logs_nothing(caplog):
     DQNLearner(4, np.random.default_rng(0), 0, budget_frames=10)
     DQNLearner(4, np.random.default_rng(1), 1, budget_frames=10)
     assert [r.getMessage() for r in caplog.records if r.name == "skrl"] == []
+
+
+def test_the_target_lags_250_frames_where_skrls_defaults_lag_8000():
+    """The Zoo copies the target every 250 steps (frames here): at one gradient step a frame that
+    is skrl's ``target_update_interval`` of 250. 0.14 averaged it by τ = 0.005 every 10 updates at
+    one update per 4 frames: every 40 frames, a time constant of 40 / 0.005 = 8,000 frames, 800 s
+    (13.3 robot minutes) at 10 Hz."""
+    chosen = DQNSettings()
+    assert (chosen.updates_per_frame, chosen.target_updates, chosen.target_lag_frames) == (1.0, 250, 250.0)
+    assert (SKRL_DEFAULTS.updates_per_frame, SKRL_DEFAULTS.target_updates) == (0.25, 10)
+    assert SKRL_DEFAULTS.target_lag_frames == pytest.approx(8000.0)
+    dqn = DQNLearner(2, np.random.default_rng(0), 0, budget_frames=10)
+    cfg = dqn.agent.cfg
+    assert (cfg.update_interval, cfg.gradient_steps, cfg.target_update_interval, cfg.polyak) == (
+        4,
+        4,
+        250,
+        1.0,
+    )
+    assert (cfg.batch_size, cfg.learning_rate, cfg.discount_factor) == (128, 6.3e-4, 0.99)
+    assert dqn.settings.as_data()["target_lag_frames"] == 250.0
+
+
+def test_settings_that_do_not_make_sense_are_refused():
+    with pytest.raises(ValueError, match="loss 'l1'"):
+        DQNSettings(loss="l1")
+    with pytest.raises(ValueError, match="not a whole number of gradient steps"):
+        DQNSettings(gradient_steps=1, target_period_frames=250)  # 62.5 updates
+
+
+def _value_of_the_start(settings, frames=2000, length=12):
+    """Trains on a corridor ``length`` steps long (−1 a step, the goal terminal) for ``frames``
+    and returns the learned Q-values at the start."""
+    dqn = DQNLearner(2, np.random.default_rng(1), 1, budget_frames=frames, settings=settings)
+
+    def obs(cell):
+        return np.array([1.0, cell / length, 0.5, 0.0], np.float32)
+
+    cell, steps = 0, 0
+    for _ in range(frames):
+        cell = min(cell + 1, length) if dqn.act(obs(cell)) == 0 else max(cell - 1, 0)
+        steps += 1
+        if cell == length or steps >= 4 * length:
+            dqn.end(obs(cell), REACHED) if cell == length else dqn.end(None, CUT_OFF)
+            cell, steps = 0, 0
+    q = dqn.agent.q_network.act({"observations": obs(0)[None, :], "states": None}, role="q_network")[0]
+    return np.asarray(q).ravel()
+
+
+def test_a_slow_target_cannot_carry_the_goal_back_along_a_corridor_in_the_budget():
+    """Each target update lets the goal's value travel at most one step further back, so after
+    2,000 frames the 250-frame copy (8 copies) can value the start, 12 steps out, at up to
+    −(1 − 0.99⁹)/0.01 = −8.6 (the truth is −(1 − 0.99¹²)/0.01 = −11.4). A target averaged with a
+    time constant of 8,000 frames has moved 1 − 0.995⁵⁰ = 22% of the way by then, and values the
+    start as if the goal were a step or two away."""
+    chosen = _value_of_the_start(DQNSettings())
+    lagged = _value_of_the_start(replace(DQNSettings(), target_period_frames=40, tau=0.005))
+    assert chosen.min() < -5.0, chosen
+    assert lagged.min() > -2.5, lagged

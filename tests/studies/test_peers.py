@@ -141,6 +141,18 @@ def test_the_goal_conditioned_dqn_says_which_her_strategy_it_uses():
     assert "future strategy, k = 4" in learner("gcdqn").describe(Params())
 
 
+def test_every_dqn_hyperparameter_is_in_the_peers_file_as_data(everyone):
+    """peers.json records both DQNs' settings field by field, with the target's lag in frames,
+    beside the sentence that describes them."""
+    _, doc = everyone
+    for method in ("dqn", "gcdqn"):
+        settings = doc["learners"][method]["settings"]
+        assert settings["target_lag_frames"] == 250.0 and settings["tau"] == 1.0
+        assert (settings["batch_size"], settings["hidden"], settings["loss"]) == (128, [256, 256], "huber")
+        assert "copied every 250 frames" in doc["learners"][method]["learner"]
+    assert doc["learners"]["en"]["settings"] == {}
+
+
 def test_every_learner_runs_every_part_and_spends_its_budget_to_the_frame(everyone):
     out, doc = everyone
     assert read_peers(out / FILE) == doc
