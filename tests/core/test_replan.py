@@ -7,6 +7,7 @@ import pytest
 
 import expnet.core.planning as planning
 import expnet.core.replan as replan
+import expnet.core.waves as waves
 from expnet import ExperienceNetwork, Params, Planner, goal
 from expnet.core.outcomes import Outcomes
 from tests.core.test_planning import random_network
@@ -67,8 +68,8 @@ READINGS = {  # the readings of the unseen share that plans are updated under (`
 @pytest.mark.parametrize("reading", sorted(READINGS))
 @pytest.mark.parametrize("seed", range(6))
 def test_the_updated_plan_is_the_plan_from_scratch(seed, reading, monkeypatch):
-    monkeypatch.setattr(replan, "EXTRA_LINKS", 8)  # fold new links into the adjacency often
-    monkeypatch.setattr(replan, "SLACK_PAIRS", 0)  # and compact the pairs often
+    monkeypatch.setattr(waves, "EXTRA_LINKS", 8)  # fold new links into the adjacency often
+    monkeypatch.setattr(waves, "SLACK_PAIRS", 0)  # and compact the pairs often
     rng = np.random.default_rng(seed)
     net = random_network(rng, n=30, m=110, params=Params(**READINGS[reading]))
     assert replan.updatable(net.params)
