@@ -15,7 +15,7 @@ from importlib import metadata, resources
 from typing import Any
 
 from expnet.core.validate import Fields
-from expnet.io.fingerprint import code_fingerprint
+from expnet.io.fingerprint import code_fingerprint, simulator_fingerprint
 
 # The distributions whose versions can move a number, by their names on PyPI.
 RECORDED = ("numpy", "scipy", "mujoco", "opencv-python-headless", "numba", "jax", "jaxlib", "skrl")
@@ -39,7 +39,8 @@ def installed_versions() -> dict[str, str]:
 
 
 def environment() -> dict[str, Any]:
-    """What results files record under ``environment``: Python, platform, versions, code."""
+    """What results files record under ``environment``: Python, platform, versions, code, and the
+    simulator's own fingerprint (``simulator_fingerprint``)."""
     return {
         "python": platform.python_version(),
         "implementation": platform.python_implementation(),
@@ -47,6 +48,7 @@ def environment() -> dict[str, Any]:
         "machine": platform.machine(),
         "packages": installed_versions(),
         "code": code_fingerprint(),
+        "simulator": simulator_fingerprint(),
     }
 
 
@@ -99,9 +101,15 @@ def lock_warning() -> str | None:
 
 def check_environment(env: Any, where: str, fields: Fields) -> dict[str, Any]:
     """An ``environment`` record, field by field (``fields`` raises the file's own error)."""
-    fields.keys(env, {"python", "implementation", "platform", "machine", "packages", "code"}, where)
-    for key in ("python", "implementation", "platform", "machine", "code"):
-        fields.string(env[key], f"{where}.{key}")
+    fields.keys(
+        env,
+        {"python", "implementation", "platform", "machine", "packages", "code"},
+        where,
+        optional={"simulator"},
+    )  # fmt: skip  (the simulator's fingerprint: since 0.15)
+    for key in ("python", "implementation", "platform", "machine", "code", "simulator"):
+        if key in env:
+            fields.string(env[key], f"{where}.{key}")
     fields.keys(env["packages"], set(), f"{where}.packages", optional=set(RECORDED))
     for name, version in env["packages"].items():
         fields.string(version, f"{where}.packages.{name}")

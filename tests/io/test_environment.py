@@ -16,7 +16,7 @@ from expnet.io.environment import (
     locked_versions,
     parse_lock,
 )
-from expnet.io.fingerprint import code_fingerprint
+from expnet.io.fingerprint import code_fingerprint, simulator_fingerprint
 
 F = Fields(ExpnetError)
 
@@ -24,6 +24,7 @@ F = Fields(ExpnetError)
 def test_the_record_names_python_the_packages_installed_and_the_code():
     env = environment()
     assert env["code"] == code_fingerprint()
+    assert env["simulator"] == simulator_fingerprint() != env["code"]
     assert env["python"].count(".") == 2
     assert {"numpy", "mujoco", "scipy"} <= set(env["packages"]) <= set(RECORDED)
     assert check_environment(env, "env", F) == env
@@ -83,3 +84,48 @@ def test_the_version_is_the_running_trees_own(tmp_path):
     assert tree_version(tmp_path / "expnet") == "0.9.0"
     tree = Path(expnet.__file__).parent
     assert expnet.__version__ == tree_version(tree) is not None  # this checkout's own
+
+
+def _package_copy(tmp_path):
+    import shutil
+
+    root = Path(expnet.__file__).parent
+    copy = tmp_path / "expnet"
+    shutil.copytree(root, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    return copy
+
+
+def test_the_simulator_fingerprint_moves_with_the_simulator_alone(tmp_path, monkeypatch):
+    """It hashes expnet/sim and expnet/robot and the versions that compute them: an edit to the
+    drive or a new MuJoCo moves it; an edit to a learner or a report does not, though it moves the
+    code's fingerprint."""
+    import expnet.io.fingerprint as fp
+
+    copy = _package_copy(tmp_path)
+
+    def prints():
+        fp.code_fingerprint.cache_clear()
+        fp.simulator_fingerprint.cache_clear()
+        with monkeypatch.context() as m:
+            m.setattr(expnet, "__file__", str(copy / "__init__.py"))
+            return fp.code_fingerprint(), fp.simulator_fingerprint()
+
+    try:
+        code, sim = prints()
+        assert sim == simulator_fingerprint()  # the copy is the package, file for file
+        (copy / "peers" / "dqn.py").write_text(
+            (copy / "peers" / "dqn.py").read_text() + "\n# a learner's edit\n"
+        )
+        assert prints()[0] != code and prints()[1] == sim
+        (copy / "robot" / "control.py").write_text(
+            (copy / "robot" / "control.py").read_text() + "\n# the drive\n"
+        )
+        assert prints()[1] != sim
+        real = fp.metadata.version
+        monkeypatch.setattr(fp.metadata, "version", lambda name: "4.2.0" if name == "mujoco" else real(name))
+        moved = prints()[1]
+        monkeypatch.setattr(fp.metadata, "version", real)
+        assert moved != prints()[1]
+    finally:
+        fp.code_fingerprint.cache_clear()
+        fp.simulator_fingerprint.cache_clear()
