@@ -228,6 +228,7 @@ def write_report(
     ]
     lines += trial_lines(results)
     lines += health_lines(results)
+    lines += time_lines(results)
     lines += story_lines(results, Path(path).parent)
     lines += ["", "## Figures", ""]
     for caption, name in figures.items():
@@ -325,6 +326,41 @@ def health_lines(results: dict[str, Any]) -> list[str]:
         "",
         "| part | links ≤ 2 frames | changes straight back | following > 15 s | decisions at P(goal) ≥ 0.9 | best action through the nearest edge |",
         "|---|---|---|---|---|---|",
+        *rows,
+    ]
+
+
+def time_lines(results: dict[str, Any]) -> list[str]:
+    """Where the runs' time goes, per part of studies 1–2 (``RunTrace``, since 0.15): loops between
+    two experiences and how much of them follows the plan, episodes ended with the object lost, and
+    the final approach from one experience radius of the goal."""
+    s1, s2 = results.get("study1", {}), results.get("study2", {})
+    parts = [("Study 1", s1.get("runs")), ("Study 2, pre-grounded", s2.get("pregrounded", {}).get("runs")),
+             ("Study 2, fresh", s2.get("fresh", {}).get("runs"))]  # fmt: skip
+    rows = []
+    for name, runs in parts:
+        if not runs or "loop_s" not in runs[0]:
+            continue
+        n = len(runs)
+        loops, follow = sum(r["loop_s"] for r in runs), sum(r["loop_follow_s"] for r in runs)
+        approach = [r["approach_s"] for r in runs if r["approach_s"] is not None]
+        rows.append(
+            f"| {name} | {_runs_mean(runs):.1f} | {loops / n:.1f} ({_share(follow / loops if loops else None)} following) "
+            f"| {sum(r['lost_episodes'] for r in runs) / n:.1f}, {sum(r['lost_s'] for r in runs) / n:.1f} s "
+            f"| {f'{sum(approach) / len(approach):.1f}' if approach else '–'} |"
+        )
+    if not rows:
+        return []
+    return [
+        "",
+        "## Where the time goes",
+        "",
+        "Per run, mean: loops between two experiences (A–B–A–B, at least two returns), episodes that",
+        "ended with the object lost, and the final approach (from the blob first within one experience",
+        "radius of the goal box to the goal; study 2 only).",
+        "",
+        "| part | time a run (s) | in loops (s) | lost episodes, their time | final approach (s) |",
+        "|---|---|---|---|---|",
         *rows,
     ]
 

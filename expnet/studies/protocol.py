@@ -10,7 +10,7 @@ the time with the object in view and the front-on collisions are counted.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -20,6 +20,7 @@ from expnet.robot.agent import Agent
 from expnet.robot.control import Controller
 from expnet.robot.observer import Observer
 from expnet.sim.world import World
+from expnet.studies.diagnostics import RunTrace
 from expnet.studies.setup import Budget, Progress, SaveState, Setup, State, repeat_runs
 
 STEERING = ("explore", "follow")  # commands chosen by the steering controller, not the wander or avoidance
@@ -33,6 +34,7 @@ class RunRecord:
     explore_frames: int
     follow_frames: int
     reached: bool
+    trace: RunTrace | None = None  # its loops, lost episodes and final approach
 
 
 def frames_for(seconds: float, params: Params) -> int:
@@ -47,6 +49,7 @@ def run_to_goal(
     max_frames: int,
     observer: Observer | None = None,
     watch: str = "detected",
+    near: Callable[[Mapping[str, Any]], bool] | None = None,
 ) -> RunRecord:
     """One run: place the object, then drive until ``controller.reached``; whenever the object leaves
     the view, the episode fails, the robot pauses and the object is placed again.
@@ -54,18 +57,23 @@ def run_to_goal(
     ``place_object()`` pauses the robot and moves the object; its time is not counted. A run that
     reaches ``max_frames`` of active time is cut off (``reached`` false). ``watch`` is the flag of
     the sensation that says the task's object is in view (with several objects, the goal's).
+    ``near``: whether a sensation's blob is within one experience radius of the goal, for the
+    record's ``RunTrace`` (``None``: the goal is not in the image).
     """
     place_object()
     agent.interrupt()
     controller.begin()
+    trace = RunTrace(near)
     frames = explore = follow = 0
     while frames < max_frames:
         seen = agent.perceive()
         if controller.reached(seen):
             controller.end(True)
-            return RunRecord(frames, explore, follow, True)
+            trace.reached()
+            return RunRecord(frames, explore, follow, True, trace)
         if not seen.sensation[watch]:
             controller.end(False)
+            trace.lost()
             place_object()
             agent.interrupt()
             controller.begin()
@@ -74,11 +82,12 @@ def run_to_goal(
         if observer is not None:
             observer.frame(seen, command)
         agent.drive(*command.motor)
+        trace.frame(seen.experience, seen.sensation, command.mode == "follow")
         frames += 1
         explore += command.mode == "explore"
         follow += command.mode == "follow"
     controller.end(None)
-    return RunRecord(frames, explore, follow, False)
+    return RunRecord(frames, explore, follow, False, trace)
 
 
 def run_dict(run: int, record: RunRecord, network: Any, hz: float) -> dict[str, Any]:
@@ -91,6 +100,7 @@ def run_dict(run: int, record: RunRecord, network: Any, hz: float) -> dict[str, 
         "reached": record.reached,
         "experiences": network.n_experiences,
         "links": network.n_links,
+        **(record.trace.to_dict(hz) if record.trace is not None else {}),
     }
 
 
@@ -109,20 +119,21 @@ def runs_to_goal(
     progress: Progress | None = None,
     extra: Callable[[], State] = dict,
     watch: str = "detected",
+    near: Callable[[Mapping[str, Any]], bool] | None = None,
 ) -> list[dict[str, Any]]:
     """``n`` (default ``budget.runs``) runs to ``goal`` in ``setup``, each made into a results entry
-    by ``entry(run, record)``; resumed from ``state`` and checkpointed after every run. ``watch``:
-    as in ``run_to_goal``."""
+    by ``entry(run, record)``; resumed from ``state`` and checkpointed after every run. ``watch``
+    and ``near``: as in ``run_to_goal``."""
     place = setup.placer(goal)
     limit = frames_for(budget.run_limit_s, setup.params)
 
     def run_one(run: int) -> dict[str, Any]:
         observer = setup.observer
         if observer is None:
-            return entry(run, run_to_goal(agent, controller, place, limit, watch=watch))
+            return entry(run, run_to_goal(agent, controller, place, limit, watch=watch, near=near))
         observer.start(f"{setup.name} run {run}", agent, setup.robot.world)
         try:
-            return entry(run, run_to_goal(agent, controller, place, limit, observer, watch))
+            return entry(run, run_to_goal(agent, controller, place, limit, observer, watch, near))
         finally:
             observer.end()
 

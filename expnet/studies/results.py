@@ -22,6 +22,7 @@ from expnet.io.files import read_json, write_atomic
 SCHEMA = "expnet/results-v1"
 STUDY_SCHEMA = "expnet/study-v1"  # one study on its own (``expnet study N``)
 RUN_KEYS = {"run", "time_s", "explore_s", "follow_s", "reached", "experiences", "links"}
+RUN_TRACE = {"loops", "loop_s", "loop_follow_s", "lost_episodes", "lost_s", "approach_s"}
 RANDOM_KEYS = {"time_s", "reached"}
 TRIAL_KEYS = {
     "time_in_view_s", "carried_in_view_s", "carries", "steered_in_view_s", "collisions", "exits",
@@ -87,8 +88,11 @@ def read_results(path: str | Path) -> dict[str, Any]:
 
 
 def check_run(entry: Any, where: str) -> dict[str, Any]:
-    """One RUN entry: run number, times (s, ≥ 0; explore + follow = time), reached, sizes."""
-    F.keys(entry, RUN_KEYS, where)
+    """One RUN entry: run number, times (s, ≥ 0; explore + follow = time), reached, sizes, and
+    (since 0.15) its loops, lost episodes and final approach."""
+    F.keys(entry, RUN_KEYS, where, optional=RUN_TRACE)
+    if RUN_TRACE & set(entry):
+        check_run_trace(entry, where)
     F.integer(entry["run"], f"{where}.run", 1)
     for key in ("time_s", "explore_s", "follow_s"):
         F.number(entry[key], f"{where}.{key}", 0.0)
@@ -97,6 +101,25 @@ def check_run(entry: Any, where: str) -> dict[str, Any]:
     F.integer(entry["links"], f"{where}.links", 0)
     agrees(entry["explore_s"] + entry["follow_s"], entry["time_s"], f"{where}.time_s", "explore_s + follow_s")
     return entry
+
+
+def check_run_trace(entry: Any, where: str) -> None:
+    """A run's ``RunTrace`` fields: all of them; loops within the run's time, following within the
+    loops; the approach null unless the run reached its goal."""
+    missing = RUN_TRACE - set(entry)
+    if missing:
+        raise ResultsFileError(f"{where}: missing {', '.join(sorted(missing))}")
+    F.integer(entry["loops"], f"{where}.loops")
+    F.integer(entry["lost_episodes"], f"{where}.lost_episodes")
+    for key in ("loop_s", "loop_follow_s", "lost_s"):
+        F.number(entry[key], f"{where}.{key}", 0.0)
+    if entry["loop_follow_s"] > entry["loop_s"] + 1e-9:
+        raise ResultsFileError(f"{where}.loop_follow_s: more than the loops' time")
+    if entry["approach_s"] is not None:
+        if not entry["reached"]:
+            raise ResultsFileError(f"{where}.approach_s: a run that did not reach its goal has none")
+        if F.number(entry["approach_s"], f"{where}.approach_s", 0.0) > entry["time_s"] + 1e-9:
+            raise ResultsFileError(f"{where}.approach_s: longer than the run")
 
 
 def agrees(computed: float, stored: Any, where: str, what: str) -> None:

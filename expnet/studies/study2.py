@@ -3,10 +3,14 @@ grounded in study 1 and with an empty one."""
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from expnet.core.goals import goal_box
 from expnet.core.network import ExperienceNetwork
+from expnet.core.params import Params
+from expnet.core.similarity import recognition_radius
 from expnet.robot.control import EnController
 from expnet.studies.diagnostics import diagnostics
 from expnet.studies.engine import Call
@@ -15,6 +19,25 @@ from expnet.studies.results import check_run
 from expnet.studies.setup import Setup, network_of
 
 GOAL_BOX = (50.0, 80.0, 15.0)
+
+
+def near_box(box: tuple[float, float, float], params: Params) -> Callable[[Mapping[str, Any]], bool]:
+    """Whether a sensation's blob lies within one experience radius (Eq. 1's, ``recognition_radius``:
+    34.3 px under Table 4) of the square ``box`` (x, y, half side), px: where the final approach
+    begins."""
+    x0, y0, half = box
+    radius = recognition_radius(
+        params.position_variance, params.experience_prior, params.experience_threshold
+    )
+
+    def near(sensation: Mapping[str, Any]) -> bool:
+        if not sensation["detected"]:
+            return False
+        dx = max(abs(float(sensation["x"]) - x0) - half, 0.0)
+        dy = max(abs(float(sensation["y"]) - y0) - half, 0.0)
+        return math.hypot(dx, dy) <= radius
+
+    return near
 
 
 def run_part(
@@ -35,7 +58,7 @@ def run_part(
 
     runs = runs_to_goal(
         setup, agent, EnController(agent, target), target, budget, entry, check=check_run, state=state,
-        checkpoint=checkpoint, progress=progress,
+        checkpoint=checkpoint, progress=progress, near=near_box(box, params),
     )  # fmt: skip
     return runs, net, diagnostics(agent.health, net)
 

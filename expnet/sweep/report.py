@@ -28,6 +28,16 @@ LABELS = {
         PAPER["study2_reached"],
     ),
     "study2_fresh_reached": ("Study 2: fresh runs reaching the goal (fraction)", PAPER["study2_reached"]),
+    "study2_pregrounded_loop_s": ("Study 2: pre-grounded, time in A–B–A–B loops per run (s)", ""),
+    "study2_pregrounded_loop_follow_share": ("Study 2: ... of it following the plan (share)", ""),
+    "study2_pregrounded_lost_episodes": (
+        "Study 2: pre-grounded, episodes ended with the object lost, per run",
+        "",
+    ),
+    "study2_pregrounded_approach_s": (
+        "Study 2: pre-grounded, final approach from one radius of the box (s)",
+        "",
+    ),
     "study3_en_in_view_s": ("Study 3: EN, time with the object in view per trial (s)", ""),
     "study3_wander_in_view_s": ("Study 3: wander only, time in view per trial (s)", ""),
     "study3_in_view_ratio": (

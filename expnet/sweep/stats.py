@@ -55,10 +55,30 @@ def headlines(results: dict[str, Any]) -> dict[str, float]:
         "study3_wander_carries": float(sum(t.get("carries", math.nan) for t in wander)),
         "study3_en_collisions": float(sum(t["collisions"] for t in en)),
         "study3_wander_collisions": float(sum(t["collisions"] for t in wander)),
+        **where_time_goes(pre, "study2_pregrounded"),
         **exit_shares(en),
         **attributed(en, "en"),
         **attributed(wander, "wander"),
         **paired(results),
+    }
+
+
+def where_time_goes(runs: list[dict[str, Any]], part: str) -> dict[str, float]:
+    """A part's runs' ``RunTrace``, per run: the time in loops and the share of it following, lost
+    episodes, and the final approach over the runs that reached (NaN for files from before 0.15)."""
+    if not runs or "loop_s" not in runs[0]:
+        return dict.fromkeys(
+            (f"{part}_loop_s", f"{part}_loop_follow_share", f"{part}_lost_episodes", f"{part}_approach_s"),
+            math.nan,
+        )
+    approach = [r["approach_s"] for r in runs if r["approach_s"] is not None]
+    return {
+        f"{part}_loop_s": mean(r["loop_s"] for r in runs),
+        f"{part}_loop_follow_share": _ratio(
+            sum(r["loop_follow_s"] for r in runs), sum(r["loop_s"] for r in runs)
+        ),
+        f"{part}_lost_episodes": mean(r["lost_episodes"] for r in runs),
+        f"{part}_approach_s": mean(approach) if approach else math.nan,
     }
 
 
