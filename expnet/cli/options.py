@@ -48,6 +48,14 @@ ParamsFile = Annotated[
     Path | None, typer.Option("--params", help="TOML file of parameters (see expnet.Params).")
 ]
 Trials = Annotated[int | None, typer.Option(min=1, help=TRIALS_HELP)]
+Set = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--set",
+        metavar="KEY=VALUE",
+        help="One parameter over --params, e.g. --set avoid_handover=steer (repeatable; see expnet.Params).",
+    ),
+]
 
 
 def given(options: dict[str, Any]) -> list[str]:
@@ -219,6 +227,7 @@ def observers(record: Path | None, video: Path | None, speed: float, name: str) 
     return observers
 
 
-def load_params(path: Path | None) -> Params:
-
-    return Params() if path is None else Params.from_toml(path)
+def load_params(path: Path | None, settings: list[str] | None = None) -> Params:
+    """``--params``'s file (default: the defaults) with ``--set``'s settings over it."""
+    params = Params() if path is None else Params.from_toml(path)
+    return params.with_settings(settings) if settings else params

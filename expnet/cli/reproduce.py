@@ -13,6 +13,7 @@ from expnet.cli.options import (
     ParamsFile,
     PartBars,
     Seed,
+    Set,
     Trials,
     given,
     load_params,
@@ -63,6 +64,7 @@ def reproduce(
     quick: _Quick = False,
     out: _Out = None,
     params: ParamsFile = None,
+    set_: Set = None,
     resume: _Resume = None,
     record: _Record = None,
     clips: _Clips = True,
@@ -79,7 +81,8 @@ def reproduce(
     from expnet.studies.reproduce import reproduce as run
     from expnet.studies.workers import default_workers
 
-    options = {"--seed": seed, "--out": out, "--params": params, "--quick": quick or None, "--trials": trials}
+    options = {"--seed": seed, "--out": out, "--params": params, "--set": set_, "--quick": quick or None,
+               "--trials": trials}  # fmt: skip
     out, seed, quick, p, budget = _settings(resume, options)
     record = record_path(record)  # refused before anything is touched
     warn_unlocked()
@@ -128,4 +131,5 @@ def _settings(resume: Path | None, options: dict[str, Any]) -> tuple[Path, int, 
     out = out_dir(options["--out"] or Path("results"), "expnet reproduce")
     quick = bool(options["--quick"])
     seed = 0 if options["--seed"] is None else options["--seed"]
-    return out, seed, quick, load_params(options["--params"]), study_budget(quick, options["--trials"])
+    p = load_params(options["--params"], options["--set"])
+    return out, seed, quick, p, study_budget(quick, options["--trials"])

@@ -17,6 +17,7 @@ from rich.table import Table
 from expnet.cli.app import app, console
 from expnet.cli.options import (
     ParamsFile,
+    Set,
     Trials,
     load_params,
     log_line,
@@ -84,6 +85,7 @@ def sweep(
     scheduler: _Scheduler = None,
     workers: _Workers = 2,
     params: ParamsFile = None,
+    set_: Set = None,
     baseline: _Baseline = None,
     peers: _Peers = None,
     peer_hours: _PeerHours = None,
@@ -99,7 +101,7 @@ def sweep(
         refuse({"--peers": peers, "--peer-hours": peer_hours, "--trials": trials, "--baseline": baseline,
                 "--two-objects": two_objects or None}, "is not an option of --study")  # fmt: skip
         _sweep_study(
-            chosen, out_dir(out, "expnet sweep"), study, quick, load_params(params), scheduler, workers
+            chosen, out_dir(out, "expnet sweep"), study, quick, load_params(params, set_), scheduler, workers
         )
         return
     if two_objects:
@@ -111,7 +113,7 @@ def sweep(
     methods, peer_budget = _peers(None if two_objects else peers, peer_hours, quick)
     warn_unlocked()
     out = out_dir(out, "expnet sweep")
-    p = load_params(params)
+    p = load_params(params, set_)
     budget = None if trials is None else study_budget(quick, trials)
     resumable(
         f"the same command: expnet {' '.join(shlex.quote(a) for a in sys.argv[1:])} (finished seeds are kept)"

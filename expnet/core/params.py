@@ -32,6 +32,8 @@ CHOICES = {
     "recognition_prior": ("uniform", "transition"),
     "unseen_share": ("prior", "good-turing"),
     "p_goal_unseen": ("every step", "first step", "none"),
+    "avoid_handover": ("hold", "steer"),
+    "avoid_turn_until": ("clear", "slow"),
 }
 POSITIVE = {
     "position_variance", "v_variance", "w_variance", "experience_prior", "experience_timeout_s",
@@ -179,6 +181,14 @@ class Params:
             this range.
         avoid_hold_frames: after a turn away from a wall, the wander drives on this long before
             the EN may steer again.
+        avoid_handover: who steers after and during a turn away from a wall, the paper silent:
+            ``"hold"``, the wander for ``avoid_hold_frames``; ``"steer"``, the EN at once, the laser
+            keeping priority only over a turn of the EN's towards the nearer wall.
+        avoid_turn_until: when a turn away from a wall ends: ``"clear"``, once ±
+            ``avoid_clear_sector_deg`` ahead is free to ``avoid_clear_m``; ``"slow"``, once the
+            nearest wall within ± ``avoid_sector_deg`` is beyond ``avoid_slow_m``.
+        object_anchored: study 3's object held where it stands (too heavy to push), a reading
+            the factorial of study 3 measures; the paper's object could be pushed.
 
     **The Q-learning baseline**:
 
@@ -246,6 +256,9 @@ class Params:
     avoid_clear_sector_deg: float = 15.0
     avoid_clear_m: float = 1.5
     avoid_hold_frames: int = 20
+    avoid_handover: str = "hold"
+    avoid_turn_until: str = "clear"
+    object_anchored: bool = False
     # the Q-learning baseline
     q_epsilon: float = 0.1
     q_alpha: float = 0.3
@@ -329,6 +342,24 @@ class Params:
             raise ParamsError(f"{where}: {err}") from None
         except TypeError as err:  # non-string keys
             raise ParamsError(f"{where}: {err}") from None
+
+    def with_settings(self, settings: list[str]) -> Params:
+        """These parameters with ``KEY=VALUE`` settings applied in order (``--set``): a value is read
+        as TOML (``0.5``, ``20``, ``true``, ``"hold"``), else as a string (``steer``)."""
+        changed: dict[str, Any] = {}
+        for text in settings:
+            key, sep, value = text.partition("=")
+            key = key.strip()
+            if not sep or not key:
+                raise ParamsError(f"--set {text!r}: expected KEY=VALUE, e.g. avoid_handover=steer")
+            try:
+                changed[key] = tomllib.loads(f"v = {value.strip()}")["v"]
+            except tomllib.TOMLDecodeError:
+                changed[key] = value.strip()
+        try:
+            return self.replace(**changed)
+        except ParamsError as err:
+            raise ParamsError(f"--set: {err}") from None
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Params:

@@ -152,6 +152,7 @@ def fine_tuning(settings: DQNSettings) -> DQNSettings:
     updates as soon as a batch is in memory (it exploits what it was given)."""
     return replace(settings, initial_epsilon=settings.final_epsilon, learning_starts=settings.batch_size)
 
+
 # the settings 0.14 and before used: skrl's DQN_CFG defaults with an update every 4 frames, which
 # averages the target by τ = 0.005 every 10 updates, a lag of 8,000 frames (13 robot minutes)
 SKRL_DEFAULTS = DQNSettings(

@@ -60,9 +60,12 @@ class Wander:
         angles: the laser's ray angles, radians (left positive), matching each frame's scan.
         steer: the controller that steers while the object is seen, or ``None`` (wander only).
 
-    A turn away from a wall lasts until the way ahead is clear; the wander then drives on for
-    ``avoid_hold_frames`` before ``steer`` may steer again (or it would steer straight back).
-    A turn from ``steer`` or the laser sets the wander's own direction (a smooth hand-over).
+    A turn away from a wall lasts until the way ahead is clear (``avoid_turn_until``); with the
+    ``"hold"`` hand-over the wander then drives on for ``avoid_hold_frames`` before ``steer`` may
+    steer again (or it would steer straight back); with ``"steer"``, ``steer`` steers throughout,
+    but never towards the nearer wall while one is within ``avoid_slow_m`` ahead: there the
+    laser's turn stands. A turn from ``steer`` or the laser sets the wander's own direction (a
+    smooth hand-over).
     """
 
     def __init__(
@@ -126,14 +129,30 @@ class Wander:
         else:
             (v, w), mode = self._wander(), "hold" if held else "wander"
         if self.avoiding:
-            if float(scan[self._ahead].min()) >= p.avoid_clear_m:
+            if self._clear(scan, away):
                 self.avoiding = 0  # facing open floor again
-                self.hold = p.avoid_hold_frames
+                self.hold = p.avoid_hold_frames if p.avoid_handover == "hold" else 0
         elif away != 0.0:
             self.avoiding = 1 if away > 0 else -1
-        if self.avoiding:
+        if p.avoid_handover == "steer" and steered is not None and self._away_from_wall(w, away):
+            v = v * factor if v > 0 else v  # the steering turns away from the wall, or none is near
+        elif self.avoiding:
             self._influence(self.avoiding)
             w = self.avoiding * p.avoid_turn_deg_s
             v = v * factor if v > 0 else v
             mode = "avoid"
         return Command((float(v), float(w)), mode)
+
+    def _clear(self, scan: NDArray[np.float64], away: float) -> bool:
+        """Whether a turn away from a wall is over (``avoid_turn_until``)."""
+        if self.params.avoid_turn_until == "slow":
+            return away == 0.0  # nothing within avoid_slow_m of the sector ahead
+        return float(scan[self._ahead].min()) >= self.params.avoid_clear_m
+
+    def _away_from_wall(self, w: float, away: float) -> bool:
+        """Whether a steering turn ``w`` may stand beside the laser (the ``"steer"`` hand-over): no
+        wall is near ahead, or the turn goes the laser's way, away from the nearer wall."""
+        if away == 0.0 and not self.avoiding:
+            return True
+        direction = self.avoiding or (1 if away > 0 else -1)
+        return w * direction > 0

@@ -137,6 +137,15 @@ class World:
         self.data.qvel[thing.qvel : thing.qvel + 6] = 0.0
         mujoco.mj_forward(self.model, self.data)
 
+    def anchor(self, name: str, factor: float = 1e4) -> None:
+        """Make object ``name`` ``factor`` times heavier (mass and inertia): the robot's push, at most
+        its motors' force against the floor's friction, no longer moves it, while every contact
+        stays a contact of MuJoCo's own."""
+        body = self.objects[name].body
+        self.model.body_mass[body] *= factor
+        self.model.body_inertia[body] *= factor
+        mujoco.mj_setConst(self.model, mujoco.MjData(self.model))  # the constraints' weights; not ``data``
+
     def command(self, v: float, w: float) -> None:
         """Ask for a body velocity of v mm/s forward and w deg/s to the left.
 

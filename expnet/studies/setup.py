@@ -30,6 +30,7 @@ from expnet.robot.observer import Observer
 from expnet.robot.perception import Blob, BlobDetector, Vision
 from expnet.sim.experimenter import Experimenter, arena_start
 from expnet.sim.pioneer import SimPioneer
+from expnet.sim.world import MARKER
 from expnet.studies.engine import SaveState, State  # a part's checkpoint state, one definition
 
 Progress = Callable[[int], None]
@@ -128,6 +129,8 @@ class Setup:
         setup = cls(seed, name, params, scene="arena", observer=observer)
         pose_rng, wander_rng = generators(seed, name + "-pose", 2)
         setup.robot.reset(robot=arena_start(pose_rng, params), marker=(0.0, 0.0))
+        if params.object_anchored:
+            setup.robot.world.anchor(MARKER)
         return setup, wander_rng
 
     def agent(

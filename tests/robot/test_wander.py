@@ -122,3 +122,59 @@ def test_the_hold_after_a_wall_turn_is_its_own_driver():
     assert [wander.command(seen).mode for _ in range(3)] == ["hold", "hold", "follow"]
     wander.hold = 1
     assert wander.command(unseen).mode == "wander"
+
+
+class Turn(Steer):
+    """A controller that turns at ``w`` deg/s while driving forward."""
+
+    def __init__(self, w):
+        super().__init__()
+        self.w = w
+
+    def command(self, seen):
+        return Command((100.0, self.w), "follow")
+
+
+def test_the_steer_hand_over_lets_the_en_turn_away_from_the_wall_but_never_towards_it():
+    """``avoid_handover="steer"``: a wall at 0.45 m ahead, more room left (the laser turns left at
+    +25°/s, speed × 0.5). A steering turn to the left stands, slowed by the laser's factor; one to
+    the right, towards the nearer wall, gives way to the laser's turn; and once clear there is no
+    hold."""
+    p = Params(avoid_handover="steer")
+    near_wall = wall_scan(0.45, left_m=3.0, right_m=0.8)
+    away = Wander(np.random.default_rng(0), p, ANGLES, Turn(5.0))
+    c = away.command(seen(near_wall, detected=True))
+    assert c.mode == "follow" and c.motor == pytest.approx((50.0, 5.0))  # (0.45 − 0.3) / (0.6 − 0.3)
+    towards = Wander(np.random.default_rng(0), p, ANGLES, Turn(-5.0))
+    c = towards.command(seen(near_wall, detected=True))
+    assert c.mode == "avoid" and c.motor == pytest.approx((50.0, 25.0))
+    towards.command(seen(wall_scan(2.0), detected=True))  # clear at ±15° to 1.5 m: the turn ends
+    assert towards.avoiding == 0 and towards.hold == 0
+    assert towards.command(seen(wall_scan(4.0), detected=True)) == Command((100.0, -5.0), "follow")
+
+
+def test_a_turn_until_slow_ends_once_no_wall_is_within_the_slowing_range():
+    """``avoid_turn_until="slow"`` ends the turn when the sector ahead (±70°) is free beyond 0.6 m,
+    where "clear" waits until ±15° is free to 1.5 m."""
+    for until, turning_at_1_2 in (("clear", True), ("slow", False)):
+        w = Wander(np.random.default_rng(0), Params(avoid_turn_until=until), ANGLES)
+        assert w.command(seen(wall_scan(0.45, left_m=3.0, right_m=0.8))).mode == "avoid"
+        assert (w.command(seen(wall_scan(1.2))).mode == "avoid") is turning_at_1_2
+
+
+def test_an_anchored_object_is_not_pushed():
+    """Driven into the arena's object at 200 mm/s for 15 s, the robot pushes it over half a metre;
+    anchored (10⁴ × its mass and inertia), it moves under 5 mm and the robot stops against it."""
+    from expnet.sim.world import World
+
+    moved = {}
+    for anchored in (False, True):
+        world = World("arena")
+        world.reset(robot=(-0.6, 0.0, 0.0), marker=(0.0, 0.0))
+        if anchored:
+            world.anchor("marker")
+        for _ in range(150):
+            world.command(200.0, 0.0)
+            world.step()
+        moved[anchored] = float(np.hypot(*world.marker_position()[:2]))
+    assert moved[False] > 0.5 and moved[True] < 0.005
