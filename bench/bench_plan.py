@@ -10,16 +10,13 @@ runs the other code with this script).
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
 import expnet
-
-sys.path.insert(0, str(Path(__file__).parent))
-from bench_core import grid_network
+from expnet.synthetic.grid import grid_network
 
 
 def main() -> None:

@@ -9,23 +9,22 @@ re-planning after each of 10 new links, and how many of those were updates, not 
 
 from __future__ import annotations
 
-import sys
+import argparse
 import time
-from pathlib import Path
 
 import numpy as np
 
 import expnet
 from expnet import Params, goal
-
-sys.path.insert(0, str(Path(__file__).parent))
-from bench_core import grid_network
+from expnet.synthetic.grid import grid_network
 
 READINGS = {"0.4": Params(p_goal_unseen="every step", unseen_in_time=True), "0.5": Params()}
 
 
 def main() -> None:
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 1000
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("n", type=int, nargs="?", default=1000, help="experiences (default 1000)")
+    n = ap.parse_args().n
     grown = grid_network(n, np.random.default_rng(0))
     a = grown.arrays()
     for label, p in READINGS.items():

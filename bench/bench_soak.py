@@ -18,8 +18,10 @@ import numpy as np
 
 from expnet import ExperienceNetwork, Params
 from expnet.core.behaviour import Behaviour
-from expnet.robot.agent import Agent, frames_for, run_to_goal
+from expnet.robot.agent import Agent
+from expnet.robot.control import EnController
 from expnet.robot.faults import FaultyRobot
+from expnet.studies.protocol import frames_for, run_to_goal
 from expnet.studies.setup import Setup, generators
 from expnet.studies.study1 import GOAL
 
@@ -51,7 +53,8 @@ def main() -> None:
     if args.faults:
         robot = FaultyRobot(robot, generators(args.seed, "soak-faults", 1)[0])
     net = ExperienceNetwork.pioneer(params)
-    agent = Agent(robot, net, Behaviour(net, GOAL, setup.behaviour_rng, params), setup.detector)
+    agent = Agent(robot, net, Behaviour(net, GOAL, setup.behaviour_rng, params), setup.vision)
+    controller = EnController(agent, GOAL)
     place = setup.placer(GOAL)
     limit = frames_for(params.failure_time, params)
     print(f"soak: {args.frames} frames, seed {args.seed}, faults {'on' if args.faults else 'off'}")
@@ -63,7 +66,7 @@ def main() -> None:
     start_rss = rss_mib()
     fps_list = []
     while done < args.frames:
-        record = run_to_goal(agent, GOAL, place, min(limit, args.frames - done))
+        record = run_to_goal(agent, controller, place, min(limit, args.frames - done))
         done += record.frames
         block_frames += record.frames
         runs += 1

@@ -65,7 +65,7 @@ from expnet.studies.study3 import run_trial
 # (x, y, half) px: far right, the middle, near left. The near-left box is (90, 145), not (90, 190):
 # there the object would have to stand inside the left paddle (the rows below ~160 left of x ~105
 # are the paddle's: no placement clear of the robot puts the blob there); (90, 145) is the lowest
-# row of that column that the object can reach, the paddles clear (bench/held_out.py).
+# row of that column that the object can reach, the paddles clear (analyses/held_out.py).
 HELD_OUT = ((270.0, 80.0, 15.0), (160.0, 130.0, 15.0), (90.0, 145.0, 15.0))
 
 Data = dict[str, Any]

@@ -1,7 +1,7 @@
 """The peers' table and figure from ``peers.json`` files (``expnet peers``, one per seed), as
 ``expnet sweep --peers`` writes them into ``sweep.md``, with every seed's row beside them.
 
-Run: python bench/peers_table.py DIR/seed*/peers.json [--figure peers.png]
+Run: python -m analyses.peers_table DIR/seed*/peers.json [--figure peers.png]
 """
 
 from __future__ import annotations

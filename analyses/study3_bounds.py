@@ -1,6 +1,6 @@
 """What study 3's arena allows: time in view against the wander, for steering rules other than the EN.
 
-Run: python bench/study3_bounds.py --sweep SWEEP_DIR [--seeds 0-9]
+Run: python -m analyses.study3_bounds --sweep SWEEP_DIR [--seeds 0-9]
 
 Each seed's three 5-minute trials (the same start poses and wander draws as ``expnet sweep``'s
 study 3) are run with two steering controllers in place of the EN, and the time with the object

@@ -1,6 +1,6 @@
 """What one frame's command does to the simulated Pioneer: the axle's travel against the wheels'.
 
-Run: python bench/mechanics.py [--frames 6]
+Run: python -m analyses.mechanics [--frames 6]
 
 From standing still (20 frames at rest after a reset), two patterns: forward at 100 mm/s held, and
 a frame forward then a frame standing, in turn. Each row is a frame: the command, how far the axle

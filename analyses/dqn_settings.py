@@ -2,7 +2,7 @@
 Acrobot-v1 settings with SB3's algorithm), a few around them, and 0.14's, each on the full
 study-1 protocol of ``expnet peers`` (``dqn_learner``, then ``learn``), on seeds no table uses.
 
-Run: python bench/dqn_settings.py --seeds 40,41 --hours 10 [--only "double"]
+Run: python -m analyses.dqn_settings --seeds 40,41 --hours 10 [--only "double"]
 
 Per setting: runs, runs that reached the beam, the mean of the last 5, and the robot time at which
 the criterion (5 runs averaging within 1.5× the seed's bound, held 20 runs) was first met ("—":

@@ -3,7 +3,7 @@ how many placements of the object clear of the robot put its blob in the box, th
 blob to the box's centre, and the hand-written controller's time to it (study 2's bound, with
 study 2's placements).
 
-Run: python bench/held_out.py [--seeds 0-1]
+Run: python -m analyses.held_out [--seeds 0-1]
 
 A box no placement reaches cannot be a goal: 0.7.0's (90, 190) needed the object inside the left
 paddle; 0.7.1 moved it up its column to (90, 145), the lowest row with a placement whose blob is

@@ -2,9 +2,9 @@
 (the EN following or exploring, the wander, the wall avoidance), the kind of action, and whether the
 object was between the paddles (the break-beam on).
 
-Run: python bench/study3_trace.py --seeds 0-9 [--cache DIR]
+Run: python -m analyses.study3_trace --seeds 0-9 [--cache DIR]
 
-Uses bench/study3.py's cached networks after study 2 (made there on first use) and the paired,
+Uses analyses/study3.py's cached networks after study 2 (made there on first use) and the paired,
 chained trials of ``expnet reproduce`` (``expnet.studies.study3.run_trial`` with an observer).
 Prints seconds in view per trial, summed over the seeds' three pairs, for the EN and the wander.
 """
@@ -13,15 +13,11 @@ from __future__ import annotations
 
 import argparse
 import collections
-import sys
 from multiprocessing import Pool
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).parent))
-
-from study3 import network_after_study2  # bench/study3.py: the cached networks
-
+from analyses.study3 import network_after_study2  # the cached networks
 from expnet.core.params import Params
 from expnet.io.network_file import network_from_dict
 from expnet.studies import study3 as s3

@@ -1,7 +1,7 @@
 """What the robot can do: the hand-written controllers of ``expnet.studies.bounds`` on each seed's
 set-up, and, given a sweep folder, the EN's time over them.
 
-Run: python bench/bounds.py --seeds 0-9 [--sweep SWEEP_DIR] [--workers 2]
+Run: python -m analyses.bounds --seeds 0-9 [--sweep SWEEP_DIR] [--workers 2]
 
 For each seed: the mean time to the goal of study 1's bound (centre the blob's column by turning,
 then forward) and of study 2's (the blob's row by forward or backward, then its column by turns),

@@ -1,7 +1,7 @@
 """Study 3 over many seeds, quickly: each seed's network after studies 1 and 2 is made once and
 cached; then the paired arena trials are run for one or more readings, side by side.
 
-Run: python bench/study3.py --seeds 0-29 [--trials 3] [--cache DIR] [--unchained] [--set name=value ...]
+Run: python -m analyses.study3 --seeds 0-29 [--trials 3] [--cache DIR] [--unchained] [--set name=value ...]
 
 ``--unchained`` starts every EN trial from the study-2 network (0.7's protocol) instead of the
 chain; ``--keep-decision`` leaves the EN's decision in force when the object leaves the view
