@@ -34,6 +34,7 @@ CHOICES = {
     "p_goal_unseen": ("every step", "first step", "none"),
     "avoid_handover": ("hold", "steer"),
     "avoid_turn_until": ("clear", "slow"),
+    "collision_count": ("head-on", "front"),
 }
 POSITIVE = {
     "position_variance", "v_variance", "w_variance", "experience_prior", "experience_timeout_s",
@@ -61,6 +62,14 @@ RANGES = {
     "q_epsilon": (0.0, 1.0),
     "q_alpha": (0.0, 1.0),
 }
+ADDED = {
+    "avoid_handover": "hold",
+    "avoid_turn_until": "clear",
+    "object_anchored": False,
+    "collision_count": "front",
+}
+"""Parameters added in 0.15, with what a file written before them meant (its collisions counted
+every front contact): a results file without them is read with these."""
 ORDERED: tuple[tuple[str, str], ...] = (("place_min_m", "place_max_m"), ("wander_min_frames", "wander_max_frames"),
            ("avoid_stop_m", "avoid_slow_m"), ("arena_start_min_m", "arena_start_half_m"))  # fmt: skip
 
@@ -189,6 +198,9 @@ class Params:
             nearest wall within ± ``avoid_sector_deg`` is beyond ``avoid_slow_m``.
         object_anchored: study 3's object held where it stands (too heavy to push), a reading
             the factorial of study 3 measures; the paper's object could be pushed.
+        collision_count: what study 3 counts as a collision: ``"head-on"``, a contact met face to
+            face (its normal within 45° of the heading; Fig. 10 counts "front on" collisions), or
+            ``"front"``, any contact of the robot's front, the paddles' outer faces too (before 0.15).
 
     **The Q-learning baseline**:
 
@@ -259,6 +271,7 @@ class Params:
     avoid_handover: str = "hold"
     avoid_turn_until: str = "clear"
     object_anchored: bool = False
+    collision_count: str = "head-on"
     # the Q-learning baseline
     q_epsilon: float = 0.1
     q_alpha: float = 0.3

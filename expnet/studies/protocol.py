@@ -223,7 +223,9 @@ def trial_dict(
     a carry) and not; the steering's exits are counted by kind of action (``exits``).
 
     With ``drivers`` (each frame's ``Command.mode``) and ``head_on`` (each front contact's kind,
-    ``World.marker_contact_is_head_on``), the attribution too (``attribution``)."""
+    ``World.marker_contact_is_head_on``), the attribution too (``attribution``), and the collisions
+    counted as ``Params.collision_count`` says: the head-on ones (Fig. 10's "front on collision"),
+    or every front contact (``collisions_counted`` says which)."""
     gap, hz = frames_for(params.collision_merge_s, params), params.frame_rate_hz
     held = carries(beam, params)
     carried = sum(sum(seen[a:b]) for a, b in held)
@@ -236,7 +238,10 @@ def trial_dict(
         "exits": exits(seen, steered, params),
     }
     if drivers is not None and head_on is not None:
-        entry["attribution"] = attribution(seen, contacts, head_on, drivers, gap, hz)
+        entry["attribution"] = who = attribution(seen, contacts, head_on, drivers, gap, hz)
+        entry["collisions_counted"] = params.collision_count  # Fig. 10's "front on": head-on by default
+        if params.collision_count == "head-on":
+            entry["collisions"] = who["head_on_collisions"]
     return entry
 
 

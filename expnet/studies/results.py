@@ -14,7 +14,7 @@ from typing import Any
 
 from expnet import __version__
 from expnet.core.errors import ExpnetError
-from expnet.core.params import Params, ParamsError
+from expnet.core.params import ADDED, Params, ParamsError
 from expnet.core.validate import Fields
 from expnet.io.environment import check_environment, environment
 from expnet.io.files import read_json, write_atomic
@@ -182,8 +182,10 @@ def check_trial(entry: Any, where: str, steered: bool | None = None) -> dict[str
     extra = {"diagnostics"}
     F.keys(
         entry, TRIAL_KEYS | (extra if steered else set()), where,
-        optional=(extra if steered is None else set()) | {"attribution"},  # since 0.14
+        optional=(extra if steered is None else set()) | {"attribution", "collisions_counted"},  # 0.14, 0.15
     )  # fmt: skip
+    if entry.get("collisions_counted", COUNTED[0]) not in COUNTED:
+        raise ResultsFileError(f"{where}.collisions_counted: one of {', '.join(COUNTED)}")
     if "diagnostics" in entry:
         check_diagnostics(entry["diagnostics"], f"{where}.diagnostics")
     in_view = F.number(entry["time_in_view_s"], f"{where}.time_in_view_s", 0.0)
@@ -206,6 +208,7 @@ def check_trial(entry: Any, where: str, steered: bool | None = None) -> dict[str
 
 
 DRIVERS = ("follow", "explore", "avoid", "hold", "wander")  # protocol.DRIVERS
+COUNTED = ("front", "head-on")  # Params.collision_count: what a trial's "collisions" counts
 
 
 def check_attribution(value: Any, trial: dict[str, Any], where: str) -> dict[str, Any]:
@@ -223,7 +226,8 @@ def check_attribution(value: Any, trial: dict[str, Any], where: str) -> dict[str
     counts = [F.integer(by[d], f"{where}.collisions.{d}", 0) for d in DRIVERS]
     head = F.integer(value["head_on_collisions"], f"{where}.head_on_collisions", 0)
     side = F.integer(value["side_collisions"], f"{where}.side_collisions", 0)
-    if sum(counts) != trial["collisions"] or head + side != trial["collisions"]:
+    counted = trial.get("collisions_counted", "front")  # before 0.15 every front contact
+    if sum(counts) != head + side or (head if counted == "head-on" else head + side) != trial["collisions"]:
         raise ResultsFileError(f"{where}: its collisions do not add up to the trial's {trial['collisions']}")
     if (
         F.number(value["contact_in_view_s"], f"{where}.contact_in_view_s", 0.0)
@@ -332,7 +336,8 @@ def _header(data: Any, where: str, sections: set[str], optional: set[str] | None
         Params.from_dict(data["params"], where=f"{where}: params")
     except ParamsError as err:
         raise ResultsFileError(str(err)) from None
-    F.keys(data["params"], set(Params().to_dict()), f"{where}: params")  # every one, as written
+    # every one, as written (a file from before a parameter was added: without it)
+    F.keys(data["params"], set(Params().to_dict()) - set(ADDED), f"{where}: params", optional=set(ADDED))
 
 
 def check_results(data: Any, where: str = "results") -> dict[str, Any]:
