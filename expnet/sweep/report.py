@@ -6,23 +6,11 @@ from pathlib import Path
 from typing import Any
 
 from expnet.io.files import write_atomic
-from expnet.report.paper import PAPER
+from expnet.report.paper import BY_KEY, PAPER
 
-# headline → (label, the paper's value or what it claims)
+# the other statistics over seeds: headline → (label, what the paper says of it, if anything); the
+# paper's headlines take their label and claim from expnet.report.paper.HEADLINES
 LABELS = {
-    "study1_random_s": ("Study 1: random exploration, mean time to goal (s)", PAPER["study1_random_s"]),
-    "study1_grounded_s": ("Study 1: grounded EN, mean of the last 5 runs (s)", PAPER["study1_grounded_s"]),
-    "study1_speedup": ("Study 1: random / grounded, per seed", PAPER["study1_speedup"]),
-    "study1_experiences": ("Study 1: experiences in the final network", PAPER["study1_experiences"]),
-    "study1_links": ("Study 1: links in the final network", PAPER["study1_links"]),
-    "study2_pregrounded_s": (
-        "Study 2: pre-grounded EN, mean time per run (s)",
-        PAPER["study2_pregrounded_s"],
-    ),
-    "study2_fresh_first10_s": (
-        "Study 2: fresh EN, mean of its first 10 runs (s)",
-        PAPER["study2_fresh_first10_s"],
-    ),
     "study2_pregrounded_reached": (
         "Study 2: pre-grounded runs reaching the goal (fraction)",
         PAPER["study2_reached"],
@@ -40,11 +28,6 @@ LABELS = {
     ),
     "study3_en_in_view_s": ("Study 3: EN, time with the object in view per trial (s)", ""),
     "study3_wander_in_view_s": ("Study 3: wander only, time in view per trial (s)", ""),
-    "study3_in_view_ratio": (
-        "Study 3: time in view, EN / wander, paired trials 1–3 (geometric mean of the pairs)",
-        PAPER["study3_in_view_ratio"],
-    ),
-    "study3_not_carried_ratio": ("Study 3: time in view not carried, EN / wander, paired trials 1–3", ""),
     "study3_later_in_view_ratio": ("Study 3: time in view, EN / wander, paired trials 4 on", ""),
     "study3_en_carried_s": ("Study 3: EN, time in view carried per trial (s)", ""),
     "study3_wander_carried_s": ("Study 3: wander only, time in view carried per trial (s)", ""),
@@ -56,7 +39,10 @@ LABELS = {
     "study3_forward_exits_lasting": ("Study 3: ... of them lasting 2 s (share)", ""),
     "study3_turn_exits": ("Study 3: the EN's exits turning, per trial", ""),
     "study3_turn_exits_lasting": ("Study 3: ... of them lasting 2 s (share)", ""),
-    "study3_en_collisions": ("Study 3: EN, front-on collisions (trials 1–3)", PAPER["study3_collisions"]),
+    "study3_en_collisions": (
+        "Study 3: EN, collisions (trials 1–3; head-on since 0.15, front contacts before)",
+        PAPER["study3_collisions"],
+    ),
     "study3_en_in_view_avoid_s": ("Study 3: EN, in view while the wall avoidance drove, per trial (s)", ""),
     "study3_en_in_view_hold_s": (
         "Study 3: EN, in view while the hold after a wall turn drove, per trial (s)",
@@ -76,21 +62,9 @@ LABELS = {
     ),
     "study3_wander_head_on_collisions": ("Study 3: wander only, head-on collisions (trials 1–3)", ""),
     "study3_wander_side_collisions": ("Study 3: wander only, side collisions (trials 1–3)", ""),
-    "study3_wander_collisions": ("Study 3: wander only, front-on collisions (trials 1–3)", ""),
+    "study3_wander_collisions": ("Study 3: wander only, collisions (trials 1–3; as the EN's)", ""),
     "study2_pre_over_study1": ("Study 2: pre-grounded per run / that seed's study-1 grounded", "≈1"),
-    "study2_fresh_minus_pre_s": ("Study 2: fresh first 10 − pre-grounded, paired (s)", "> 0"),
-    "study3_collisions_en_minus_wander": ("Study 3: collisions, EN − wander, paired", "< 0"),
     "grounded_runs_following_over_120s": ("Grounded runs following for over 120 s, per seed", ""),
-    "study1_over_bound": (
-        "Study 1: grounded EN / bound (hand-written controller), per seed",
-        PAPER["study1_over_bound"],
-    ),
-    "study2_over_bound": ("Study 2: pre-grounded EN / bound, per seed", PAPER["study2_over_bound"]),
-    "study1_following_last5": ("Study 1: time following, last 5 runs (share)", PAPER["study1_following"]),
-    "study2_pregrounded_following": (
-        "Study 2: time following, pre-grounded runs (share)",
-        PAPER["study2_following"],
-    ),
     "study1_short_link_share": ("Study 1 network: traversals on links of ≤ 2 frames (share)", ""),
     "study3_nearest_edge_share": (
         "Study 3: best action at an edge leaves by the nearest edge (share)",
@@ -102,7 +76,7 @@ LABELS = {
     "q_study2_switched_reached": ("Q-learning, study 2 with its study-1 table: runs reaching the goal", ""),
     "q_study2_fresh_first10_s": ("Q-learning, study 2 from an empty table: first 10 runs (s)", ""),
     "q_study3_in_view_s": ("Q-learning, study 3: time in view per trial (s)", ""),
-    "q_study3_collisions": ("Q-learning, study 3: front-on collisions (all trials)", ""),
+    "q_study3_collisions": ("Q-learning, study 3: collisions (all trials; as the EN's)", ""),
 }
 
 
@@ -113,7 +87,9 @@ def _fmt(x: float | None) -> str:
 def table(summary: dict[str, Any]) -> list[str]:
     lines = ["| quantity | paper | n | mean | median | 95% CI of the mean |", "|---|---|---|---|---|---|"]
     for key, s in summary["headlines"].items():
-        label, paper = LABELS.get(key, (key, ""))
+        label, paper = (
+            (BY_KEY[key].label, BY_KEY[key].paper.text) if key in BY_KEY else LABELS.get(key, (key, ""))
+        )
         ci = f"[{_fmt(s['ci_low'])}, {_fmt(s['ci_high'])}]"
         lines.append(f"| {label} | {paper} | {s['n']} | {_fmt(s['mean'])} | {_fmt(s['median'])} | {ci} |")
     return lines
