@@ -91,8 +91,6 @@ def check_run(entry: Any, where: str) -> dict[str, Any]:
     """One RUN entry: run number, times (s, ≥ 0; explore + follow = time), reached, sizes, and
     (since 0.15) its loops, lost episodes and final approach."""
     F.keys(entry, RUN_KEYS, where, optional=RUN_TRACE)
-    if RUN_TRACE & set(entry):
-        check_run_trace(entry, where)
     F.integer(entry["run"], f"{where}.run", 1)
     for key in ("time_s", "explore_s", "follow_s"):
         F.number(entry[key], f"{where}.{key}", 0.0)
@@ -100,6 +98,8 @@ def check_run(entry: Any, where: str) -> dict[str, Any]:
     F.integer(entry["experiences"], f"{where}.experiences", 0)
     F.integer(entry["links"], f"{where}.links", 0)
     agrees(entry["explore_s"] + entry["follow_s"], entry["time_s"], f"{where}.time_s", "explore_s + follow_s")
+    if RUN_TRACE & set(entry):  # since 0.15
+        check_run_trace(entry, where)
     return entry
 
 

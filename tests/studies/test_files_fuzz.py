@@ -8,6 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from expnet.core.errors import ExpnetError
+from expnet.core.params import ADDED
 from expnet.studies.engine import Call
 from expnet.studies.reproduce import load_checkpoint
 from expnet.studies.results import check_results
@@ -81,6 +82,9 @@ def test_damaged_results_are_refused(results, data, value, delete):
     if not refused(lambda: check_results(doc)):
         optional = path == ("bounds",) or path == ("environment",)  # since 0.5 and 0.8
         optional |= path[:2] == ("environment", "packages") and len(path) == 3  # not every one is installed
+        optional |= path == ("environment", "simulator")  # since 0.15
+        optional |= len(path) == 2 and path[0] == "params" and path[1] in ADDED  # since 0.15: read as before
+        optional |= path[-1] == "collisions_counted"  # since 0.15: before it, every front contact
         assert not delete or optional, f"deleting {path} was accepted"
         if delete:  # an optional field left out: no value was written to compare
             return

@@ -12,7 +12,8 @@ from expnet.studies.setup import Budget
 from expnet.studies.study1 import run_study1
 
 TINY = Budget(runs=2, random_trials=1, trials=1, duration_s=8.0, run_limit_s=40.0)  # conftest's
-RUN_KEYS = {"run", "time_s", "explore_s", "follow_s", "reached", "experiences", "links"}
+RUN_KEYS = {"run", "time_s", "explore_s", "follow_s", "reached", "experiences", "links",
+            "loops", "loop_s", "loop_follow_s", "lost_episodes", "lost_s", "approach_s"}  # fmt: skip
 
 
 @pytest.fixture(scope="module")
@@ -29,6 +30,8 @@ def check_runs(runs, n):
         assert r["explore_s"] + r["follow_s"] == pytest.approx(r["time_s"])
         assert r["reached"] or r["time_s"] == TINY.run_limit_s
         assert r["experiences"] >= 1 and r["links"] >= 0
+        assert 0 <= r["loop_follow_s"] <= r["loop_s"] <= r["time_s"] and r["lost_s"] <= r["time_s"]
+        assert r["approach_s"] is None or (r["reached"] and r["approach_s"] <= r["time_s"])
 
 
 def test_results_follow_the_schema(tiny):
