@@ -49,3 +49,13 @@ def test_a_block_is_rewritten_between_its_markers_only():
     text = "before\n<!-- table:seed0 -->\nold\n<!-- /table:seed0 -->\nafter\n"
     made = {"seed0": "new\n"}
     assert tables.rewrite(text, made) == "before\n<!-- table:seed0 -->\nnew\n<!-- /table:seed0 -->\nafter\n"
+
+
+def test_a_pages_simulators_are_those_its_tables_data_name():
+    """Files since 0.15 name their simulator; older ones are "not recorded", by version; the
+    seed-0 table's is the golden file's."""
+    new = {"version": "0.15.0", "environment": {"simulator": "abc"}}
+    old = {"version": "0.12.0", "environment": {"code": "x"}}
+    assert tables.simulators([new, new, old]) == {"abc", "not recorded (expnet 0.12.0)"}
+    golden = tables.read_results(tables.GOLDEN)["environment"]["simulator"]
+    assert golden in tables.page_simulators()[ROOT / "docs" / "paper.md"]

@@ -84,11 +84,20 @@ def provenance(docs: list[dict[str, Any]], what: str) -> str:
         for n, v in packages.items()
         if n in ("mujoco", "numpy", "scipy", "opencv-python-headless", "jax", "skrl")
     )
+    sims = sorted({e.get("simulator", "not recorded") for e in envs})
     return (
-        f"*{what}; expnet {', '.join(versions)} (code {', '.join(codes)}), "
+        f"*{what}; expnet {', '.join(versions)} (code {', '.join(codes)}; simulator {', '.join(sims)}), "
         f"{envs[0]['implementation']} {envs[0]['python']}, {shown}"
         f"{'' if same else ' (versions differ between files)'}; the lock: `expnet/constraints.txt`.*"
     )
+
+
+def simulators(docs: list[dict[str, Any]]) -> set[str]:
+    """The simulators that made ``docs``: each file's ``environment.simulator``, or, for a file from
+    before 0.15, "not recorded (expnet VERSION)"."""
+    return {
+        (d.get("environment") or {}).get("simulator") or f"not recorded (expnet {d['version']})" for d in docs
+    }
 
 
 # -- how a statistic reads ----------------------------------------------------------------------
@@ -273,6 +282,34 @@ TABLES: dict[str, Callable[[], list[str]]] = {
 }
 
 
+DATA_OF: dict[str, Callable[[], list[dict[str, Any]]]] = {
+    "headlines": sweep_results,
+    "study3": sweep_results,
+    "seed0": lambda: [read_results(GOLDEN)],
+    "peers": peers_docs,
+    "peers-per-seed": peers_docs,
+    "peers-0.8": lambda: peers_docs(PEERS_08),
+    "two-objects": lambda: [read_results(p) for p in sorted(TWO_OBJECTS.glob("seed-*.json"))],
+    "two-objects-per-seed": lambda: [read_results(p) for p in sorted(TWO_OBJECTS.glob("seed-*.json"))],
+}
+"""Each table's data, for ``page_simulators``; the equivalence tables compare two simulators on
+purpose and are left out."""
+
+
+def page_simulators() -> dict[Path, set[str]]:
+    """Each page with generated tables, and the simulators its tables' data came from."""
+    found: dict[Path, set[str]] = {}
+    cache: dict[str, set[str]] = {}
+    for page in PAGES:
+        for match in MARK.finditer(page.read_text(encoding="utf-8")):
+            name = match["name"]
+            if name in DATA_OF:
+                if name not in cache:
+                    cache[name] = simulators(DATA_OF[name]())
+                found.setdefault(page, set()).update(cache[name])
+    return found
+
+
 def rewrite(text: str, made: dict[str, str]) -> str:
     """``text`` with every marked table's body replaced by its data's."""
 
@@ -302,7 +339,21 @@ def stale_pages() -> list[tuple[Path, str]]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="only say which pages differ from their data")
+    parser.add_argument(
+        "--simulators",
+        action="store_true",
+        help="say which simulators each page's data came from; fail on two",
+    )
     args = parser.parse_args()
+    if args.simulators:
+        mixed = 0
+        for page, sims in page_simulators().items():
+            one = len(sims) == 1 and not next(iter(sims)).startswith("not recorded")
+            mixed += not one
+            print(
+                f"{page.relative_to(ROOT)}: {'one simulator' if one else 'MIXED'}: {', '.join(sorted(sims))}"
+            )
+        return 1 if mixed else 0
     changed = stale_pages()
     for page, new in changed:
         if args.check:
