@@ -269,7 +269,34 @@ def two_objects_table(lines: Callable[[dict[str, Any]], list[str]] = table_lines
     return [*lines(summary), "", provenance(docs, what)]
 
 
+def dqn_settings_table() -> list[str]:
+    """The DQNs' settings (``expnet.peers.dqn.DQNSettings``) and each one's source."""
+    from dataclasses import fields
+
+    from expnet.peers.dqn import SOURCES, DQNSettings
+
+    chosen = DQNSettings()
+    rows = ["| setting | value | source |", "|---|---|---|"]
+    for f in fields(chosen):
+        value = getattr(chosen, f.name)
+        shown = (
+            " × ".join(map(str, value))
+            if isinstance(value, tuple)
+            else f"{value:g}"
+            if isinstance(value, float)
+            else value
+        )
+        rows.append(f"| `{f.name}` | {shown} | {SOURCES[f.name]} |")
+    lag = chosen.target_lag_frames
+    return [
+        *rows,
+        "",
+        f"*`expnet.peers.dqn.DQNSettings()`: {chosen.updates_per_frame:g} gradient steps a frame, the target's lag {lag:g} frames.*",
+    ]
+
+
 TABLES: dict[str, Callable[[], list[str]]] = {
+    "dqn-settings": dqn_settings_table,
     "headlines": lambda: headline_table(sweep_results(), sweep_stats()),
     "study3": lambda: study3_table(sweep_results(), sweep_stats()),
     "seed0": lambda: seed0_table(read_results(GOLDEN)),

@@ -146,6 +146,25 @@ class DQNSettings:
 
 LOSSES = ("huber", "mse")
 
+SOURCES = {  # where each of DQNSettings' values comes from (docs/paper.md's table is made from these)
+    "hidden": "Zoo (`net_arch: [256, 256]`)",
+    "learning_rate": "Zoo",
+    "batch_size": "Zoo",
+    "memory_size": "Zoo (`buffer_size`)",
+    "learning_starts": "Zoo's 0; skrl samples no batch from a memory holding less than one",
+    "discount": "Zoo (`gamma`)",
+    "train_freq": "Zoo (`train_freq: 4`)",
+    "gradient_steps": "Zoo (`gradient_steps: -1`: as many as frames since the last round)",
+    "target_period_frames": "Zoo (`target_update_interval: 250`; SB3 counts it in steps)",
+    "tau": "SB3 (`tau: 1.0`, a hard copy)",
+    "loss": "SB3 (smooth L1)",
+    "max_grad_norm": "SB3 (`max_grad_norm`)",
+    "double": "SB3 and the Zoo: DQN's own target",
+    "explore_fraction": "Zoo (`exploration_fraction`)",
+    "initial_epsilon": "SB3 (`exploration_initial_eps`)",
+    "final_epsilon": "Zoo (`exploration_final_eps`)",
+}
+
 
 def fine_tuning(settings: DQNSettings) -> DQNSettings:
     """``settings`` for a learner started from weights it was given: ε starts at its floor and the

@@ -208,3 +208,11 @@ def test_a_slow_target_cannot_carry_the_goal_back_along_a_corridor_in_the_budget
     lagged = _value_of_the_start(replace(DQNSettings(), target_period_frames=40, tau=0.005))
     assert chosen.min() < -5.0, chosen
     assert lagged.min() > -2.5, lagged
+
+
+def test_every_setting_names_its_source():
+    from dataclasses import fields
+
+    from expnet.peers.dqn import SOURCES
+
+    assert set(SOURCES) == {f.name for f in fields(DQNSettings)}
