@@ -186,6 +186,8 @@ def check_trial(entry: Any, where: str, steered: bool | None = None) -> dict[str
     )  # fmt: skip
     if entry.get("collisions_counted", COUNTED[0]) not in COUNTED:
         raise ResultsFileError(f"{where}.collisions_counted: one of {', '.join(COUNTED)}")
+    if "collisions_counted" in entry and "attribution" not in entry:  # written together, since 0.15
+        raise ResultsFileError(f"{where}: missing field 'attribution' (its collisions_counted needs it)")
     if "diagnostics" in entry:
         check_diagnostics(entry["diagnostics"], f"{where}.diagnostics")
     in_view = F.number(entry["time_in_view_s"], f"{where}.time_in_view_s", 0.0)
