@@ -93,6 +93,10 @@ class RunTrace:
             )
         self._end()
 
+    def cut_off(self) -> None:
+        """The run's time ran out mid-episode: that episode's loops count too."""
+        self._end()
+
     def _end(self) -> None:
         loops, frames, following = loop_frames(self._stays)
         self.loops, self.loop_frames = self.loops + loops, self.loop_frames + frames
@@ -102,8 +106,6 @@ class RunTrace:
     def to_dict(self, hz: float) -> dict[str, Any]:
         """A run entry's diagnostics: loops (how many, s, s following), lost episodes (how many, s)
         and the final approach (s; ``None`` when not reached or not timed)."""
-        if self._stays:
-            self._end()  # the run was cut off: its last episode's loops count too
         return {
             "loops": self.loops,
             "loop_s": self.loop_frames / hz,

@@ -87,6 +87,7 @@ def run_to_goal(
         explore += command.mode == "explore"
         follow += command.mode == "follow"
     controller.end(None)
+    trace.cut_off()
     return RunRecord(frames, explore, follow, False, trace)
 
 
