@@ -289,8 +289,7 @@ class DQNLearner:
 
     def greedy(self, obs: NDArray[np.float32]) -> int:
         """The action of highest value (no exploration, nothing learned)."""
-        action, _ = self.agent.act(obs[None, :], None, timestep=self.frames, timesteps=self.budget)
-        return int(np.asarray(action).ravel()[0])
+        return int(self.agent.greedy(obs[None, :]))
 
     def begin(self) -> None:
         """A new episode: no transition from the last frame of the one before."""
@@ -332,15 +331,31 @@ class DQNLearner:
         self.frames += 1
 
 
+def _td_step(
+    act: Any, target_act: Any, transformation: Any, opt_state: Any, params: Any, target_params: Any,
+    inputs: Any, next_inputs: Any, actions: Any, rewards: Any, terminated: Any, discount: float, loss: str,
+    double: bool,
+) -> Any:  # fmt: skip
+    """One step of the optimiser (``transformation``, skrl's optax chain) down the TD loss's gradient
+    (``_td_grad``): the new optimiser state and parameters."""
+    import optax
+
+    grad = _td_grad(act, target_act, params, target_params, inputs, next_inputs, actions, rewards,
+                    terminated, discount, loss, double)  # fmt: skip
+    updates, opt_state = transformation.update(grad, opt_state, params)
+    return opt_state, optax.apply_updates(params, updates)
+
+
 def _td_grad(
-    act: Any, params: Any, inputs: Any, next_inputs: Any, next_target: Any, actions: Any, rewards: Any,
-    terminated: Any, discount: float, loss: str, double: bool,
+    act: Any, target_act: Any, params: Any, target_params: Any, inputs: Any, next_inputs: Any, actions: Any,
+    rewards: Any, terminated: Any, discount: float, loss: str, double: bool,
 ) -> Any:  # fmt: skip
     """One gradient of the TD loss: the target from the target network's values of the next
     observation (at the network's own best action when ``double``), Huber or squared error."""
     import jax
     import jax.numpy as jnp
 
+    next_target = target_act(next_inputs, role="target_q_network", params=target_params)[0]
     rows = jnp.arange(next_target.shape[0])
     if double:
         best = jnp.argmax(act(next_inputs, role="q_network", params=params)[0], axis=-1)
@@ -359,16 +374,25 @@ def _td_grad(
     return jax.grad(td_loss)(params)
 
 
+def _best(act: Any, params: Any, observations: Any) -> Any:
+    """The index of the highest value of each observation (``DQN.act`` without exploration)."""
+    import jax.numpy as jnp
+
+    return jnp.argmax(act({"observations": observations}, role="q_network", params=params)[0], axis=-1)
+
+
 @functools.cache
 def _agent_class() -> type:
     """The skrl DQN with its update step ours (``_td_grad``): the loss, the gradient's clip and double
     DQN's target as ``DQNSettings`` say; sampling, the optimiser's step and the target's update
-    skrl's own."""
+    skrl's own. The target network's values are computed inside the jitted step, and the greedy
+    action by one jitted call: each is one dispatch instead of one per operation."""
     import jax
     from skrl.agents.jax.dqn import DQN
     from skrl.resources.optimizers.jax import Adam
 
-    step = jax.jit(_td_grad, static_argnames=("act", "loss", "double"))
+    step = jax.jit(_td_step, static_argnames=("act", "target_act", "transformation", "loss", "double"))
+    best = jax.jit(_best, static_argnames=("act",))
 
     class Agent(DQN):
         def learn_as(self, settings: DQNSettings) -> None:
@@ -376,6 +400,9 @@ def _agent_class() -> type:
             self.optimizer = Adam(
                 model=self.q_network, lr=settings.learning_rate, grad_norm_clip=settings.max_grad_norm
             )
+
+        def greedy(self, observations: Any) -> int:
+            return int(best(self.q_network.act, self.q_network.state_dict.params, observations)[0])
 
         def update(self, *, timestep: int, timesteps: int) -> None:
             for _ in range(self.cfg.gradient_steps):
@@ -386,12 +413,14 @@ def _agent_class() -> type:
                           "states": self._state_preprocessor(states, train=True)}  # fmt: skip
                 next_inputs = {"observations": self._observation_preprocessor(next_obs, train=True),
                                "states": self._state_preprocessor(next_states, train=True)}  # fmt: skip
-                next_target, _ = self.target_q_network.act(next_inputs, role="target_q_network")
-                grad = step(
-                    self.q_network.act, self.q_network.state_dict.params, inputs, next_inputs, next_target,
+                q = self.q_network
+                opt_state, params = step(
+                    q.act, self.target_q_network.act, self.optimizer.transformation, self.optimizer.state,
+                    q.state_dict.params, self.target_q_network.state_dict.params, inputs, next_inputs,
                     actions, rewards, terminated, self.cfg.discount_factor, self.loss_name, self.double,
                 )  # fmt: skip
-                self.optimizer = self.optimizer.step(grad=grad, model=self.q_network)
+                q.state_dict = q.state_dict.replace(params=params)
+                self.optimizer = self.optimizer.replace(state=opt_state)
                 self._update_counter += 1
                 if not self._update_counter % self.cfg.target_update_interval:
                     self.target_q_network.update_parameters(self.q_network, polyak=self.cfg.polyak)

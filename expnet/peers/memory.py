@@ -3,7 +3,8 @@
 skrl 2.1's JAX memories keep their buffers as JAX arrays, which are immutable: every write
 (``dst.at[i].set(x)``) makes a new copy of the whole buffer, so a 100,000-transition memory costs
 several megabytes of copying per frame. This memory holds the same buffers as numpy arrays, writes
-each transition into them in place, and hands the learner its sampled batch as JAX arrays. Sampling
+each transition into them in place, and hands the learner its sampled batch as numpy arrays (a
+jitted step takes them as they are; ``jnp.asarray`` would cost a dispatch per tensor). Sampling
 is skrl's own (``RandomMemory.sample``: a permutation from numpy's global generator), and the stored
 values are the same float32s, so a learner samples the same batches as with skrl's memory.
 """
@@ -17,7 +18,6 @@ import numpy as np
 
 def in_place_memory(memory_size: int) -> Any:
     """A ``skrl.memories.jax.RandomMemory`` for one environment, on numpy buffers written in place."""
-    import jax.numpy as jnp
     from skrl.memories.jax import RandomMemory
     from skrl.utils.spaces.jax import compute_space_size
 
@@ -59,9 +59,6 @@ def in_place_memory(memory_size: int) -> Any:
             self, names: list[str], *, indexes: Any, mini_batches: int = 1
         ) -> list[list[Any]]:
             batches = np.array_split(indexes, mini_batches) if mini_batches > 1 else [indexes]
-            return [
-                [jnp.asarray(self.tensors_view[n][b]) if n in self.tensors else None for n in names]
-                for b in batches
-            ]
+            return [[self.tensors_view[n][b] if n in self.tensors else None for n in names] for b in batches]
 
     return InPlaceMemory(memory_size=memory_size, num_envs=1, device="cpu")

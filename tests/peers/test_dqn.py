@@ -216,3 +216,45 @@ def test_every_setting_names_its_source():
     from expnet.peers.dqn import SOURCES
 
     assert set(SOURCES) == {f.name for f in fields(DQNSettings)}
+
+
+def test_one_jitted_step_is_skrls_own_arithmetic_bit_for_bit():
+    """The update runs the target network, the TD gradient and the optimiser in one compiled call.
+    From the same weights and batch it gives exactly what skrl's pieces called one by one give:
+    the target's ``act``, the gradient, then ``Adam.step``. The greedy action is ``DQN.act``'s."""
+    import jax
+
+    from expnet.peers.dqn import _td_grad
+
+    dqn = DQNLearner(3, np.random.default_rng(4), 4, budget_frames=2_000, learning_starts=64)
+    episodes(dqn.act, dqn.end, 300)  # weights and a memory that are not the initial ones
+    agent = dqn.agent
+    np.random.seed(11)  # noqa: NPY002 (skrl samples from numpy's global generator)
+    batch = agent.memory.sample(names=agent._tensors_names, batch_size=agent.cfg.batch_size)[0]
+    obs, _, actions, rewards, next_obs, _, terminated = batch
+    inputs, next_inputs = {"observations": obs, "states": None}, {"observations": next_obs, "states": None}
+    q, target = agent.q_network, agent.target_q_network
+    before, optimiser = q.state_dict, agent.optimizer
+
+    # skrl's way: the target's values, then the gradient, then the optimiser's own step
+    next_target, _ = target.act(next_inputs, role="target_q_network")
+    plain = lambda act, p, i, n, a, r, t: _td_grad(  # noqa: E731
+        act, lambda *_, **__: (next_target, {}), p, None, i, n, a, r, t, 0.99, "huber", False
+    )
+    grad = jax.jit(plain, static_argnames=("act",))(q.act, before.params, inputs, next_inputs, actions,
+                                                   rewards, terminated)  # fmt: skip
+    optimiser.step(grad=grad, model=q)
+    expected = jax.tree_util.tree_leaves(q.state_dict.params)
+
+    q.state_dict, agent.optimizer = before, optimiser  # ours, from the same point, on the one batch
+    agent.cfg.gradient_steps = 1
+    np.random.seed(11)  # noqa: NPY002 (skrl samples from numpy's global generator)
+    agent.update(timestep=0, timesteps=1)
+    got = jax.tree_util.tree_leaves(q.state_dict.params)
+    assert all(np.array_equal(np.asarray(a), np.asarray(b)) for a, b in zip(got, expected, strict=True))
+
+    probes = np.random.default_rng(5).uniform(0, 1, size=(40, 4)).astype(np.float32)
+    skrl = [
+        int(np.asarray(agent.act(o[None, :], None, timestep=0, timesteps=1)[0]).ravel()[0]) for o in probes
+    ]
+    assert [dqn.greedy(o) for o in probes] == skrl
