@@ -11,8 +11,7 @@ is rewritten. Its data:
   sweeps before and after it, each a folder of ``docs/data/`` (``EQUIVALENCE``);
 - ``seed0``: the golden seed, ``tests/golden/results-seed0.json`` (what ``expnet reproduce`` gives
   under the lock, checked in CI);
-- ``peers``: ``docs/data/peers/seed*.json``, one ``peers.json`` per seed (0.9's protocol; 0.8's
-  runs, in ``docs/data/peers-0.8/``, make ``peers-0.8``);
+- ``peers``: ``docs/data/peers/seed*.json``, one ``peers.json`` per seed;
 - ``two-objects``: ``docs/data/two-objects/seed-*.json``, one two-object ``results.json`` per seed.
 
 Each table ends with a line naming the data, the expnet version and the code that made it, and the
@@ -23,6 +22,7 @@ a table differs from what its data gives.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import re
 import sys
@@ -43,10 +43,10 @@ from expnet.sweep.two_objects import seed_lines, summarise_two_objects, table_li
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "docs" / "data"
 SWEEP = DATA / "sweep"
-PEERS = ROOT / "docs" / "data" / "peers"  # 0.9's protocol
-PEERS_08 = ROOT / "docs" / "data" / "peers-0.8"  # 0.8's runs (one robot hour a part): history
+PEERS = ROOT / "docs" / "data" / "peers"
 TWO_OBJECTS = ROOT / "docs" / "data" / "two-objects"
 GOLDEN = ROOT / "tests" / "golden" / "results-seed0.json"
+FIGURES = ROOT / "docs" / "img" / "figures.json"  # tools/figures.py: each figure's data and simulator
 PAGES = (ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md")))
 MARK = re.compile(r"(<!-- table:(?P<name>[\w.-]+) -->\n)(?P<body>.*?)(<!-- /table:(?P=name) -->)", re.S)
 
@@ -302,7 +302,6 @@ TABLES: dict[str, Callable[[], list[str]]] = {
     "seed0": lambda: seed0_table(read_results(GOLDEN)),
     "peers": lambda: peers_summary_table(peers_docs()),
     "peers-per-seed": lambda: peers_seed_table(peers_docs()),
-    "peers-0.8": lambda: peers_summary_table(peers_docs(PEERS_08), PEERS_08),
     "two-objects": two_objects_table,
     "two-objects-per-seed": lambda: two_objects_table(seed_lines),
     **{name: (lambda pair=pair: equivalence_table(*pair)) for name, pair in EQUIVALENCE.items()},
@@ -315,7 +314,6 @@ DATA_OF: dict[str, Callable[[], list[dict[str, Any]]]] = {
     "seed0": lambda: [read_results(GOLDEN)],
     "peers": peers_docs,
     "peers-per-seed": peers_docs,
-    "peers-0.8": lambda: peers_docs(PEERS_08),
     "two-objects": lambda: [read_results(p) for p in sorted(TWO_OBJECTS.glob("seed-*.json"))],
     "two-objects-per-seed": lambda: [read_results(p) for p in sorted(TWO_OBJECTS.glob("seed-*.json"))],
 }
@@ -324,16 +322,25 @@ purpose and are left out."""
 
 
 def page_simulators() -> dict[Path, set[str]]:
-    """Each page with generated tables, and the simulators its tables' data came from."""
+    """Each page with generated tables or figures, and the simulators their data came from: a
+    table's from its files' ``environment``, a figure's as ``docs/img/figures.json`` records it
+    (``tools/figures.py``)."""
     found: dict[Path, set[str]] = {}
     cache: dict[str, set[str]] = {}
+    manifest = json.loads(FIGURES.read_text(encoding="utf-8")) if FIGURES.exists() else {}
     for page in PAGES:
-        for match in MARK.finditer(page.read_text(encoding="utf-8")):
+        text = page.read_text(encoding="utf-8")
+        for match in MARK.finditer(text):
             name = match["name"]
             if name in DATA_OF:
                 if name not in cache:
                     cache[name] = simulators(DATA_OF[name]())
                 found.setdefault(page, set()).update(cache[name])
+        for target in re.findall(r"!\[[^\]]*\]\(([^)\s]+)", text):
+            where = (page.parent / target).resolve()
+            entry = manifest.get(where.relative_to(ROOT).as_posix()) if where.is_relative_to(ROOT) else None
+            if entry is not None:
+                found.setdefault(page, set()).update(entry["simulators"] or ["not recorded"])
     return found
 
 

@@ -159,7 +159,8 @@ def learning_curves(docs: list[dict[str, Any]], path: Path, bins: int = 16) -> P
     edges = np.geomspace(5.0, budget_s, bins + 1)
     centres = np.sqrt(edges[:-1] * edges[1:])
     rng = np.random.default_rng(0)
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4), sharey=True)
+    # legible at a page's width (about 750 px): 10-inch wide, text 10–11 pt, the legend below both
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.6), sharey=True)
     panels = (("study 1", "study1", "Study 1: the beam, from nothing"),
               ("study 2", "study2", "Study 2's box, from what study 1 left"))  # fmt: skip
     for ax, (part, study, title) in zip(axes, panels, strict=True):
@@ -181,14 +182,16 @@ def learning_curves(docs: list[dict[str, Any]], path: Path, bins: int = 16) -> P
         ax.axhline(
             Criterion().factor * bound, color="0.3", lw=1, ls="--", label="1.5 × the bound (the criterion)"
         )
-        ax.set(
-            xscale="log", yscale="log", xlabel="robot time spent (s)", title=title, xlim=(edges[0], edges[-1])
-        )
+        ax.set(xscale="log", yscale="log", xlim=(edges[0], edges[-1]))
+        ax.set_xlabel("robot time spent (s)", fontsize=11)
+        ax.set_title(title, fontsize=11)
+        ax.tick_params(labelsize=10)
         ax.yaxis.set_major_formatter(ScalarFormatter())
         ax.grid(alpha=0.3, which="both")
-    axes[0].set_ylabel("time per run (s)")
-    axes[1].legend(fontsize=8, frameon=False)
+    axes[0].set_ylabel("time per run (s)", fontsize=11)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=10, frameon=False)
     fig.suptitle(f"Time per run against robot time, {len(docs)} seed{'' if len(docs) == 1 else 's'}, {budget_words(docs[0]['budget'])} "
-                 "(mean and 95% bootstrap band per bin)", fontsize=10)  # fmt: skip
-    fig.tight_layout()
+                 "(mean and 95% bootstrap band per bin)", fontsize=11)  # fmt: skip
+    fig.tight_layout(rect=(0, 0.13, 1, 1))
     return save_figure(fig, path)
