@@ -34,3 +34,35 @@ def test_a_tutorial_runs(page, tmp_path, monkeypatch):
             exec(compile(code, f"{page.name}:{line}", "exec"), namespace)
         except Exception as err:
             raise AssertionError(f"{page.relative_to(DOCS)}, the block at line {line}: {err!r}") from err
+
+
+ROOT = DOCS.parent
+HISTORY = re.compile(
+    r"\b(?:since|before|until|in|from|as of) v?0\.\d+(?:\.\d+)?\b(?![\d.]*\s?(?:s|m|ms|px|h|%|mm|rad|Hz|kg)\b)"
+    r"|\bv?0\.\d+(?:\.\d+)?'s (?:code|protocol|defaults?|simulator|data|sweep|reading|runs?)\b",
+    re.IGNORECASE,
+)
+
+
+def history_phrases(text):
+    """Each phrase of ``text`` that dates a statement by version ("since 0.5", "0.9's protocol")."""
+    return [m[0] for m in HISTORY.finditer(text)]
+
+
+def test_the_history_detector_finds_versions_not_quantities():
+    assert history_phrases("on by default since 0.3; 0.9's protocol; before 0.13 mended it") == [
+        "since 0.3",
+        "0.9's protocol",
+        "before 0.13",
+    ]
+    assert history_phrases("a turn before 0.5 s; from 0.4 m away; E_t = 0.5 until 0.9 px; γ = 0.99") == []
+
+
+@pytest.mark.parametrize(
+    "page", ["README.md", *sorted(p.relative_to(ROOT).as_posix() for p in DOCS.rglob("*.md"))]
+)
+def test_a_page_says_what_is_true_now_not_what_was_true_of_a_version(page):
+    """History lives in CHANGELOG.md; a page dates a figure by the code that measured it, not a
+    statement by the version it became true in."""
+    text = (ROOT / page).read_text(encoding="utf-8")
+    assert history_phrases(text) == [], f"{page}: dated by version; history goes to CHANGELOG.md"

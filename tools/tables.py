@@ -170,7 +170,6 @@ def study3_table(results: list[dict[str, Any]], stats: dict[str, dict[str, float
 
 
 EQUIVALENCE = {  # a change that moved results: its table, (the sweep before it, the sweep after it)
-    "equivalence-drive": ("sweep-0.8", "sweep"),  # 0.13's drive, adopted
     "equivalence-10ms": ("sweep", "sweep-0.13-10ms"),  # a 10 ms physics step, not adopted
 }
 
