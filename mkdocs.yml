@@ -7,6 +7,7 @@ theme:
   features:
     - navigation.sections
     - content.code.copy
+    - toc.integrate  # the page's contents in the left sidebar: the right one's width goes to the page
   palette:
     - scheme: default
       primary: indigo
