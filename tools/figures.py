@@ -112,12 +112,55 @@ def two_objects(out: Path) -> tuple[list[Path], list[str]]:
     return inputs, _simulators(inputs)
 
 
+def _sweep_summary() -> tuple[list[Path], dict[str, Any]]:
+    """The 30-seed sweep's files (``docs/data/sweep``) and ``expnet sweep``'s summary of them."""
+    from expnet.core.params import Params
+    from expnet.studies.results import read_results
+    from expnet.sweep.run import aggregate
+
+    inputs = sorted((DATA / "sweep").glob("seed-*.json"))
+    docs = [read_results(p) for p in inputs]
+    summary = aggregate([{"seed": d["seed"], "results": d} for d in docs], False, Params())
+    return inputs, summary
+
+
+def sweep_study1(out: Path) -> tuple[list[Path], list[str]]:
+    """Figure 6 over seeds: study 1's time per run, mean and 95% band, random exploration's beside."""
+    from expnet.sweep.figures import study_bands
+
+    inputs, summary = _sweep_summary()
+    reference = summary["headlines"].get("study1_random_s")
+    study_bands(summary, ["en_study1"], "Study 1: the beam", out, reference=reference)
+    return inputs, _simulators(inputs)
+
+
+def sweep_study2(out: Path) -> tuple[list[Path], list[str]]:
+    """Figures 7–8 over seeds: study 2's time per run, the network from study 1 against an empty one."""
+    from expnet.sweep.figures import study_bands
+
+    inputs, summary = _sweep_summary()
+    study_bands(summary, ["en_study2_pregrounded", "en_study2_fresh"], "Study 2: the box", out)
+    return inputs, _simulators(inputs)
+
+
+def sweep_headlines(out: Path) -> tuple[list[Path], list[str]]:
+    """Every headline's mean and 95% interval over seeds, Figures 9–10's (study 3) among them."""
+    from expnet.sweep.figures import headline_intervals
+
+    inputs, summary = _sweep_summary()
+    headline_intervals(summary, out)
+    return inputs, _simulators(inputs)
+
+
 SWEEP_SEED0 = NETWORKS / "results.json"  # the run the networks came from: its simulator
 FIGURES: dict[str, tuple[Path, Callable[[Path], tuple[list[Path], list[str]]]]] = {
     "home": (DOCS / "img" / "fig5_networks.png", home),
     "gif": (DOCS / "grounded_run.gif", gif),
     "peers": (DOCS / "img" / "peers.png", peers),
     "two-objects": (DOCS / "img" / "two-objects.png", two_objects),
+    "sweep-study1": (DOCS / "img" / "sweep_study1.png", sweep_study1),
+    "sweep-study2": (DOCS / "img" / "sweep_study2.png", sweep_study2),
+    "sweep-headlines": (DOCS / "img" / "sweep_headlines.png", sweep_headlines),
 }
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -106,11 +107,26 @@ def reproduce(
 
 
 def _print_comparison(results: dict[str, Any], title: str) -> None:
+    """The comparison table of report.md, for a terminal: a section a study, its name said once;
+    below 100 columns without the labels' longer explanations in brackets (report.md keeps them)."""
     from expnet.report.report import comparison_rows
 
-    table = Table("quantity", "paper", "ours", title=title)
-    for row in comparison_rows(results):
-        table.add_row(*row)
+    narrow = console.width < 100
+    table = Table("quantity", "paper", "ours", title=title, expand=narrow)
+    table.columns[0].ratio, table.columns[1].ratio, table.columns[2].ratio = 5, 3, 4
+    study = None
+    for label, paper, ours in comparison_rows(results):
+        name, _, quantity = label.partition(": ")
+        if not quantity:
+            name, quantity = "", label
+        if name != study:
+            if study is not None:
+                table.add_section()
+            table.add_row(f"[bold]{name}[/bold]" if name else "", "", "")
+            study = name
+        if narrow:
+            quantity = re.sub(r" \([^()]{25,}\)", "", quantity)
+        table.add_row(quantity, paper, ours)
     console.print(table)
 
 
