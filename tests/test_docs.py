@@ -1,6 +1,7 @@
 """The tutorials run (and the two-object page's spec): every ```python block of each page under docs/tutorials, in order, in one
 namespace per page (a page's blocks build on each other), in an empty working folder."""
 
+import importlib.util
 import re
 from pathlib import Path
 
@@ -23,17 +24,27 @@ def test_the_collector_finds_blocks_and_their_lines(tmp_path):
     assert blocks(page) == [(3, "x = 1\n"), (12, "y = x + 1\n")]
 
 
+spec = importlib.util.spec_from_file_location("tutorials", DOCS.parent / "tools" / "tutorials.py")
+tutorials = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(tutorials)
+
+
 @pytest.mark.parametrize("page", PAGES, ids=[p.stem for p in PAGES])
-def test_a_tutorial_runs(page, tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    found = blocks(page)
-    assert found, f"{page.name} has no python blocks"
-    namespace: dict = {"__name__": "__main__"}  # as a reader's script would run
-    for line, code in found:
-        try:
-            exec(compile(code, f"{page.name}:{line}", "exec"), namespace)
-        except Exception as err:
-            raise AssertionError(f"{page.relative_to(DOCS)}, the block at line {line}: {err!r}") from err
+def test_a_tutorial_runs_and_prints_what_it_shows(page):
+    """Every block runs, in order, as a reader's script would; a block followed by a ```text block
+    prints exactly that (tools/tutorials.py writes them)."""
+    assert blocks(page), f"{page.name} has no python blocks"
+    outputs = tutorials.run(page)
+    assert len(outputs) == len(blocks(page))
+    assert tutorials.differences(page, outputs) == []
+
+
+def test_a_block_that_prints_otherwise_is_named(tmp_path):
+    page = tmp_path / "p.md"
+    page.write_text("```python\nprint(1 + 1)\n```\n\n```text\n3\n```\n\n```python\nx = 1\n```\n")
+    outputs = tutorials.run(page)
+    assert [printed for _, printed in outputs] == ["2\n", ""]
+    assert tutorials.written(page, outputs).startswith("```python\nprint(1 + 1)\n```\n\n```text\n2\n```\n")
 
 
 ROOT = DOCS.parent
