@@ -170,7 +170,7 @@ def study3_table(results: list[dict[str, Any]], stats: dict[str, dict[str, float
 
 
 EQUIVALENCE = {  # a change that moved results: its table, (the sweep before it, the sweep after it)
-    "equivalence-10ms": ("sweep", "sweep-0.13-10ms"),  # a 10 ms physics step, not adopted
+    "equivalence-10ms": ("step-5ms", "step-10ms"),  # a 10 ms physics step against 5 ms, not adopted
 }
 
 
