@@ -171,24 +171,8 @@ def run_peers(
     from expnet.studies.workers import run_parts
 
     out.mkdir(parents=True, exist_ok=True)
-    path = out / CHECKPOINT
-    mine = _settings(seed, methods, params, budget)
     study = Peers(tuple(methods))
-    names = {p.name for p in study.parts()}
-    try:
-        if resume is None:
-            ck = Checkpoint.open(path, COMMAND, mine, names)
-        elif resume:
-            ck = Checkpoint.load(path, COMMAND, names)
-            for key in mine:
-                if ck.settings.get(key) != mine[key]:
-                    raise PeersFileError(
-                        f"{path}: {key} is {ck.settings.get(key)!r}, but this run's is {mine[key]!r}"
-                    )
-        else:
-            ck = Checkpoint.start(path, COMMAND, mine)
-    except CheckpointError as err:
-        raise PeersFileError(str(err).replace("an unfinished run", "an unfinished peers run")) from None
+    ck = _checkpoint(out / CHECKPOINT, _settings(seed, methods, params, budget), study, resume)
     remove_partial_writes(out)  # what a killed run was writing when it stopped
     outputs = run_parts(
         study, Call(seed, params, budget), ck, progress=_Told(started, advance, set(ck.parts))
@@ -215,6 +199,26 @@ def run_peers(
     write_atomic(out / FILE, json.dumps(document, indent=1, allow_nan=False))
     ck.finish()
     return document
+
+
+def _checkpoint(path: Path, mine: dict[str, Any], study: Peers, resume: bool | None) -> Checkpoint:
+    """The run's checkpoint: continued (``resume``; refused when its settings are not ``mine``),
+    started (``False``; refused over an unfinished run) or whichever fits (``None``)."""
+    names = {p.name for p in study.parts()}
+    try:
+        if resume is None:
+            return Checkpoint.open(path, COMMAND, mine, names)
+        if not resume:
+            return Checkpoint.start(path, COMMAND, mine)
+        ck = Checkpoint.load(path, COMMAND, names)
+    except CheckpointError as err:
+        raise PeersFileError(str(err).replace("an unfinished run", "an unfinished peers run")) from None
+    for key in mine:
+        if ck.settings.get(key) != mine[key]:
+            raise PeersFileError(
+                f"{path}: {key} is {ck.settings.get(key)!r}, but this run's is {mine[key]!r}"
+            )
+    return ck
 
 
 def _settings(seed: int, methods: list[str], params: Params, budget: PeerBudget) -> dict[str, Any]:
