@@ -59,3 +59,12 @@ def test_a_pages_simulators_are_those_its_tables_data_name():
     assert tables.simulators([new, new, old]) == {"abc", "not recorded (expnet 0.12.0)"}
     golden = tables.read_results(tables.GOLDEN)["environment"]["simulator"]
     assert golden in tables.page_simulators()[ROOT / "docs" / "paper.md"]
+
+
+def test_no_page_shows_data_from_two_recorded_simulators():
+    """A page's tables and figures come from one simulator. Data from before the fingerprint was
+    recorded ("not recorded") are the old runs being made again; two fingerprints on one page are a
+    page made from two simulators."""
+    for page, sims in tables.page_simulators().items():
+        recorded = sorted(s for s in sims if not s.startswith("not recorded"))
+        assert len(recorded) <= 1, f"{page.relative_to(ROOT)}: data from {', '.join(recorded)}"
