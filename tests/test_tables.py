@@ -68,3 +68,10 @@ def test_no_page_shows_data_from_two_recorded_simulators():
     for page, sims in tables.page_simulators().items():
         recorded = sorted(s for s in sims if not s.startswith("not recorded"))
         assert len(recorded) <= 1, f"{page.relative_to(ROOT)}: data from {', '.join(recorded)}"
+
+
+def test_the_front_page_comes_from_one_simulator():
+    """README's tables and figures all come from one recorded simulator: none from before the
+    fingerprint was recorded."""
+    sims = tables.page_simulators()[tables.ROOT / "README.md"]
+    assert len(sims) == 1 and not next(iter(sims)).startswith("not recorded"), sorted(sims)
