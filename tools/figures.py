@@ -23,6 +23,7 @@ import subprocess
 import sys
 import tempfile
 from collections.abc import Callable
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -112,8 +113,10 @@ def two_objects(out: Path) -> tuple[list[Path], list[str]]:
     return inputs, _simulators(inputs)
 
 
+@cache
 def _sweep_summary() -> tuple[list[Path], dict[str, Any]]:
-    """The 30-seed sweep's files (``docs/data/sweep``) and ``expnet sweep``'s summary of them."""
+    """The 30-seed sweep's files (``docs/data/sweep``) and ``expnet sweep``'s summary of them, read
+    once for the three figures made from them."""
     from expnet.core.params import Params
     from expnet.studies.results import read_results
     from expnet.sweep.run import aggregate
